@@ -19,25 +19,109 @@
 //!
 //! [`SerializedRowGroupWriter::append_column`]: parquet::file::writer::SerializedRowGroupWriter::append_column
 
-use std::collections::HashMap;
+use std::collections::{HashMap, VecDeque};
+use std::io::Read;
 
-use bytes::Bytes;
+use bytes::{Buf, Bytes};
 use parquet::basic::{Compression as Codec, Encoding, PageType};
 use parquet::column::page::{CompressedPage, Page, PageWriteSpec, PageWriter};
 use parquet::column::writer::ColumnCloseResult;
 use parquet::file::metadata::ColumnChunkMetaData;
+use parquet::file::reader::{ChunkReader, Length};
 use parquet::file::statistics::{Statistics, ValueStatistics};
 use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
 use parquet::schema::types::ColumnDescPtr;
 
 use crate::grid::Compression;
 
+/// The zstd level of every compressed page (the peers' level too).
+pub const ZSTD_LEVEL: i32 = 1;
+
 /// An encoded column chunk, ready to be appended to a row group.
 pub struct EncodedChunk {
     /// The chunk's pages, dictionary first.
-    pub bytes: Bytes,
+    pub bytes: Pieces,
     /// Its metadata, with offsets relative to `bytes`.
     pub close: ColumnCloseResult,
+}
+
+/// A column chunk's bytes as the sequence of buffers it was encoded in (one
+/// per page), read as one contiguous stream without being concatenated.
+#[derive(Clone, Debug, Default)]
+pub struct Pieces {
+    parts: Vec<Bytes>,
+    len: u64,
+}
+
+impl Pieces {
+    /// The concatenation of `parts`.
+    pub fn new(parts: Vec<Bytes>) -> Self {
+        let len = parts.iter().map(|p| p.len() as u64).sum();
+        Pieces { parts, len }
+    }
+
+    /// The buffers from byte `start` on.
+    fn from(&self, start: u64) -> VecDeque<Bytes> {
+        let mut skip = start;
+        let mut out = VecDeque::with_capacity(self.parts.len());
+        for p in &self.parts {
+            let n = p.len() as u64;
+            if skip >= n {
+                skip -= n;
+            } else {
+                out.push_back(p.slice(skip as usize..));
+                skip = 0;
+            }
+        }
+        out
+    }
+}
+
+impl Length for Pieces {
+    fn len(&self) -> u64 {
+        self.len
+    }
+}
+
+/// A reader over [`Pieces`], from some offset to the end.
+pub struct PiecesRead(VecDeque<Bytes>);
+
+impl Read for PiecesRead {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        while let Some(front) = self.0.front_mut() {
+            if front.is_empty() {
+                self.0.pop_front();
+                continue;
+            }
+            let n = front.len().min(buf.len());
+            buf[..n].copy_from_slice(&front[..n]);
+            front.advance(n);
+            return Ok(n);
+        }
+        Ok(0)
+    }
+}
+
+impl ChunkReader for Pieces {
+    type T = PiecesRead;
+
+    fn get_read(&self, start: u64) -> parquet::errors::Result<PiecesRead> {
+        Ok(PiecesRead(self.from(start)))
+    }
+
+    fn get_bytes(&self, start: u64, length: usize) -> parquet::errors::Result<Bytes> {
+        let mut out = Vec::with_capacity(length);
+        self.get_read(start)?
+            .take(length as u64)
+            .read_to_end(&mut out)?;
+        if out.len() != length {
+            return Err(parquet::errors::ParquetError::EOF(format!(
+                "{length} bytes from {start} of {}",
+                self.len
+            )));
+        }
+        Ok(out.into())
+    }
 }
 
 /// Appends `v` as an unsigned LEB128 varint.
@@ -57,6 +141,32 @@ fn zigzag(out: &mut Vec<u8>, v: i64) {
 /// Bits needed to store values up to `max`, at least 1.
 pub fn bit_width(max: u64) -> u8 {
     (64 - max.leading_zeros()).max(1) as u8
+}
+
+/// Greatest common divisor.
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 { a } else { gcd(b, a % b) }
+}
+
+/// Appends `values` packed at `width` bits each, least significant bit first,
+/// the last group of 8 values zero-padded.
+fn pack_bits(out: &mut Vec<u8>, values: &[u32], width: u8) {
+    let width = u32::from(width);
+    let (mut acc, mut bits) = (0u64, 0u32);
+    for &v in values {
+        acc |= u64::from(v) << bits;
+        bits += width;
+        while bits >= 8 {
+            out.push(acc as u8);
+            acc >>= 8;
+            bits -= 8;
+        }
+    }
+    let padded_bits = (values.len().div_ceil(8) * 8 - values.len()) as u32 * width + bits;
+    for _ in 0..padded_bits.div_ceil(8) {
+        out.push(acc as u8);
+        acc >>= 8;
+    }
 }
 
 /// Parquet's RLE / bit-packing hybrid encoding, without a length prefix.
@@ -106,24 +216,31 @@ impl Hybrid {
         self.flush_run();
         let groups = values.len().div_ceil(8) as u64;
         varint(&mut self.out, (groups << 1) | 1);
-        let width = u32::from(self.width);
-        let (mut acc, mut bits) = (0u64, 0u32);
-        for &v in values {
-            acc |= u64::from(v) << bits;
-            bits += width;
-            while bits >= 8 {
-                self.out.push(acc as u8);
-                acc >>= 8;
-                bits -= 8;
-            }
+        pack_bits(&mut self.out, values, self.width);
+    }
+
+    /// Appends the `count` values `0, 1, …, period − 1, 0, 1, …` as one
+    /// bit-packed run: one cycle of `lcm(period, 8)` values is packed (a whole
+    /// number of bytes) and repeated, then the rest is packed.
+    pub fn bit_packed_cyclic(&mut self, period: u64, count: u64) {
+        let cycle = period / gcd(period, 8) * 8;
+        if cycle >= count {
+            let values: Vec<u32> = (0..count).map(|i| (i % period) as u32).collect();
+            return self.bit_packed(&values);
         }
-        // Pad the last group of 8 values with zeros.
-        let padded_bits = (groups as usize * 8 - values.len()) as u32 * width + bits;
-        let tail = padded_bits.div_ceil(8);
-        for _ in 0..tail {
-            self.out.push(acc as u8);
-            acc >>= 8;
+        self.flush_run();
+        varint(&mut self.out, (count.div_ceil(8) << 1) | 1);
+        let values: Vec<u32> = (0..cycle).map(|i| (i % period) as u32).collect();
+        let mut packed = Vec::new();
+        pack_bits(&mut packed, &values, self.width);
+        for _ in 0..count / cycle {
+            self.out.extend_from_slice(&packed);
         }
+        pack_bits(
+            &mut self.out,
+            &values[..(count % cycle) as usize],
+            self.width,
+        );
     }
 
     /// The encoded bytes.
@@ -134,9 +251,11 @@ impl Hybrid {
 }
 
 /// Compresses page bodies with the output's codec.
-fn compress(codec: Compression, raw: &[u8]) -> Vec<u8> {
+pub(crate) fn compress(codec: Compression, raw: &[u8]) -> Vec<u8> {
     match codec {
-        Compression::Zstd => zstd::bulk::compress(raw, 1).expect("in-memory zstd cannot fail"),
+        Compression::Zstd => {
+            zstd::bulk::compress(raw, ZSTD_LEVEL).expect("in-memory zstd cannot fail")
+        }
         Compression::Snappy => snap::raw::Encoder::new()
             .compress_vec(raw)
             .expect("in-memory snappy cannot fail"),
@@ -149,7 +268,7 @@ fn compress(codec: Compression, raw: &[u8]) -> Vec<u8> {
 pub fn parquet_codec(codec: Compression) -> Codec {
     match codec {
         Compression::Zstd => {
-            Codec::ZSTD(parquet::basic::ZstdLevel::try_new(1).expect("level 1 is valid"))
+            Codec::ZSTD(parquet::basic::ZstdLevel::try_new(ZSTD_LEVEL).expect("a valid zstd level"))
         }
         Compression::Snappy => Codec::SNAPPY,
         Compression::Lz4 => Codec::LZ4_RAW,
@@ -239,7 +358,7 @@ impl ChunkBuilder {
             .build()
             .expect("complete column metadata");
         EncodedChunk {
-            bytes,
+            bytes: Pieces::new(vec![bytes]),
             close: ColumnCloseResult {
                 bytes_written: compressed,
                 rows_written: rows,
@@ -255,16 +374,22 @@ impl ChunkBuilder {
 /// Float statistics as the stock writer makes them for the file's
 /// IEEE 754 total column order: exact min and max of the non-null values
 /// (`min`/`max` are folded with [`total_min`]/[`total_max`], so -0.0 and +0.0
-/// stay distinct), no NaN (NaN is null here), and the deprecated fields only
-/// where the column's sort order is signed.
-fn float_statistics(descr: &ColumnDescPtr, min: f64, max: f64, nulls: u64) -> Statistics {
-    let (min, max) = if min.total_cmp(&max).is_le() {
-        (Some(min), Some(max))
+/// stay distinct), a NaN count of 0 (NaN is null here) except in an all-null
+/// chunk, which has none, and the deprecated fields only where the column's
+/// sort order is signed.
+pub(crate) fn float_statistics(
+    descr: &ColumnDescPtr,
+    min: f64,
+    max: f64,
+    nulls: u64,
+) -> Statistics {
+    let (min, max, nans) = if min.total_cmp(&max).is_le() {
+        (Some(min), Some(max), Some(0))
     } else {
-        (None, None) // all null
+        (None, None, None) // all null
     };
     ValueStatistics::<f64>::new(min, max, None, Some(nulls), false)
-        .with_nan_count(Some(0))
+        .with_nan_count(nans)
         .with_backwards_compatible_min_max(descr.sort_order().is_signed())
         .into()
 }
@@ -432,8 +557,8 @@ pub fn encode_cyclic(
     let nw = axis.len() as u64;
     let j0 = start % nw;
     let used = rows.min(nw);
-    // Dictionary slot of axis index j: the order of first use, from j0.
-    let slot = |j: u64| ((j + nw - j0) % nw) as u32;
+    // Dictionary slot s holds axis index (j0 + s) mod nw (the order of
+    // first use), so row i of the chunk has slot i mod nw.
     let mut dict = Vec::with_capacity(used as usize * 8);
     let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
     for s in 0..used {
@@ -448,8 +573,7 @@ pub fn encode_cyclic(
     if used == 1 {
         indices.run(0, rows);
     } else {
-        let codes: Vec<u32> = (0..rows).map(|i| slot((j0 + i) % nw)).collect();
-        indices.bit_packed(&codes);
+        indices.bit_packed_cyclic(nw, rows);
     }
     page.extend_from_slice(&indices.finish());
     let statistics = float_statistics(&descr, min, max, 0);
@@ -490,6 +614,31 @@ mod tests {
         let mut h = Hybrid::new(1);
         h.bit_packed(&[1, 1, 1]);
         assert_eq!(h.finish(), [3, 0b0000_0111]);
+    }
+
+    #[test]
+    fn cyclic_bit_packing_equals_packing_every_value() {
+        for (period, count) in [
+            (250u64, 10_000u64),
+            (3, 8),
+            (3, 25),
+            (7, 1000),
+            (8, 64),
+            (1000, 999),
+            (12, 97),
+        ] {
+            let width = bit_width(period - 1);
+            let values: Vec<u32> = (0..count).map(|i| (i % period) as u32).collect();
+            let mut plain = Hybrid::new(width);
+            plain.bit_packed(&values);
+            let mut cyclic = Hybrid::new(width);
+            cyclic.bit_packed_cyclic(period, count);
+            assert_eq!(
+                cyclic.finish(),
+                plain.finish(),
+                "period {period}, {count} values"
+            );
+        }
     }
 
     #[test]

@@ -18,6 +18,7 @@ pub mod encode;
 pub mod error;
 pub mod grid;
 pub mod kernel;
+pub mod pages;
 pub mod physics;
 pub mod sink;
 pub mod sweep;
@@ -88,12 +89,17 @@ pub fn run(
     }
     let mut sink = sink::ParquetSink::create(&path, grid).map_err(|e| sink_error(&path, e))?;
     let mut done = 0;
-    sweep::run(grid, |chunk| {
-        sink.write(chunk)?;
-        done += chunk.len() as u64;
-        progress(done);
-        Ok(())
-    })
+    let pages = sink::PageEncoder::new(grid);
+    sweep::run_staged(
+        grid,
+        |chunk, p| pages.encode(chunk, p),
+        |chunk, p| {
+            sink.write(chunk, p)?;
+            done += chunk.len() as u64;
+            progress(done);
+            Ok(())
+        },
+    )
     .map_err(|e| sink_error(&path, e))?;
     let path = sink.finish().map_err(|e| sink_error(&path, e))?;
     let trajectory = match (&grid.trajectory, traj_path) {

@@ -3,10 +3,10 @@
 //! Each column of the schema has a [`Plan`]. Columns whose structure the sweep
 //! knows (`point`, the parameters, the `system` metrics: constant along wf;
 //! `wf`: cyclic) are accumulated as runs and encoded directly by
-//! [`crate::encode`] when the row group closes. Per-row metrics go through the
-//! `parquet` crate's Arrow column writers, one per column, encoded in parallel
-//! as each chunk arrives. Memory therefore depends on the row-group size, not
-//! on the number of rows.
+//! [`crate::encode`] when the row group closes. Per-row metrics arrive as
+//! pages already encoded by the worker that computed the chunk
+//! ([`PageEncoder`], [`crate::pages`]); the sink only collects them. Memory
+//! therefore depends on the row-group size, not on the number of rows.
 //!
 //! The file is written under a hidden temporary name (`.name.pid.tmp`) in the
 //! target directory, flushed, fsynced, renamed over the final name and the
@@ -27,10 +27,7 @@ use arrow_array::{
 use arrow_buffer::{BooleanBuffer, NullBuffer, ScalarBuffer};
 use arrow_schema::{DataType, Field, Schema, SchemaRef};
 use parquet::arrow::ArrowWriter;
-use parquet::arrow::arrow_writer::{
-    ArrowColumnChunk, ArrowColumnWriter, ArrowRowGroupWriterFactory, ArrowWriterOptions,
-    compute_leaves,
-};
+use parquet::arrow::arrow_writer::ArrowWriterOptions;
 use parquet::basic::Encoding;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::{WriterProperties, WriterVersion};
@@ -40,8 +37,9 @@ use rayon::prelude::*;
 
 use crate::columns::{self, Kind, METRICS, MetricSpec};
 use crate::encode::{self, EncodedChunk};
-use crate::grid::Grid;
+use crate::grid::{Compression, Grid};
 use crate::kernel::{Chunk, Rows};
+use crate::pages::{FloatColumn, FloatPage, encode_float_page};
 use crate::physics::sdof::DampingClass;
 
 /// Key of the grid file's text in the Parquet key-value metadata.
@@ -141,19 +139,6 @@ fn float_array(spec: &MetricSpec, values: Vec<f64>) -> ArrayRef {
     Arc::new(Float64Array::new(ScalarBuffer::from(values), nulls))
 }
 
-/// Takes the `Vec` back out of an array built by [`float_array`] once no one
-/// else holds it, so the kernel can reuse the allocation.
-fn reclaim(array: ArrayRef) -> Option<Vec<f64>> {
-    let buffer = array
-        .as_any()
-        .downcast_ref::<Float64Array>()?
-        .values()
-        .inner()
-        .clone();
-    drop(array); // the buffer is now its only owner, unless a writer kept a reference
-    buffer.into_vec::<f64>().ok()
-}
-
 /// Writes rows into an in-memory Parquet file with the grid's schema and
 /// properties through the stock Arrow writer alone: the reference that the
 /// streamed file's direct encodings are tested against.
@@ -184,8 +169,8 @@ enum Plan {
     RunMetric(MetricSpec),
     /// `damping_class`: encoded from runs.
     Class,
-    /// A per-row metric: the stock Arrow column writer at this leaf index.
-    RowMetric(MetricSpec, usize),
+    /// A per-row metric: the pages the workers encoded.
+    RowMetric,
 }
 
 /// The runs of the open row group, for the directly encoded columns.
@@ -311,53 +296,33 @@ pub(crate) fn write_err(e: impl std::fmt::Display) -> SinkError {
     SinkError::Write(e.to_string())
 }
 
-/// One encoded column of a closing row group.
-enum Encoded {
-    Stock(ArrowColumnChunk),
-    Direct(EncodedChunk),
-}
-
-/// Encodes column `leaf` of a closing row group: directly from the runs, or by
-/// closing its stock writer.
+/// Encodes column `leaf` of a closing row group: directly from the runs, or
+/// by closing its pages.
 fn encode(
     grid: &Grid,
     runs: &GroupRuns,
     descr: ColumnDescPtr,
     plan: Plan,
-    stock: &mut Option<ArrowColumnWriter>,
-) -> Result<Encoded, SinkError> {
+    pages: &mut Option<&mut FloatColumn>,
+) -> EncodedChunk {
     let codec = grid.compression;
     let floats = |values: &[f64], nullable| {
         encode::encode_float_runs(descr.clone(), codec, values, &runs.run_len, nullable)
     };
-    Ok(match plan {
-        Plan::Point => Encoded::Direct(encode::encode_points(descr, codec, runs.start, runs.rows)),
-        Plan::Param(i) => Encoded::Direct(floats(&runs.params[i], false)),
-        Plan::Wf => Encoded::Direct(encode::encode_cyclic(
-            descr,
-            codec,
-            &grid.axes[6],
-            runs.start,
-            runs.rows,
-        )),
-        Plan::RunMetric(s) => Encoded::Direct(floats(&runs.metrics[s.metric as usize], s.nullable)),
+    match plan {
+        Plan::Point => encode::encode_points(descr, codec, runs.start, runs.rows),
+        Plan::Param(i) => floats(&runs.params[i], false),
+        Plan::Wf => encode::encode_cyclic(descr, codec, &grid.axes[6], runs.start, runs.rows),
+        Plan::RunMetric(s) => floats(&runs.metrics[s.metric as usize], s.nullable),
         Plan::Class => {
             let names: Vec<&str> = DampingClass::ALL.iter().map(|c| c.name()).collect();
-            Encoded::Direct(encode::encode_category_runs(
-                descr,
-                codec,
-                &names,
-                &runs.class,
-                &runs.run_len,
-            ))
+            encode::encode_category_runs(descr, codec, &names, &runs.class, &runs.run_len)
         }
-        Plan::RowMetric(..) => {
-            let w = stock
-                .take()
-                .expect("a stock writer for every per-row column");
-            Encoded::Stock(w.close().map_err(write_err)?)
-        }
-    })
+        Plan::RowMetric => pages
+            .take()
+            .expect("pages for every per-row column")
+            .finish(descr, codec),
+    }
 }
 
 type FileWriter = SerializedFileWriter<BufWriter<File>>;
@@ -367,22 +332,18 @@ type FileWriter = SerializedFileWriter<BufWriter<File>>;
 /// with encoding the next row group. The channel
 /// holds one row group: encoding waits when the disk falls behind.
 struct FileThread {
-    sender: Option<mpsc::SyncSender<Vec<Encoded>>>,
+    sender: Option<mpsc::SyncSender<Vec<EncodedChunk>>>,
     handle: Option<std::thread::JoinHandle<Result<FileWriter, SinkError>>>,
 }
 
 impl FileThread {
     fn spawn(mut writer: FileWriter) -> Self {
-        let (sender, receiver) = mpsc::sync_channel::<Vec<Encoded>>(0);
+        let (sender, receiver) = mpsc::sync_channel::<Vec<EncodedChunk>>(0);
         let handle = std::thread::spawn(move || {
             for group in receiver {
                 let mut rg = writer.next_row_group().map_err(write_err)?;
                 for e in group {
-                    match e {
-                        Encoded::Stock(chunk) => chunk.append_to_row_group(&mut rg),
-                        Encoded::Direct(d) => rg.append_column(&d.bytes, d.close),
-                    }
-                    .map_err(write_err)?;
+                    rg.append_column(&e.bytes, e.close).map_err(write_err)?;
                 }
                 rg.close().map_err(write_err)?;
                 // Write back as we go, so the fsync before the rename finds
@@ -400,7 +361,7 @@ impl FileThread {
     }
 
     /// Queues a row group; if the thread has stopped on an error, returns it.
-    fn send(&mut self, group: Vec<Encoded>) -> Result<(), SinkError> {
+    fn send(&mut self, group: Vec<EncodedChunk>) -> Result<(), SinkError> {
         let sender = self.sender.as_ref().expect("open until close");
         if sender.send(group).is_err() {
             return Err(self
@@ -433,17 +394,46 @@ impl Drop for FileThread {
     }
 }
 
+/// Encodes a chunk's per-row metrics into pages, one per column: the part of
+/// the sink that runs on the workers ([`crate::sweep::run_staged`]).
+#[derive(Clone, Debug)]
+pub struct PageEncoder {
+    codec: Compression,
+    columns: Vec<MetricSpec>,
+}
+
+impl PageEncoder {
+    /// The encoder for the per-row metrics of `grid`, in schema order.
+    pub fn new(grid: &Grid) -> Self {
+        PageEncoder {
+            codec: grid.compression,
+            columns: columns::selected_metrics(grid.model, &grid.groups)
+                .into_iter()
+                .filter(|s| !s.constant_along_wf())
+                .collect(),
+        }
+    }
+
+    /// Replaces `pages` with one page per per-row column of `chunk`.
+    pub fn encode(&self, chunk: &Chunk, pages: &mut Vec<FloatPage>) {
+        pages.clear();
+        pages.extend(
+            self.columns.iter().map(|s| {
+                encode_float_page(self.codec, &chunk.metrics[s.metric as usize], s.nullable)
+            }),
+        );
+    }
+}
+
 /// Streams chunks into a Parquet file.
 pub struct ParquetSink<'g> {
     grid: &'g Grid,
     temp: TempFile,
-    schema: SchemaRef,
     plans: Vec<Plan>,
     descrs: Vec<ColumnDescPtr>,
     file: FileThread,
-    factory: ArrowRowGroupWriterFactory,
-    open: Option<Vec<ArrowColumnWriter>>,
     runs: GroupRuns,
+    columns: Vec<FloatColumn>,
     row_groups: usize,
 }
 
@@ -457,82 +447,49 @@ impl<'g> ParquetSink<'g> {
         let buf = BufWriter::with_capacity(1 << 20, file);
         let arrow =
             ArrowWriter::try_new_with_options(buf, schema.clone(), options).map_err(write_err)?;
-        let (writer, factory) = arrow.into_serialized_writer().map_err(write_err)?;
+        let (writer, _) = arrow.into_serialized_writer().map_err(write_err)?;
         let descrs = (0..schema.fields().len())
             .map(|i| writer.schema_descr().column(i))
             .collect();
         let mut plans = vec![Plan::Point];
         plans.extend((0..6).map(Plan::Param));
         plans.push(Plan::Wf);
+        let mut per_row = 0;
         for s in columns::selected_metrics(grid.model, &grid.groups) {
-            let leaf = plans.len();
             plans.push(match (s.kind, s.constant_along_wf()) {
                 (Kind::Category, _) => Plan::Class,
                 (_, true) => Plan::RunMetric(s),
-                (_, false) => Plan::RowMetric(s, leaf),
+                (_, false) => {
+                    per_row += 1;
+                    Plan::RowMetric
+                }
             });
         }
         Ok(ParquetSink {
             grid,
             temp,
-            schema,
             plans,
             descrs,
             file: FileThread::spawn(writer),
-            factory,
-            open: None,
             runs: GroupRuns::default(),
+            columns: (0..per_row).map(|_| FloatColumn::default()).collect(),
             row_groups: 0,
         })
     }
 
-    /// Encodes `chunk` into the open row group, and flushes the row group when
-    /// it is full. Chunks must not straddle row groups (the sweep cuts them at
-    /// multiples of `row_group_rows`). The chunk's per-row buffers are handed
-    /// back for reuse.
-    pub fn write(&mut self, chunk: &mut Chunk) -> Result<(), SinkError> {
-        if self.open.is_none() {
-            let writers = self
-                .factory
-                .create_column_writers(self.row_groups)
-                .map_err(write_err)?;
-            self.open = Some(writers);
-        }
+    /// Adds `chunk`, whose per-row pages [`PageEncoder::encode`] made, to the
+    /// open row group, and flushes the row group when it is full. Chunks must
+    /// not straddle row groups (the sweep cuts them at multiples of
+    /// `row_group_rows`).
+    pub fn write(&mut self, chunk: &Chunk, pages: &mut Vec<FloatPage>) -> Result<(), SinkError> {
+        assert_eq!(
+            pages.len(),
+            self.columns.len(),
+            "one page per per-row column"
+        );
         self.runs.push(chunk);
-        let rows: Vec<(MetricSpec, usize)> = self
-            .plans
-            .iter()
-            .filter_map(|p| match *p {
-                Plan::RowMetric(s, leaf) => Some((s, leaf)),
-                _ => None,
-            })
-            .collect();
-        let arrays: Vec<ArrayRef> = rows
-            .iter()
-            .map(|(s, _)| float_array(s, std::mem::take(&mut chunk.metrics[s.metric as usize])))
-            .collect();
-        let writers = self.open.as_mut().expect("opened above");
-        let mut targets: Vec<&mut ArrowColumnWriter> = writers
-            .iter_mut()
-            .enumerate()
-            .filter(|(i, _)| rows.iter().any(|(_, leaf)| leaf == i))
-            .map(|(_, w)| w)
-            .collect();
-        targets
-            .par_iter_mut()
-            .zip(arrays.par_iter())
-            .zip(rows.par_iter())
-            .try_for_each(|((w, array), (_, leaf))| {
-                for leaf_col in compute_leaves(self.schema.field(*leaf), array)? {
-                    w.write(&leaf_col)?;
-                }
-                Ok::<_, parquet::errors::ParquetError>(())
-            })
-            .map_err(write_err)?;
-        for ((s, _), array) in rows.iter().zip(arrays) {
-            if let Some(v) = reclaim(array) {
-                chunk.metrics[s.metric as usize] = v;
-            }
+        for (column, page) in self.columns.iter_mut().zip(pages.drain(..)) {
+            column.push(page);
         }
         if self.runs.rows >= self.grid.row_group_rows as u64 {
             self.flush_row_group()?;
@@ -541,21 +498,26 @@ impl<'g> ParquetSink<'g> {
     }
 
     fn flush_row_group(&mut self) -> Result<(), SinkError> {
-        let Some(writers) = self.open.take() else {
-            return Ok(());
-        };
         if self.runs.rows == 0 {
             return Ok(());
         }
-        let mut stock: Vec<Option<ArrowColumnWriter>> = writers.into_iter().map(Some).collect();
+        let mut columns = self.columns.iter_mut();
+        let mut slots: Vec<Option<&mut FloatColumn>> = self
+            .plans
+            .iter()
+            .map(|plan| match plan {
+                Plan::RowMetric => columns.next(),
+                _ => None,
+            })
+            .collect();
         let (grid, runs, descrs) = (self.grid, &self.runs, &self.descrs);
         let encoded = self
             .plans
             .par_iter()
-            .zip(stock.par_iter_mut())
+            .zip(slots.par_iter_mut())
             .zip(descrs.par_iter())
-            .map(|((plan, w), descr)| encode(grid, runs, descr.clone(), *plan, w))
-            .collect::<Result<Vec<_>, _>>()?;
+            .map(|((plan, pages), descr)| encode(grid, runs, descr.clone(), *plan, pages))
+            .collect();
         self.file.send(encoded)?;
         self.row_groups += 1;
         self.runs.clear();
@@ -569,22 +531,5 @@ impl<'g> ParquetSink<'g> {
         let buf = self.file.close()?.into_inner().map_err(write_err)?;
         let file = buf.into_inner().map_err(|e| write_err(e.into_error()))?;
         self.temp.commit(file)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn reclaimed_buffers_are_the_same_allocation() {
-        let v = vec![1.0, 2.0, 3.0];
-        let ptr = v.as_ptr();
-        let spec =
-            &columns::selected_metrics(crate::grid::Model::Mechanical, &[columns::Group::Response])
-                [0];
-        let back = reclaim(float_array(spec, v)).unwrap();
-        assert_eq!(back.as_ptr(), ptr);
-        assert_eq!(back, [1.0, 2.0, 3.0]);
     }
 }

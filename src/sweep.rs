@@ -61,22 +61,35 @@ pub fn run<E: Send>(
     grid: &Grid,
     mut consume: impl FnMut(&mut Chunk) -> Result<(), E> + Send,
 ) -> Result<(), E> {
+    run_staged(grid, |_, _: &mut ()| {}, |chunk, _| consume(chunk))
+}
+
+/// [`run`] with a `stage` that runs on the worker right after each chunk is
+/// computed, in parallel like the kernel, while the chunk is still in cache:
+/// its output `S` (a buffer reused from window to window) is handed to
+/// `consume` with the chunk. The sink encodes its per-row pages there.
+pub fn run_staged<S: Default + Send, E: Send>(
+    grid: &Grid,
+    stage: impl Fn(&Chunk, &mut S) + Sync,
+    mut consume: impl FnMut(&mut Chunk, &mut S) -> Result<(), E> + Send,
+) -> Result<(), E> {
     let kernel = Kernel::new(grid);
     let mut chunks = Chunks::new(grid.rows, grid.row_group_rows, CHUNK_ROWS);
     let window = 2 * rayon::current_num_threads();
-    let compute = |ranges: Vec<Range<u64>>, bufs: &mut Vec<Chunk>| {
-        bufs.resize_with(window, Chunk::default);
+    let compute = |ranges: Vec<Range<u64>>, bufs: &mut Vec<(Chunk, S)>| {
+        bufs.resize_with(window, Default::default);
         bufs.truncate(ranges.len());
-        bufs.par_iter_mut()
-            .zip(ranges)
-            .for_each(|(buf, r)| kernel.evaluate_into(r.start, r.end, buf));
+        bufs.par_iter_mut().zip(ranges).for_each(|((buf, s), r)| {
+            kernel.evaluate_into(r.start, r.end, buf);
+            stage(buf, s);
+        });
     };
     let (mut ready, mut spare) = (Vec::new(), Vec::new());
     compute(chunks.by_ref().take(window).collect(), &mut ready);
     while !ready.is_empty() {
         let upcoming: Vec<_> = chunks.by_ref().take(window).collect();
         let (done, ()) = rayon::join(
-            || ready.iter_mut().try_for_each(&mut consume),
+            || ready.iter_mut().try_for_each(|(c, s)| consume(c, s)),
             || compute(upcoming, &mut spare),
         );
         done?;

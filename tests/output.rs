@@ -1,6 +1,8 @@
 //! The Parquet output: an in-memory write→read round trip, the streamed file
 //! (row groups, metadata, units, nulls), and identical bytes for any thread count.
 
+mod common;
+
 use arrow_array::RecordBatch;
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int8Type, UInt64Type};
@@ -168,34 +170,54 @@ fn run_to_file(g: &Grid, threads: usize, dir: &std::path::Path, name: &str) -> V
 
 #[test]
 fn streamed_file_has_row_groups_and_is_identical_for_any_thread_count() {
-    let dir = tempfile::tempdir().unwrap();
     // Enough rows for several windows of chunks and several row groups.
-    let text = "[parameters]\nm = { start = 0.5, stop = 2.0, num = 7 }\nk = [1.0, 3.0]\n\
-                c = { start = 0.0, stop = 3.0, num = 31 }\nwf = { start = 0.0, stop = 3.0, num = 997 }\n\
-                [output]\nrow_group_rows = 50000\n";
+    check_streamed(
+        "[parameters]\nm = { start = 0.5, stop = 2.0, num = 7 }\nk = [1.0, 3.0]\n\
+         c = { start = 0.0, stop = 3.0, num = 31 }\nwf = { start = 0.0, stop = 3.0, num = 997 }\n\
+         [output]\nrow_group_rows = 50000\n",
+        50_000,
+    );
+}
+
+#[test]
+fn streamed_per_row_nulls_match_the_stock_writer() {
+    // settling_time is per row and null when undamped (c = 0): pages mixing
+    // nulls and values, two pages in the row group.
+    let read = check_streamed(
+        "[parameters]\nm = [1.0, 2.0]\nk = [1.0, 4.0]\nc = [0.0, 0.5, 3.0]\n\
+         wf = { start = 0.0, stop = 3.0, num = 3001 }\n\
+         [metrics]\ngroups = [\"system\", \"response\", \"transient\"]\nhorizon = 5.0\n\
+         [output]\nrow_group_rows = 40000\n",
+        40_000,
+    );
+    let (settling, c) = (f64s(&read, "settling_time"), f64s(&read, "c"));
+    let nulls = settling.iter().filter(|v| v.is_none()).count();
+    assert!(nulls > settling.len() / 4, "{nulls} nulls");
+    for (s, c) in settling.iter().zip(&c) {
+        assert!(s.is_some() || *c == Some(0.0), "null only when undamped");
+    }
+}
+
+/// Runs `text` into files with 1 and 2 threads and checks them against each
+/// other and against the stock writer's file of the same rows.
+fn check_streamed(text: &str, row_group_rows: u64) -> Vec<RecordBatch> {
+    let dir = tempfile::tempdir().unwrap();
     let g = parse(text, "t", Limits::default()).unwrap();
     let one = run_to_file(&g, 1, dir.path(), "one.parquet");
     let two = run_to_file(&g, 2, dir.path(), "two.parquet");
     assert!(one == two, "1 and 2 threads wrote different bytes");
     let (read, meta) = read_all(one);
-    assert_eq!(meta.num_row_groups(), g.rows.div_ceil(50_000) as usize);
+    assert_eq!(
+        meta.num_row_groups(),
+        g.rows.div_ceil(row_group_rows) as usize
+    );
     let n: usize = read.iter().map(|b| b.num_rows()).sum();
     assert_eq!(n as u64, g.rows);
     // Every column of the streamed file (direct encodings for the run, point
     // and wf columns) reads back equal to the stock writer's file of the same rows.
     let (reference, ref_meta) = read_all(stock_file(&g));
     // Statistics too are the stock writer's (same order, NaN count, ±0 rules).
-    assert_eq!(meta.num_row_groups(), ref_meta.num_row_groups());
-    for (rg, ref_rg) in meta.row_groups().iter().zip(ref_meta.row_groups()) {
-        for (col, ref_col) in rg.columns().iter().zip(ref_rg.columns()) {
-            assert_eq!(
-                col.statistics(),
-                ref_col.statistics(),
-                "{}",
-                col.column_path()
-            );
-        }
-    }
+    common::assert_same_statistics(&meta, &ref_meta);
     let concat =
         |b: &[RecordBatch]| arrow_select::concat::concat_batches(&b[0].schema(), b).unwrap();
     let (got, want) = (concat(&read), concat(&reference));
@@ -226,4 +248,5 @@ fn streamed_file_has_row_groups_and_is_identical_for_any_thread_count() {
         .map(|e| e.unwrap().file_name())
         .collect();
     assert_eq!(names.len(), 2, "{names:?}");
+    read
 }

@@ -1,0 +1,408 @@
+//! Per-row float columns as `BYTE_STREAM_SPLIT` data pages, encoded where the
+//! chunk was computed.
+//!
+//! Every per-row metric of a chunk becomes one data page: the values split
+//! into their eight byte streams (so that zstd finds the shared sign and
+//! exponent bytes), compressed, behind its page header. The worker that
+//! computed the chunk encodes its pages while the values are still in cache;
+//! the sink only collects the pages of a row group and writes the column
+//! chunk's metadata, statistics and page index ([`FloatColumn::finish`]).
+//!
+//! Statistics are those of the stock writer for the file's IEEE 754 total
+//! column order (exact min and max of the non-null values, -0.0 < +0.0, NaN
+//! is null in nullable columns and never occurs in the others).
+
+use std::cell::RefCell;
+
+use bytes::Bytes;
+use parquet::basic::{BoundaryOrder, Encoding, Type};
+use parquet::column::page::{CompressedPage, Page, PageWriter};
+use parquet::column::writer::ColumnCloseResult;
+use parquet::file::metadata::{ColumnChunkMetaData, ColumnIndexBuilder, OffsetIndexBuilder};
+use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
+use parquet::schema::types::ColumnDescPtr;
+
+use crate::encode::{self, EncodedChunk, Hybrid, Pieces};
+use crate::grid::Compression;
+
+/// One encoded data page of a per-row float column.
+#[derive(Clone, Debug)]
+pub struct FloatPage {
+    /// Page header.
+    header: Bytes,
+    /// Compressed body.
+    body: Bytes,
+    /// Page header and uncompressed body, in bytes.
+    uncompressed: usize,
+    /// Rows (levels) in the page.
+    rows: u64,
+    /// Null rows in the page.
+    nulls: u64,
+    /// Total-order keys ([`key`]) of the smallest and largest non-null value;
+    /// `min > max` when every row is null.
+    min: i64,
+    max: i64,
+}
+
+/// The integer whose signed order is the IEEE 754 total order of `x`
+/// (`f64::total_cmp`), so that min and max vectorize as integer operations.
+fn key(x: f64) -> i64 {
+    let b = x.to_bits() as i64;
+    b ^ ((((b >> 63) as u64) >> 1) as i64)
+}
+
+/// The inverse of [`key`].
+fn unkey(k: i64) -> f64 {
+    f64::from_bits((k ^ ((((k >> 63) as u64) >> 1) as i64)) as u64)
+}
+
+/// Writes `values` as eight byte streams into `out` (`out.len() == 8 *
+/// values.len()`: byte `j` of value `i` at `j * n + i`) and returns the
+/// [`key`]s of the smallest and largest value (`i64::MAX, i64::MIN` when
+/// there are none).
+fn split_streams(values: &[f64], out: &mut [u8]) -> (i64, i64) {
+    assert_eq!(out.len(), 8 * values.len());
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512vbmi") {
+        // SAFETY: the CPU has the features the function is compiled for.
+        return unsafe { split_streams_avx512(values, out) };
+    }
+    split_streams_from(values, out, 0)
+}
+
+/// [`split_streams`] for the values from index `from` on, portably: one pass
+/// per stream, a shift and a narrowing store, which the compiler vectorizes.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512bw+avx512vl", "x86_64+avx2"))]
+fn split_streams_from(values: &[f64], out: &mut [u8], from: usize) -> (i64, i64) {
+    let n = values.len();
+    let (mut lo, mut hi) = (i64::MAX, i64::MIN);
+    for &v in &values[from..] {
+        let k = key(v);
+        lo = lo.min(k);
+        hi = hi.max(k);
+    }
+    if n == 0 {
+        return (lo, hi);
+    }
+    for (j, stream) in out.chunks_exact_mut(n).enumerate() {
+        for (byte, v) in stream[from..].iter_mut().zip(&values[from..]) {
+            *byte = (v.to_bits() >> (8 * j)) as u8;
+        }
+    }
+    (lo, hi)
+}
+
+/// [`split_streams`] 64 values at a time with AVX-512: each register of 8
+/// values has its bytes regrouped (`vpermb`) so that qword `j` holds byte `j`
+/// of the 8 values; an 8 × 8 qword transpose of the 8 registers then gives
+/// each stream 64 contiguous bytes. The input is read once.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512bw,avx512vbmi")]
+unsafe fn split_streams_avx512(values: &[f64], out: &mut [u8]) -> (i64, i64) {
+    use std::arch::x86_64::*;
+    let n = values.len();
+    let blocks = n / 64;
+    // Output byte 8j + i takes input byte 8i + j.
+    let regroup = _mm512_set_epi8(
+        63, 55, 47, 39, 31, 23, 15, 7, 62, 54, 46, 38, 30, 22, 14, 6, 61, 53, 45, 37, 29, 21, 13,
+        5, 60, 52, 44, 36, 28, 20, 12, 4, 59, 51, 43, 35, 27, 19, 11, 3, 58, 50, 42, 34, 26, 18,
+        10, 2, 57, 49, 41, 33, 25, 17, 9, 1, 56, 48, 40, 32, 24, 16, 8, 0,
+    );
+    let pairs_lo = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
+    let pairs_hi = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+    let halves_lo = _mm512_set_epi64(11, 10, 9, 8, 3, 2, 1, 0);
+    let halves_hi = _mm512_set_epi64(15, 14, 13, 12, 7, 6, 5, 4);
+    let (mut lo, mut hi) = (_mm512_set1_epi64(i64::MAX), _mm512_set1_epi64(i64::MIN));
+    let src = values.as_ptr() as *const __m512i;
+    let dst = out.as_mut_ptr();
+    for b in 0..blocks {
+        let mut m = [_mm512_setzero_si512(); 8];
+        for (r, reg) in m.iter_mut().enumerate() {
+            // SAFETY: value 64b + 8r + 7 < n.
+            let x = unsafe { _mm512_loadu_si512(src.add(8 * b + r)) };
+            let k = _mm512_xor_si512(x, _mm512_srli_epi64::<1>(_mm512_srai_epi64::<63>(x)));
+            lo = _mm512_min_epi64(lo, k);
+            hi = _mm512_max_epi64(hi, k);
+            *reg = _mm512_permutexvar_epi8(regroup, x);
+        }
+        // m[r] qword c = byte c of values 64b + 8r .. +8. Transpose.
+        let a: [__m512i; 8] = std::array::from_fn(|r| {
+            let (even, odd) = (m[r & !1], m[r | 1]);
+            if r % 2 == 0 {
+                _mm512_unpacklo_epi64(even, odd)
+            } else {
+                _mm512_unpackhi_epi64(even, odd)
+            }
+        });
+        let bq: [__m512i; 8] = std::array::from_fn(|r| {
+            let (x, y) = (a[r & !2], a[r | 2]);
+            let idx = if r & 2 == 0 { pairs_lo } else { pairs_hi };
+            _mm512_permutex2var_epi64(x, idx, y)
+        });
+        for c in 0..8 {
+            let (x, y) = (bq[c & 3], bq[(c & 3) | 4]);
+            let idx = if c < 4 { halves_lo } else { halves_hi };
+            let stream = _mm512_permutex2var_epi64(x, idx, y);
+            // SAFETY: stream c spans out[c n .. (c + 1) n] and 64b + 63 < n.
+            unsafe { _mm512_storeu_si512(dst.add(c * n + 64 * b) as *mut __m512i, stream) };
+        }
+    }
+    let (tail_lo, tail_hi) = split_streams_from(values, out, 64 * blocks);
+    (
+        _mm512_reduce_min_epi64(lo).min(tail_lo),
+        _mm512_reduce_max_epi64(hi).max(tail_hi),
+    )
+}
+
+/// Per-thread buffers reused from page to page.
+#[derive(Default)]
+struct Scratch {
+    raw: Vec<u8>,
+    kept: Vec<f64>,
+    zstd: Option<zstd::bulk::Compressor<'static>>,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+/// Encodes `values` as one `BYTE_STREAM_SPLIT` data page (format v1) with the
+/// output's codec. With `nullable`, NaN values are nulls: the page starts with
+/// their RLE definition levels and holds only the other values.
+pub fn encode_float_page(codec: Compression, values: &[f64], nullable: bool) -> FloatPage {
+    SCRATCH.with(|s| {
+        let s = &mut *s.borrow_mut();
+        let Scratch { raw, kept, zstd } = s;
+        raw.clear();
+        let mut present = values;
+        let mut nulls = 0;
+        if nullable {
+            let mut levels = Hybrid::new(1);
+            let mut run = (true, 0u64);
+            kept.clear();
+            for &v in values {
+                let valid = !v.is_nan();
+                if valid {
+                    kept.push(v);
+                }
+                if valid == run.0 {
+                    run.1 += 1;
+                } else {
+                    levels.run(u32::from(run.0), run.1);
+                    run = (valid, 1);
+                }
+            }
+            levels.run(u32::from(run.0), run.1);
+            let levels = levels.finish();
+            raw.extend_from_slice(&(levels.len() as u32).to_le_bytes());
+            raw.extend_from_slice(&levels);
+            nulls = (values.len() - kept.len()) as u64;
+            present = kept;
+        }
+        let at = raw.len();
+        raw.resize(at + 8 * present.len(), 0);
+        let (min, max) = split_streams(present, &mut raw[at..]);
+        let body = match codec {
+            Compression::Zstd => {
+                let z = zstd.get_or_insert_with(|| {
+                    zstd::bulk::Compressor::new(encode::ZSTD_LEVEL).expect("zstd level is valid")
+                });
+                z.compress(raw).expect("in-memory zstd cannot fail")
+            }
+            other => encode::compress(other, raw),
+        };
+        let body = Bytes::from(body);
+        let page = Page::DataPage {
+            buf: body.clone(),
+            num_values: values.len() as u32,
+            encoding: Encoding::BYTE_STREAM_SPLIT,
+            def_level_encoding: Encoding::RLE,
+            rep_level_encoding: Encoding::RLE,
+            statistics: None,
+        };
+        let mut out = TrackedWrite::new(HeaderOnly {
+            header: Vec::with_capacity(64),
+            body: &body,
+            body_seen: false,
+        });
+        let spec = SerializedPageWriter::new(&mut out)
+            .write_page(CompressedPage::new(page, raw.len()))
+            .expect("writing to memory cannot fail");
+        let mut out = out.into_inner().expect("memory flush cannot fail");
+        // A small body reaches the writer buffered together with the header.
+        let header_len = spec.bytes_written as usize - body.len();
+        let copied = if out.body_seen { 0 } else { body.len() };
+        assert_eq!(out.header.len(), header_len + copied, "header, then body");
+        out.header.truncate(header_len);
+        FloatPage {
+            header: Bytes::from(out.header),
+            body,
+            uncompressed: spec.uncompressed_size,
+            rows: values.len() as u64,
+            nulls,
+            min,
+            max,
+        }
+    })
+}
+
+/// Where a page is written to keep only its header: the page writer writes
+/// the header, then the body; a body large enough to bypass the writer's
+/// buffer arrives in one call, recognised by its address and not copied (the
+/// page keeps the body buffer itself). A small one arrives copied after the
+/// header and is cut off.
+struct HeaderOnly<'a> {
+    header: Vec<u8>,
+    body: &'a [u8],
+    body_seen: bool,
+}
+
+impl std::io::Write for HeaderOnly<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if !self.body_seen && buf.as_ptr() == self.body.as_ptr() && buf.len() == self.body.len() {
+            self.body_seen = true;
+        } else {
+            self.header.extend_from_slice(buf);
+        }
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// The pages of one per-row float column in the open row group.
+#[derive(Debug, Default)]
+pub struct FloatColumn {
+    pages: Vec<FloatPage>,
+}
+
+impl FloatColumn {
+    /// Appends the next page (pages come in row order).
+    pub fn push(&mut self, page: FloatPage) {
+        self.pages.push(page);
+    }
+
+    /// The column chunk of the pages pushed so far, with its metadata,
+    /// statistics, column index and offset index; the column is left empty.
+    pub fn finish(&mut self, descr: ColumnDescPtr, codec: Compression) -> EncodedChunk {
+        let pages = std::mem::take(&mut self.pages);
+        let nullable = descr.max_def_level() > 0;
+        let mut offsets = OffsetIndexBuilder::new();
+        let mut index = ColumnIndexBuilder::new(Type::DOUBLE);
+        let (mut ascending, mut descending) = (true, true);
+        let mut last: Option<(i64, i64)> = None;
+        let (mut min, mut max) = (i64::MAX, i64::MIN);
+        let (mut rows, mut nulls, mut offset, mut uncompressed) = (0u64, 0u64, 0u64, 0usize);
+        for p in &pages {
+            offsets.append_row_count(p.rows as i64);
+            let size = p.header.len() + p.body.len();
+            offsets.append_offset_and_size(offset as i64, size as i32);
+            if p.min > p.max {
+                index.append(true, vec![], vec![], p.nulls as i64, Some(0));
+            } else {
+                if let Some((lo, hi)) = last {
+                    ascending &= lo <= p.min && hi <= p.max;
+                    descending &= lo >= p.min && hi >= p.max;
+                }
+                last = Some((p.min, p.max));
+                min = min.min(p.min);
+                max = max.max(p.max);
+                let bytes = |k: i64| unkey(k).to_le_bytes().to_vec();
+                index.append(false, bytes(p.min), bytes(p.max), p.nulls as i64, Some(0));
+            }
+            rows += p.rows;
+            nulls += p.nulls;
+            offset += size as u64;
+            uncompressed += p.uncompressed;
+        }
+        index.set_boundary_order(match (ascending, descending) {
+            (true, _) => BoundaryOrder::ASCENDING,
+            (false, true) => BoundaryOrder::DESCENDING,
+            (false, false) => BoundaryOrder::UNORDERED,
+        });
+        let mut encodings = vec![Encoding::BYTE_STREAM_SPLIT];
+        if nullable {
+            encodings.push(Encoding::RLE);
+        }
+        let statistics = encode::float_statistics(&descr, unkey(min), unkey(max), nulls);
+        let metadata = ColumnChunkMetaData::builder(descr)
+            .set_compression(encode::parquet_codec(codec))
+            .set_encodings(encodings)
+            .set_num_values(rows as i64)
+            .set_total_compressed_size(offset as i64)
+            .set_total_uncompressed_size(uncompressed as i64)
+            .set_data_page_offset(0)
+            .set_statistics(statistics)
+            .build()
+            .expect("complete column metadata");
+        EncodedChunk {
+            bytes: Pieces::new(pages.into_iter().flat_map(|p| [p.header, p.body]).collect()),
+            close: ColumnCloseResult {
+                bytes_written: offset,
+                rows_written: rows,
+                metadata,
+                bloom_filter: None,
+                column_index: Some(index.build().expect("valid column index")),
+                offset_index: Some(offsets.build()),
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_follow_the_total_order_and_invert() {
+        let xs = [
+            f64::NEG_INFINITY,
+            -1e300,
+            -1.0,
+            -f64::MIN_POSITIVE,
+            -0.0,
+            0.0,
+            5e-324,
+            1.0,
+            1e300,
+            f64::INFINITY,
+        ];
+        for w in xs.windows(2) {
+            assert!(key(w[0]) < key(w[1]), "{} < {}", w[0], w[1]);
+        }
+        for x in xs {
+            assert_eq!(unkey(key(x)).to_bits(), x.to_bits());
+        }
+    }
+
+    #[test]
+    fn streams_hold_byte_j_of_value_i() {
+        for n in [0usize, 1, 7, 8, 9, 23, 64, 65, 127, 128, 200, 1000] {
+            let values: Vec<f64> = (0..n)
+                .map(|i| (i as f64 - 5.5) * 1.37e-3 * (1.0 + (i as f64 * 0.77).sin()))
+                .collect();
+            // The dispatching version (AVX-512 where the CPU has it) and the
+            // portable one give the same streams.
+            let mut out = vec![0u8; 8 * n];
+            let (lo, hi) = split_streams(&values, &mut out);
+            let mut portable = vec![0u8; 8 * n];
+            assert_eq!(split_streams_from(&values, &mut portable, 0), (lo, hi));
+            assert_eq!(out, portable);
+            for (i, v) in values.iter().enumerate() {
+                for (j, byte) in v.to_le_bytes().iter().enumerate() {
+                    assert_eq!(out[j * n + i], *byte);
+                }
+            }
+            if n > 0 {
+                let min = values.iter().copied().reduce(f64::min).unwrap();
+                let max = values.iter().copied().reduce(f64::max).unwrap();
+                assert_eq!(unkey(lo), min);
+                assert_eq!(unkey(hi), max);
+            } else {
+                assert!(lo > hi);
+            }
+        }
+    }
+}

@@ -1,0 +1,232 @@
+//! Per-row float columns encoded as `BYTE_STREAM_SPLIT` pages by
+//! `msd_sweep::pages`, spliced into a file and read back by the parquet
+//! crate: values, nulls, chunk statistics (equal to the stock Arrow writer's
+//! for the same values) and the page index, over seeded random pages that
+//! include nulls, all-null pages, ±0 and infinities.
+
+mod common;
+
+use std::sync::Arc;
+
+use arrow_array::cast::AsArray;
+use arrow_array::types::Float64Type;
+use arrow_array::{ArrayRef, Float64Array, RecordBatch};
+use arrow_schema::{DataType, Field, Schema};
+use bytes::Bytes;
+use msd_sweep::grid::Compression;
+use msd_sweep::pages::{FloatColumn, encode_float_page};
+use parquet::arrow::ArrowWriter;
+use parquet::arrow::arrow_reader::{ArrowReaderOptions, ParquetRecordBatchReaderBuilder};
+use parquet::basic::{BoundaryOrder, Encoding};
+use parquet::file::metadata::{PageIndexPolicy, ParquetMetaData};
+use parquet::file::page_index::column_index::ColumnIndexMetaData;
+use parquet::file::properties::{WriterProperties, WriterVersion};
+use parquet::schema::types::ColumnPath;
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngSeed};
+
+/// Columns `a` (required) and `b` (optional: NaN is null).
+fn schema() -> Arc<Schema> {
+    Arc::new(Schema::new(vec![
+        Field::new("a", DataType::Float64, false),
+        Field::new("b", DataType::Float64, true),
+    ]))
+}
+
+fn properties(codec: Compression) -> WriterProperties {
+    let mut b = WriterProperties::builder()
+        .set_writer_version(WriterVersion::PARQUET_1_0)
+        .set_compression(msd_sweep::encode::parquet_codec(codec));
+    for c in ["a", "b"] {
+        b = b
+            .set_column_dictionary_enabled(ColumnPath::from(c), false)
+            .set_column_encoding(ColumnPath::from(c), Encoding::BYTE_STREAM_SPLIT);
+    }
+    b.build()
+}
+
+fn array(values: &[f64], nullable: bool) -> ArrayRef {
+    let nulls = nullable.then(|| values.iter().map(|v| !v.is_nan()).collect());
+    Arc::new(Float64Array::new(values.to_vec().into(), nulls))
+}
+
+/// A file of one row group per entry of `groups`, each a list of pages of
+/// (a, b) values, written page by page with `msd_sweep::pages`.
+fn direct_file(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) -> Vec<u8> {
+    let writer = ArrowWriter::try_new(Vec::new(), schema(), Some(properties(codec))).unwrap();
+    let (mut file, _) = writer.into_serialized_writer().unwrap();
+    let descrs: Vec<_> = (0..2).map(|i| file.schema_descr().column(i)).collect();
+    for pages in groups {
+        let mut rg = file.next_row_group().unwrap();
+        for (leaf, nullable) in [(0, false), (1, true)] {
+            let mut column = FloatColumn::default();
+            for (a, b) in pages {
+                let values = if leaf == 0 { a } else { b };
+                column.push(encode_float_page(codec, values, nullable));
+            }
+            let chunk = column.finish(descrs[leaf].clone(), codec);
+            rg.append_column(&chunk.bytes, chunk.close).unwrap();
+        }
+        rg.close().unwrap();
+    }
+    file.into_inner().unwrap()
+}
+
+/// The same rows through the stock Arrow writer, one row group per group.
+fn stock_file(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) -> Vec<u8> {
+    let mut w = ArrowWriter::try_new(Vec::new(), schema(), Some(properties(codec))).unwrap();
+    for pages in groups {
+        for (a, b) in pages {
+            let batch = RecordBatch::try_new(schema(), vec![array(a, false), array(b, true)]);
+            w.write(&batch.unwrap()).unwrap();
+        }
+        w.flush().unwrap();
+    }
+    w.into_inner().unwrap()
+}
+
+fn read(bytes: Vec<u8>) -> (Vec<RecordBatch>, ParquetMetaData) {
+    let options = ArrowReaderOptions::new().with_page_index_policy(PageIndexPolicy::Required);
+    let builder =
+        ParquetRecordBatchReaderBuilder::try_new_with_options(Bytes::from(bytes), options).unwrap();
+    let meta = builder.metadata().as_ref().clone();
+    let batches = builder.build().unwrap().collect::<Result<_, _>>().unwrap();
+    (batches, meta)
+}
+
+fn column(batches: &[RecordBatch], i: usize) -> Vec<Option<f64>> {
+    batches
+        .iter()
+        .flat_map(|b| b.column(i).as_primitive::<Float64Type>().iter())
+        .collect()
+}
+
+/// Checks the direct file against its input and against the stock file.
+fn check(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) {
+    let (got, meta) = read(direct_file(codec, groups));
+    let (want, ref_meta) = read(stock_file(codec, groups));
+    // Values and nulls: the input, bit for bit.
+    for leaf in 0..2 {
+        let expected: Vec<Option<f64>> = groups
+            .iter()
+            .flatten()
+            .flat_map(|(a, b)| if leaf == 0 { a } else { b })
+            .map(|&v| (!v.is_nan()).then_some(v))
+            .collect();
+        let bits = |c: Vec<Option<f64>>| -> Vec<Option<u64>> {
+            c.into_iter().map(|v| v.map(f64::to_bits)).collect()
+        };
+        assert_eq!(bits(column(&got, leaf)), bits(expected.clone()));
+        assert_eq!(bits(column(&want, leaf)), bits(expected));
+    }
+    // Chunk statistics: the stock writer's.
+    assert_eq!(meta.num_row_groups(), groups.len());
+    common::assert_same_statistics(&meta, &ref_meta);
+    // Page index: one entry per page, with the page's rows, nulls and bounds.
+    for (g, pages) in groups.iter().enumerate() {
+        let index = meta.page_index_for_row_group(g);
+        for leaf in 0..2 {
+            let locations = index.page_locations(leaf).expect("an offset index");
+            assert_eq!(locations.len(), pages.len());
+            let cim = index.column_index(leaf).expect("a column index");
+            let ColumnIndexMetaData::DOUBLE(ci) = cim else {
+                panic!("a double column index");
+            };
+            let mut first = 0;
+            let (mut ascending, mut last) = (true, None::<(f64, f64)>);
+            for (p, (a, b)) in pages.iter().enumerate() {
+                let values = if leaf == 0 { a } else { b };
+                assert_eq!(locations[p].first_row_index, first);
+                first += values.len() as i64;
+                let present: Vec<f64> = values.iter().copied().filter(|v| !v.is_nan()).collect();
+                assert_eq!(
+                    ci.null_count(p),
+                    Some((values.len() - present.len()) as i64)
+                );
+                assert_eq!(ci.is_null_page(p), present.is_empty());
+                if let (Some(lo), Some(hi)) = (
+                    present
+                        .iter()
+                        .copied()
+                        .reduce(|x, y| if y.total_cmp(&x).is_lt() { y } else { x }),
+                    present
+                        .iter()
+                        .copied()
+                        .reduce(|x, y| if y.total_cmp(&x).is_gt() { y } else { x }),
+                ) {
+                    assert_eq!(ci.min_value(p).map(|v| v.to_bits()), Some(lo.to_bits()));
+                    assert_eq!(ci.max_value(p).map(|v| v.to_bits()), Some(hi.to_bits()));
+                    if let Some((l, h)) = last {
+                        ascending &= l.total_cmp(&lo).is_le() && h.total_cmp(&hi).is_le();
+                    }
+                    last = Some((lo, hi));
+                }
+            }
+            if ascending {
+                assert_eq!(cim.get_boundary_order(), Some(BoundaryOrder::ASCENDING));
+            } else {
+                assert_ne!(cim.get_boundary_order(), Some(BoundaryOrder::ASCENDING));
+            }
+        }
+    }
+}
+
+fn value() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        8 => -1e3..1e3f64,
+        1 => prop::sample::select(vec![
+            0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE, -5e-324, 1e308
+        ]),
+        2 => Just(f64::NAN),
+    ]
+}
+
+/// A page: `a` never NaN; `b` with nulls, sometimes all null.
+fn page() -> impl Strategy<Value = (Vec<f64>, Vec<f64>)> {
+    (1usize..300, any::<bool>()).prop_flat_map(|(n, all_null)| {
+        (
+            prop::collection::vec(value().prop_filter("not NaN", |v| !v.is_nan()), n),
+            if all_null {
+                Just(vec![f64::NAN; n]).boxed()
+            } else {
+                prop::collection::vec(value(), n).boxed()
+            },
+        )
+    })
+}
+
+fn codec() -> impl Strategy<Value = Compression> {
+    prop::sample::select(vec![
+        Compression::Zstd,
+        Compression::Snappy,
+        Compression::Lz4,
+        Compression::None,
+    ])
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 200, rng_seed: RngSeed::Fixed(0x9a6e5), failure_persistence: None, ..Config::default() })]
+
+    #[test]
+    fn random_pages_read_back_with_the_stock_writers_statistics(
+        groups in prop::collection::vec(prop::collection::vec(page(), 1..6), 1..4),
+        codec in codec(),
+    ) {
+        check(codec, &groups);
+    }
+}
+
+#[test]
+fn ascending_pages_have_an_ascending_boundary_order() {
+    let pages: Vec<(Vec<f64>, Vec<f64>)> = (0..4)
+        .map(|p| {
+            let a: Vec<f64> = (0..1000).map(|i| (p * 1000 + i) as f64 * 0.5).collect();
+            let b = a
+                .iter()
+                .map(|&v| if v % 3.0 == 0.0 { f64::NAN } else { v })
+                .collect();
+            (a, b)
+        })
+        .collect();
+    check(Compression::Zstd, &[pages]);
+}
