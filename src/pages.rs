@@ -205,7 +205,17 @@ pub fn encode_float_page(codec: Compression, values: &[f64], nullable: bool) -> 
         let body = match codec {
             Compression::Zstd => {
                 let z = zstd.get_or_insert_with(|| {
-                    zstd::bulk::Compressor::new(encode::ZSTD_LEVEL).expect("zstd level is valid")
+                    let mut z = zstd::bulk::Compressor::new(encode::ZSTD_LEVEL)
+                        .expect("zstd level is valid");
+                    // Byte-split mantissas are noise: Huffman coding of the
+                    // literals gains nothing (the bench16m file is
+                    // byte-identical without it) and its attempt cost a third
+                    // of the compression time.
+                    z.set_parameter(zstd::zstd_safe::CParameter::LiteralCompressionMode(
+                        zstd::zstd_safe::ParamSwitch::Disable,
+                    ))
+                    .expect("a valid zstd parameter");
+                    z
                 });
                 z.compress(raw).expect("in-memory zstd cannot fail")
             }
