@@ -15,7 +15,7 @@
 //!
 //! The result is standard Parquet (the encodings every reader implements),
 //! spliced into the row group with [`SerializedRowGroupWriter::append_column`]
-//! beside the columns that the stock Arrow writer encodes.
+//! beside the per-row float pages of [`crate::pages`].
 //!
 //! [`SerializedRowGroupWriter::append_column`]: parquet::file::writer::SerializedRowGroupWriter::append_column
 

@@ -7,8 +7,9 @@
 //!           ─► sweep    [0, rows) in chunks, evaluated in parallel, delivered in order
 //!           ─► kernel   chunk of points → one Vec per column (system metrics hoisted)
 //!           ─► physics  pure closed forms
-//!           ─► sink     Arrow record batches → Parquet (columns encoded in parallel)
-//!                       → hidden temp file → fsync → rename
+//!           ─► pages    on the same worker: per-row columns → compressed Parquet pages
+//!           ─► sink     row groups: run columns encoded directly, pages collected
+//!                       → file thread → hidden temp file → fsync → rename
 //! ```
 //!
 //! [`run`] reads top-down as that pipeline.

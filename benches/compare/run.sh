@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Side-by-side end-to-end comparison against the peers in ../shared/peers:
-# msd-sweep (2 threads and 1), the polars peer and the numba peer on the same
-# grid, alternating in one hyperfine run, then the ratios.
+# msd-sweep (2 threads; 1 compute thread, whose file writes still overlap on
+# the second core; and everything pinned to one core), the polars peer and the
+# numba peer on the same grid, alternating in one hyperfine run, then the ratios.
 #
 # Usage: benches/compare/run.sh [GRID] [RUNS]
 #   GRID defaults to ../shared/peers/bench16m.toml, RUNS to 5.
@@ -25,6 +26,7 @@ cd "$peers"
 hyperfine -N -w 1 -r "$runs" --export-json "$out/compare.json" \
   -n msd-sweep "$bin $grid -o $out/msd.parquet --overwrite" \
   -n msd-sweep-1-thread "$bin $grid -o $out/msd1.parquet --overwrite --threads 1" \
+  -n msd-sweep-1-core "taskset -c 0 $bin $grid -o $out/msd1c.parquet --overwrite --threads 1" \
   -n polars "$venv/bin/python polars_sweep.py $grid $out/polars.parquet" \
   -n numba "$venv/bin/python numba_sweep.py $grid $out/numba.parquet"
 
@@ -35,6 +37,7 @@ base = r["msd-sweep"]["mean"]
 print(f"\nmean wall time, {len(r['msd-sweep']['times'])} runs each (ratios of means):")
 for name, x in r.items():
     print(f"  {name:<20} {x['mean']:7.3f} s  ± {x['stddev']:.3f}   {x['mean'] / base:5.2f}x msd-sweep's time")
-print(f"  scaling 2 threads vs 1: {r['msd-sweep-1-thread']['mean'] / base:.2f}x")
+print(f"  scaling 2 threads vs 1: {r['msd-sweep-1-thread']['mean'] / base:.2f}x, "
+      f"2 cores vs 1 core: {r['msd-sweep-1-core']['mean'] / base:.2f}x")
 PY
 ls -l "$out"/*.parquet
