@@ -26,7 +26,7 @@ use bytes::{Buf, Bytes};
 use parquet::basic::{Compression as Codec, Encoding, PageType};
 use parquet::column::page::{CompressedPage, Page, PageWriteSpec, PageWriter};
 use parquet::column::writer::ColumnCloseResult;
-use parquet::file::metadata::ColumnChunkMetaData;
+use parquet::file::metadata::{ColumnChunkMetaData, OffsetIndexBuilder};
 use parquet::file::reader::{ChunkReader, Length};
 use parquet::file::statistics::{Statistics, ValueStatistics};
 use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
@@ -346,6 +346,12 @@ impl ChunkBuilder {
             .iter()
             .map(|p| p.uncompressed_size + (p.bytes_written as usize - p.compressed_size))
             .sum();
+        // The one data page's location, so that readers requiring an offset
+        // index for every column (as the stock writer always writes) accept it.
+        let mut offsets = OffsetIndexBuilder::new();
+        offsets.append_row_count(rows as i64);
+        offsets.append_offset_and_size(data.offset as i64, data.bytes_written as i32);
+        let offset_index = offsets.build();
         let metadata = ColumnChunkMetaData::builder(self.descr)
             .set_compression(parquet_codec(self.codec))
             .set_encodings(encodings)
@@ -365,7 +371,7 @@ impl ChunkBuilder {
                 metadata,
                 bloom_filter: None,
                 column_index: None,
-                offset_index: None,
+                offset_index: Some(offset_index),
             },
         }
     }

@@ -13,7 +13,10 @@ use msd_sweep::grid::{Limits, parse};
 use msd_sweep::kernel::Kernel;
 use msd_sweep::sink::{self, META_GRID, META_VERSION};
 use msd_sweep::{Grid, RunOptions, sweep};
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::arrow::arrow_reader::{
+    ArrowReaderOptions, ParquetRecordBatchReaderBuilder, RowSelection, RowSelector,
+};
+use parquet::file::metadata::PageIndexPolicy;
 
 const GRID: &str = "# round trip\n[parameters]\nm = [1.0, 2.0]\nk = 4.0\nc = [0.0, 1.0, 4.0, 9.0]\n\
                     wf = { start = 0.0, stop = 4.0, num = 37 }\nf0 = 0.5\n[output]\nrow_group_rows = 100\n";
@@ -206,7 +209,7 @@ fn check_streamed(text: &str, row_group_rows: u64) -> Vec<RecordBatch> {
     let one = run_to_file(&g, 1, dir.path(), "one.parquet");
     let two = run_to_file(&g, 2, dir.path(), "two.parquet");
     assert!(one == two, "1 and 2 threads wrote different bytes");
-    let (read, meta) = read_all(one);
+    let (read, meta) = read_all(one.clone());
     assert_eq!(
         meta.num_row_groups(),
         g.rows.div_ceil(row_group_rows) as usize
@@ -230,6 +233,27 @@ fn check_streamed(text: &str, row_group_rows: u64) -> Vec<RecordBatch> {
             f.name()
         );
     }
+    // A reader that skips pages through the offset index gets the same rows:
+    // skip into the middle of the first page, read across page boundaries.
+    let n = got.num_rows();
+    let (skip, take) = (n / 3, n / 2);
+    let options = ArrowReaderOptions::new().with_page_index_policy(PageIndexPolicy::Required);
+    let builder =
+        ParquetRecordBatchReaderBuilder::try_new_with_options(Bytes::from(one.clone()), options)
+            .unwrap();
+    assert!(builder.metadata().page_index().is_some(), "a page index");
+    let selection = RowSelection::from(vec![
+        RowSelector::skip(skip),
+        RowSelector::select(take),
+        RowSelector::skip(n - skip - take),
+    ]);
+    let selected: Vec<RecordBatch> = builder
+        .with_row_selection(selection)
+        .build()
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    assert_eq!(concat(&selected), got.slice(skip, take));
     // Row-group statistics bound the values (readers prune on them).
     for rg in meta.row_groups() {
         for col in rg.columns() {

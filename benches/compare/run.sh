@@ -33,11 +33,14 @@ hyperfine -N -w 1 -r "$runs" --export-json "$out/compare.json" \
 python3 - "$out/compare.json" <<'PY'
 import json, sys
 r = {x["command"]: x for x in json.load(open(sys.argv[1]))["results"]}
-base = r["msd-sweep"]["mean"]
-print(f"\nmean wall time, {len(r['msd-sweep']['times'])} runs each (ratios of means):")
+base, base_med = r["msd-sweep"]["mean"], r["msd-sweep"]["median"]
+print(f"\nwall time, {len(r['msd-sweep']['times'])} runs each (ratios to msd-sweep's time):")
+print(f"  {'':<20} {'mean':>8} {'± sd':>8} {'median':>8} {'mean x':>7} {'median x':>8}")
 for name, x in r.items():
-    print(f"  {name:<20} {x['mean']:7.3f} s  ± {x['stddev']:.3f}   {x['mean'] / base:5.2f}x msd-sweep's time")
-print(f"  scaling 2 threads vs 1: {r['msd-sweep-1-thread']['mean'] / base:.2f}x, "
-      f"2 cores vs 1 core: {r['msd-sweep-1-core']['mean'] / base:.2f}x")
+    print(f"  {name:<20} {x['mean']:7.3f}s {x['stddev']:7.3f}s {x['median']:7.3f}s "
+          f"{x['mean'] / base:6.2f}x {x['median'] / base_med:7.2f}x")
+for other in ("msd-sweep-1-thread", "msd-sweep-1-core"):
+    print(f"  scaling, 2 threads vs {other}: {r[other]['mean'] / base:.2f}x of means, "
+          f"{r[other]['median'] / base_med:.2f}x of medians")
 PY
 ls -l "$out"/*.parquet
