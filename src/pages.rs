@@ -63,7 +63,10 @@ fn unkey(k: i64) -> f64 {
 fn split_streams(values: &[f64], out: &mut [u8]) -> (i64, i64) {
     assert_eq!(out.len(), 8 * values.len());
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx512vbmi") {
+    if std::arch::is_x86_feature_detected!("avx512f")
+        && std::arch::is_x86_feature_detected!("avx512bw")
+        && std::arch::is_x86_feature_detected!("avx512vbmi")
+    {
         // SAFETY: the CPU has the features the function is compiled for.
         return unsafe { split_streams_avx512(values, out) };
     }
@@ -174,6 +177,10 @@ pub fn encode_float_page(codec: Compression, values: &[f64], nullable: bool) -> 
         let s = &mut *s.borrow_mut();
         let Scratch { raw, kept, zstd } = s;
         raw.clear();
+        debug_assert!(
+            nullable || !values.iter().any(|v| v.is_nan()),
+            "NaN in a non-nullable column"
+        );
         let mut present = values;
         let mut nulls = 0;
         if nullable {

@@ -230,3 +230,17 @@ fn ascending_pages_have_an_ascending_boundary_order() {
         .collect();
     check(Compression::Zstd, &[pages]);
 }
+
+#[test]
+fn large_uncompressed_bodies_are_kept_whole() {
+    // Bodies around the page writer's 8 KiB buffer: copied after the header
+    // (below it) or passed through (above it), and one of a whole chunk.
+    for n in [1000usize, 1022, 1023, 1024, 1100, 4096, 32768] {
+        let a: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
+        let b = a
+            .iter()
+            .map(|&v| if v > 500.0 { f64::NAN } else { v })
+            .collect();
+        check(Compression::None, &[vec![(a.clone(), b)]]);
+    }
+}
