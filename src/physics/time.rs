@@ -66,6 +66,14 @@ pub const DEFAULT_RISE_LIMITS: (f64, f64) = (0.1, 0.9);
 /// intervals that are still undecided at this depth are points in practice.
 const MAX_DEPTH: u32 = 60;
 
+/// Intervals examined by one peak search before the rest are settled by
+/// their sampled points. The derivative bounds can be loose by many orders of
+/// magnitude when the motion is tiny against the force scale (a near-static
+/// drive, wf ≈ 1e-9 rad/s, say), and then no test decides and the
+/// subdivision would grow exponentially; past this budget every pending
+/// interval contributes its endpoints and midpoint instead.
+const MAX_NODES: u32 = 1 << 20;
+
 /// Depth-first traversal keeps at most one pending sibling per level.
 const STACK_LEN: usize = MAX_DEPTH as usize + 4;
 
@@ -767,11 +775,21 @@ impl Response {
             v1: v_end,
             depth: 0,
         };
-        let mut len = 1;
+        // Intervals that stay below |y(horizon)| (outside the tie band) cannot
+        // change the result, which offers the horizon last.
+        let floor = y_end.abs() * (1.0 - TIE);
+        let (mut len, mut nodes) = (1, 0u32);
         while len > 0 {
             len -= 1;
             let n = stack[len];
             let tm = 0.5 * (n.t0 + n.t1);
+            nodes += 1;
+            if nodes > MAX_NODES {
+                offer(&mut best, n.t0, n.y0);
+                offer(&mut best, tm, self.eval(tm).0);
+                offer(&mut best, n.t1, n.y1);
+                continue;
+            }
             if n.depth >= MAX_DEPTH || tm <= n.t0 || tm >= n.t1 {
                 offer(&mut best, n.t0, n.y0);
                 offer(&mut best, n.t1, n.y1);
@@ -792,8 +810,10 @@ impl Response {
             if vm.abs() > r * m2 + SLACK * m1 {
                 continue;
             }
-            // Taylor bound on |y|: nothing here can beat the current peak.
-            if ym.abs() + r * (vm.abs() + 0.5 * r * m2) <= best.0 * (1.0 + TIE) {
+            // Taylor bound on |y|: nothing here can beat the current peak, or
+            // reach the value at the horizon.
+            let bound = ym.abs() + r * (vm.abs() + 0.5 * r * m2);
+            if bound <= best.0 * (1.0 + TIE) || bound < floor {
                 continue;
             }
             // |a(t) - a(tm)| <= r m3: v is strictly monotone, so it has at most
@@ -1650,6 +1670,21 @@ mod tests {
                     "{what}: v != 0 at peak"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn near_static_drive_peak_ends_at_the_horizon() {
+        // wf = 1e-9 against wn = 1: y ≈ wf (t − sin t) rises to the horizon.
+        // The derivative bounds scale with f0/k, 1e9 times the motion, so no
+        // exclusion test decided and the search did not finish before the
+        // value at the horizon bounded it.
+        for c in [0.0, 1e-12] {
+            let r = osc(1.0, 1.0, c, 1.0, 1e-9, 0.0, 0.0).response(TOL);
+            let tr = transient_metrics(&r, 5.0, 0.02);
+            assert_eq!(tr.peak_time, 5.0, "c = {c}");
+            let want = 1e-9 * (5.0 - 5f64.sin());
+            assert_close(tr.peak_displacement, want, 1e-6, "near-static peak");
         }
     }
 
