@@ -61,7 +61,7 @@ impl Pieces {
     }
 
     /// The buffers from byte `start` on.
-    fn from(&self, start: u64) -> VecDeque<Bytes> {
+    fn tail(&self, start: u64) -> VecDeque<Bytes> {
         let mut skip = start;
         let mut out = VecDeque::with_capacity(self.parts.len());
         for p in &self.parts {
@@ -106,7 +106,7 @@ impl ChunkReader for Pieces {
     type T = PiecesRead;
 
     fn get_read(&self, start: u64) -> parquet::errors::Result<PiecesRead> {
-        Ok(PiecesRead(self.from(start)))
+        Ok(PiecesRead(self.tail(start)))
     }
 
     fn get_bytes(&self, start: u64, length: usize) -> parquet::errors::Result<Bytes> {

@@ -90,7 +90,7 @@ pub fn run(
     }
     let mut sink = sink::ParquetSink::create(&path, grid).map_err(|e| sink_error(&path, e))?;
     let mut done = 0;
-    let pages = sink::PageEncoder::new(grid);
+    let pages = sink.page_encoder();
     sweep::run_staged(
         grid,
         |chunk, p| pages.encode(chunk, p),

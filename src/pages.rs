@@ -173,94 +173,92 @@ thread_local! {
 /// output's codec. With `nullable`, NaN values are nulls: the page starts with
 /// their RLE definition levels and holds only the other values.
 pub fn encode_float_page(codec: Compression, values: &[f64], nullable: bool) -> FloatPage {
+    debug_assert!(
+        nullable || !values.iter().any(|v| v.is_nan()),
+        "NaN in a non-nullable column"
+    );
     SCRATCH.with(|s| {
-        let s = &mut *s.borrow_mut();
-        let Scratch { raw, kept, zstd } = s;
+        let Scratch { raw, kept, zstd } = &mut *s.borrow_mut();
         raw.clear();
-        debug_assert!(
-            nullable || !values.iter().any(|v| v.is_nan()),
-            "NaN in a non-nullable column"
-        );
         let mut present = values;
-        let mut nulls = 0;
         if nullable {
             let mut levels = Hybrid::new(1);
-            let mut run = (true, 0u64);
             kept.clear();
             for &v in values {
                 let valid = !v.is_nan();
                 if valid {
                     kept.push(v);
                 }
-                if valid == run.0 {
-                    run.1 += 1;
-                } else {
-                    levels.run(u32::from(run.0), run.1);
-                    run = (valid, 1);
-                }
+                levels.run(u32::from(valid), 1); // merged into runs
             }
-            levels.run(u32::from(run.0), run.1);
             let levels = levels.finish();
             raw.extend_from_slice(&(levels.len() as u32).to_le_bytes());
             raw.extend_from_slice(&levels);
-            nulls = (values.len() - kept.len()) as u64;
             present = kept;
         }
         let at = raw.len();
         raw.resize(at + 8 * present.len(), 0);
         let (min, max) = split_streams(present, &mut raw[at..]);
-        let body = match codec {
-            Compression::Zstd => {
-                let z = zstd.get_or_insert_with(|| {
-                    let mut z = zstd::bulk::Compressor::new(encode::ZSTD_LEVEL)
-                        .expect("zstd level is valid");
-                    // Byte-split mantissas are noise: Huffman coding of the
-                    // literals gains nothing (the bench16m file is
-                    // byte-identical without it) and its attempt cost a third
-                    // of the compression time.
-                    z.set_parameter(zstd::zstd_safe::CParameter::LiteralCompressionMode(
-                        zstd::zstd_safe::ParamSwitch::Disable,
-                    ))
-                    .expect("a valid zstd parameter");
-                    z
-                });
-                z.compress(raw).expect("in-memory zstd cannot fail")
-            }
+        let body = Bytes::from(match codec {
+            Compression::Zstd => zstd
+                .get_or_insert_with(float_page_compressor)
+                .compress(raw)
+                .expect("in-memory zstd cannot fail"),
             other => encode::compress(other, raw),
-        };
-        let body = Bytes::from(body);
-        let page = Page::DataPage {
-            buf: body.clone(),
-            num_values: values.len() as u32,
-            encoding: Encoding::BYTE_STREAM_SPLIT,
-            def_level_encoding: Encoding::RLE,
-            rep_level_encoding: Encoding::RLE,
-            statistics: None,
-        };
-        let mut out = TrackedWrite::new(HeaderOnly {
-            header: Vec::with_capacity(64),
-            body: &body,
-            body_seen: false,
         });
-        let spec = SerializedPageWriter::new(&mut out)
-            .write_page(CompressedPage::new(page, raw.len()))
-            .expect("writing to memory cannot fail");
-        let mut out = out.into_inner().expect("memory flush cannot fail");
-        // A small body reaches the writer buffered together with the header.
-        let header_len = spec.bytes_written as usize - body.len();
-        let copied = if out.body_seen { 0 } else { body.len() };
-        assert_eq!(out.header.len(), header_len + copied, "header, then body");
-        out.header.truncate(header_len);
+        let (header, uncompressed) = page_header(&body, values.len() as u32, raw.len());
         FloatPage {
-            header: Bytes::from(out.header),
+            header,
             body,
-            uncompressed: spec.uncompressed_size,
+            uncompressed,
             rows: values.len() as u64,
-            nulls,
+            nulls: (values.len() - present.len()) as u64,
             min,
             max,
         }
     })
+}
+
+/// The zstd context of a thread's float pages: the output's level, without
+/// Huffman coding of literals. Byte-split mantissas are noise: it gains
+/// nothing (the bench16m file is byte-identical without it) and its attempt
+/// cost a third of the compression time.
+fn float_page_compressor() -> zstd::bulk::Compressor<'static> {
+    let mut z = zstd::bulk::Compressor::new(encode::ZSTD_LEVEL).expect("zstd level is valid");
+    z.set_parameter(zstd::zstd_safe::CParameter::LiteralCompressionMode(
+        zstd::zstd_safe::ParamSwitch::Disable,
+    ))
+    .expect("a valid zstd parameter");
+    z
+}
+
+/// The header of a `BYTE_STREAM_SPLIT` data page of `num_values` rows whose
+/// compressed body is `body` (`raw_len` bytes before compression), and the
+/// page's uncompressed size with that header.
+fn page_header(body: &Bytes, num_values: u32, raw_len: usize) -> (Bytes, usize) {
+    let page = Page::DataPage {
+        buf: body.clone(),
+        num_values,
+        encoding: Encoding::BYTE_STREAM_SPLIT,
+        def_level_encoding: Encoding::RLE,
+        rep_level_encoding: Encoding::RLE,
+        statistics: None,
+    };
+    let mut out = TrackedWrite::new(HeaderOnly {
+        header: Vec::with_capacity(64),
+        body,
+        body_seen: false,
+    });
+    let spec = SerializedPageWriter::new(&mut out)
+        .write_page(CompressedPage::new(page, raw_len))
+        .expect("writing to memory cannot fail");
+    let mut out = out.into_inner().expect("memory flush cannot fail");
+    // A small body reaches the writer buffered together with the header.
+    let header_len = spec.bytes_written as usize - body.len();
+    let copied = if out.body_seen { 0 } else { body.len() };
+    assert_eq!(out.header.len(), header_len + copied, "header, then body");
+    out.header.truncate(header_len);
+    (Bytes::from(out.header), spec.uncompressed_size)
 }
 
 /// Where a page is written to keep only its header: the page writer writes

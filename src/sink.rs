@@ -170,7 +170,7 @@ enum Plan {
     /// `damping_class`: encoded from runs.
     Class,
     /// A per-row metric: the pages the workers encoded.
-    RowMetric,
+    RowMetric(MetricSpec),
 }
 
 /// The runs of the open row group, for the directly encoded columns.
@@ -318,7 +318,7 @@ fn encode(
             let names: Vec<&str> = DampingClass::ALL.iter().map(|c| c.name()).collect();
             encode::encode_category_runs(descr, codec, &names, &runs.class, &runs.run_len)
         }
-        Plan::RowMetric => pages
+        Plan::RowMetric(_) => pages
             .take()
             .expect("pages for every per-row column")
             .finish(descr, codec),
@@ -403,17 +403,6 @@ pub struct PageEncoder {
 }
 
 impl PageEncoder {
-    /// The encoder for the per-row metrics of `grid`, in schema order.
-    pub fn new(grid: &Grid) -> Self {
-        PageEncoder {
-            codec: grid.compression,
-            columns: columns::selected_metrics(grid.model, &grid.groups)
-                .into_iter()
-                .filter(|s| !s.constant_along_wf())
-                .collect(),
-        }
-    }
-
     /// Replaces `pages` with one page per per-row column of `chunk`.
     pub fn encode(&self, chunk: &Chunk, pages: &mut Vec<FloatPage>) {
         pages.clear();
@@ -454,17 +443,17 @@ impl<'g> ParquetSink<'g> {
         let mut plans = vec![Plan::Point];
         plans.extend((0..6).map(Plan::Param));
         plans.push(Plan::Wf);
-        let mut per_row = 0;
         for s in columns::selected_metrics(grid.model, &grid.groups) {
             plans.push(match (s.kind, s.constant_along_wf()) {
                 (Kind::Category, _) => Plan::Class,
                 (_, true) => Plan::RunMetric(s),
-                (_, false) => {
-                    per_row += 1;
-                    Plan::RowMetric
-                }
+                (_, false) => Plan::RowMetric(s),
             });
         }
+        let per_row = plans
+            .iter()
+            .filter(|p| matches!(p, Plan::RowMetric(_)))
+            .count();
         Ok(ParquetSink {
             grid,
             temp,
@@ -475,6 +464,22 @@ impl<'g> ParquetSink<'g> {
             columns: (0..per_row).map(|_| FloatColumn::default()).collect(),
             row_groups: 0,
         })
+    }
+
+    /// The encoder of this file's per-row columns, in schema order, for the
+    /// workers ([`crate::sweep::run_staged`]).
+    pub fn page_encoder(&self) -> PageEncoder {
+        PageEncoder {
+            codec: self.grid.compression,
+            columns: self
+                .plans
+                .iter()
+                .filter_map(|p| match p {
+                    Plan::RowMetric(s) => Some(*s),
+                    _ => None,
+                })
+                .collect(),
+        }
     }
 
     /// Adds `chunk`, whose per-row pages [`PageEncoder::encode`] made, to the
@@ -506,7 +511,7 @@ impl<'g> ParquetSink<'g> {
             .plans
             .iter()
             .map(|plan| match plan {
-                Plan::RowMetric => columns.next(),
+                Plan::RowMetric(_) => columns.next(),
                 _ => None,
             })
             .collect();
