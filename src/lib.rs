@@ -15,6 +15,7 @@
 //! [`run`] reads top-down as that pipeline.
 
 pub mod columns;
+pub mod direct;
 pub mod encode;
 pub mod error;
 pub mod grid;

@@ -72,13 +72,14 @@ fn run(cli: Cli) -> Result<(), msd_sweep::Error> {
         print_dry_run(&grid, &options);
         return Ok(());
     }
-    let pool = rayon::ThreadPoolBuilder::new()
+    // The global pool, so that the sweep's consumer runs on this thread and
+    // never holds one of the workers while it waits for the disk.
+    rayon::ThreadPoolBuilder::new()
         .num_threads(cli.threads.unwrap_or(0))
-        .build()
-        .expect("a thread pool can be built");
+        .build_global()
+        .expect("the thread pool is built once");
     let bar = progress_bar(grid.rows);
-    let summary =
-        pool.install(|| msd_sweep::run(&grid, &options, |done| bar.set_position(done)))?;
+    let summary = msd_sweep::run(&grid, &options, |done| bar.set_position(done))?;
     bar.finish_and_clear();
     eprintln!(
         "msd-sweep: wrote {} rows to {}",

@@ -16,7 +16,6 @@
 
 use std::collections::HashMap;
 use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, mpsc};
 
@@ -36,6 +35,7 @@ use parquet::schema::types::{ColumnDescPtr, ColumnPath};
 use rayon::prelude::*;
 
 use crate::columns::{self, Kind, METRICS, MetricSpec};
+use crate::direct::OutputFile;
 use crate::encode::{self, EncodedChunk};
 use crate::grid::{Compression, Grid};
 use crate::kernel::{Chunk, Rows};
@@ -237,8 +237,21 @@ pub struct TempFile {
 impl TempFile {
     /// Creates `.name.pid.tmp` beside `target`.
     pub fn create(target: &Path) -> Result<(TempFile, File), SinkError> {
+        Self::create_with(target, |p| File::create(p))
+    }
+
+    /// Creates `.name.pid.tmp` beside `target` as an [`OutputFile`] (direct
+    /// I/O where the file system allows it).
+    pub fn create_output(target: &Path) -> Result<(TempFile, OutputFile), SinkError> {
+        Self::create_with(target, OutputFile::create)
+    }
+
+    fn create_with<F>(
+        target: &Path,
+        open: impl FnOnce(&Path) -> std::io::Result<F>,
+    ) -> Result<(TempFile, F), SinkError> {
         let path = temp_path(target);
-        let file = File::create(&path).map_err(SinkError::Create)?;
+        let file = open(&path).map_err(SinkError::Create)?;
         let temp = TempFile {
             path,
             target: target.to_owned(),
@@ -325,7 +338,9 @@ fn encode(
     }
 }
 
-type FileWriter = SerializedFileWriter<BufWriter<File>>;
+type FileWriter = SerializedFileWriter<OutputFile>;
+
+const QUEUE: usize = 0;
 
 /// The thread that appends encoded row groups to the file and syncs them to
 /// disk, so that copying into the page cache and waiting for the disk overlap
@@ -338,7 +353,7 @@ struct FileThread {
 
 impl FileThread {
     fn spawn(mut writer: FileWriter) -> Self {
-        let (sender, receiver) = mpsc::sync_channel::<Vec<EncodedChunk>>(0);
+        let (sender, receiver) = mpsc::sync_channel::<Vec<EncodedChunk>>(QUEUE);
         let handle = std::thread::spawn(move || {
             for group in receiver {
                 let mut rg = writer.next_row_group().map_err(write_err)?;
@@ -348,9 +363,8 @@ impl FileThread {
                 rg.close().map_err(write_err)?;
                 // Write back as we go, so the fsync before the rename finds
                 // little left to do; this thread is the only one that waits.
-                let buf = writer.inner_mut();
-                buf.flush().map_err(write_err)?;
-                buf.get_ref().sync_data().map_err(write_err)?;
+                writer.flush().map_err(write_err)?;
+                writer.inner_mut().write_back().map_err(write_err)?;
             }
             Ok(writer)
         });
@@ -431,11 +445,10 @@ impl<'g> ParquetSink<'g> {
     /// properties of `grid`.
     pub fn create(target: &Path, grid: &'g Grid) -> Result<Self, SinkError> {
         let schema = schema(grid);
-        let (temp, file) = TempFile::create(target)?;
+        let (temp, file) = TempFile::create_output(target)?;
         let options = ArrowWriterOptions::new().with_properties(writer_properties(grid));
-        let buf = BufWriter::with_capacity(1 << 20, file);
         let arrow =
-            ArrowWriter::try_new_with_options(buf, schema.clone(), options).map_err(write_err)?;
+            ArrowWriter::try_new_with_options(file, schema.clone(), options).map_err(write_err)?;
         let (writer, _) = arrow.into_serialized_writer().map_err(write_err)?;
         let descrs = (0..schema.fields().len())
             .map(|i| writer.schema_descr().column(i))
@@ -533,8 +546,7 @@ impl<'g> ParquetSink<'g> {
     /// the directory. Only after this returns is the output visible.
     pub fn finish(mut self) -> Result<PathBuf, SinkError> {
         self.flush_row_group()?;
-        let buf = self.file.close()?.into_inner().map_err(write_err)?;
-        let file = buf.into_inner().map_err(|e| write_err(e.into_error()))?;
-        self.temp.commit(file)
+        let out = self.file.close()?.into_inner().map_err(write_err)?;
+        self.temp.commit(out.finish().map_err(write_err)?)
     }
 }

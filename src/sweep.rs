@@ -3,12 +3,14 @@
 //!
 //! Chunks never straddle a row group, and their boundaries depend only on the
 //! grid (never on the thread count), so the same grid gives the same rows and
-//! the same bytes whatever the parallelism. While the consumer encodes one
-//! window of chunks, rayon computes the next.
+//! the same bytes whatever the parallelism. While the consumer takes the
+//! chunks in order, rayon computes the ones after them.
 
+use std::collections::BTreeMap;
 use std::ops::Range;
-
-use rayon::prelude::*;
+use std::panic::{self, AssertUnwindSafe};
+use std::sync::mpsc;
+use std::thread;
 
 use crate::grid::Grid;
 use crate::kernel::{Chunk, Kernel};
@@ -53,49 +55,98 @@ impl Iterator for Chunks {
     }
 }
 
+/// Chunk buffers in flight per worker thread: enough that the workers keep
+/// computing while the consumer waits for the disk for a while.
+pub const WINDOW_PER_THREAD: usize = 8;
+
 /// Evaluates every row of `grid` and hands the chunks to `consume` in point
-/// order, computing the next window of chunks in parallel while `consume`
-/// runs. Chunk buffers are reused from window to window, so memory stays at
-/// two windows of chunks whatever the number of rows.
-pub fn run<E: Send>(
-    grid: &Grid,
-    mut consume: impl FnMut(&mut Chunk) -> Result<(), E> + Send,
-) -> Result<(), E> {
+/// order, computing the chunks ahead in parallel while `consume` runs. Chunk
+/// buffers are reused, so memory stays at a fixed window of chunks whatever
+/// the number of rows.
+pub fn run<E>(grid: &Grid, mut consume: impl FnMut(&mut Chunk) -> Result<(), E>) -> Result<(), E> {
     run_staged(grid, |_, _: &mut ()| {}, |chunk, _| consume(chunk))
 }
 
 /// [`run`] with a `stage` that runs on the worker right after each chunk is
 /// computed, in parallel like the kernel, while the chunk is still in cache:
-/// its output `S` (a buffer reused from window to window) is handed to
-/// `consume` with the chunk. The sink encodes its per-row pages there.
-pub fn run_staged<S: Default + Send, E: Send>(
+/// its output `S` (a buffer reused like the chunk) is handed to `consume` with
+/// the chunk. The sink encodes its per-row pages there.
+///
+/// `consume` runs on the calling thread. Called from outside the rayon pool
+/// (as the command line does), the consumer never holds a worker: when it
+/// waits for the disk, the workers go on filling the window of
+/// [`WINDOW_PER_THREAD`] chunks per thread. Called from a worker (inside
+/// `ThreadPool::install`), the waits run pending chunks on that worker.
+pub fn run_staged<S: Default + Send, E>(
     grid: &Grid,
     stage: impl Fn(&Chunk, &mut S) + Sync,
-    mut consume: impl FnMut(&mut Chunk, &mut S) -> Result<(), E> + Send,
+    mut consume: impl FnMut(&mut Chunk, &mut S) -> Result<(), E>,
 ) -> Result<(), E> {
     let kernel = Kernel::new(grid);
     let mut chunks = Chunks::new(grid.rows, grid.row_group_rows, CHUNK_ROWS);
-    let window = 2 * rayon::current_num_threads();
-    let compute = |ranges: Vec<Range<u64>>, bufs: &mut Vec<(Chunk, S)>| {
-        bufs.resize_with(window, Default::default);
-        bufs.truncate(ranges.len());
-        bufs.par_iter_mut().zip(ranges).for_each(|((buf, s), r)| {
-            kernel.evaluate_into(r.start, r.end, buf);
-            stage(buf, s);
-        });
-    };
-    let (mut ready, mut spare) = (Vec::new(), Vec::new());
-    compute(chunks.by_ref().take(window).collect(), &mut ready);
-    while !ready.is_empty() {
-        let upcoming: Vec<_> = chunks.by_ref().take(window).collect();
-        let (done, ()) = rayon::join(
-            || ready.iter_mut().try_for_each(|(c, s)| consume(c, s)),
-            || compute(upcoming, &mut spare),
-        );
-        done?;
-        std::mem::swap(&mut ready, &mut spare);
+    let window = WINDOW_PER_THREAD * rayon::current_num_threads();
+    let (done_tx, done_rx) = mpsc::channel::<Done<S>>();
+    let (kernel, stage) = (&kernel, &stage);
+    rayon::in_place_scope(|scope| {
+        let mut free: Vec<Box<(Chunk, S)>> = Vec::new();
+        // Results that arrived ahead of their turn, by sequence number.
+        let mut early: BTreeMap<usize, Box<(Chunk, S)>> = BTreeMap::new();
+        let (mut spawned, mut consumed) = (0usize, 0usize);
+        loop {
+            while spawned - consumed < window {
+                let Some(range) = chunks.next() else { break };
+                let mut buf = free.pop().unwrap_or_default();
+                let tx = done_tx.clone();
+                let seq = spawned;
+                scope.spawn(move |_| {
+                    let result = panic::catch_unwind(AssertUnwindSafe(|| {
+                        kernel.evaluate_into(range.start, range.end, &mut buf.0);
+                        stage(&buf.0, &mut buf.1);
+                        buf
+                    }));
+                    // The receiver is gone only if the consumer already failed.
+                    let _ = tx.send((seq, result));
+                });
+                spawned += 1;
+            }
+            if spawned == consumed {
+                return Ok(());
+            }
+            let mut buf = loop {
+                if let Some(buf) = early.remove(&consumed) {
+                    break buf;
+                }
+                let (seq, result) = receive(&done_rx);
+                let buf = result.unwrap_or_else(|payload| panic::resume_unwind(payload));
+                early.insert(seq, buf);
+            };
+            consumed += 1;
+            let (chunk, staged) = &mut *buf;
+            consume(chunk, staged)?;
+            free.push(buf);
+        }
+    })
+}
+
+/// A computed chunk with its sequence number, or the panic that stopped it.
+type Done<S> = (usize, thread::Result<Box<(Chunk, S)>>);
+
+/// The next finished chunk. On a worker of the pool, waiting runs pending jobs
+/// (with one thread, the chunks waited for are among them).
+fn receive<T>(rx: &mpsc::Receiver<T>) -> T {
+    loop {
+        match rx.try_recv() {
+            Ok(v) => return v,
+            Err(mpsc::TryRecvError::Disconnected) => unreachable!("the sender is held"),
+            Err(mpsc::TryRecvError::Empty) => {}
+        }
+        match rayon::yield_now() {
+            Some(rayon::Yield::Executed) => continue,
+            // Outside the pool, or nothing left to run here: the chunks
+            // waited for are running elsewhere.
+            _ => return rx.recv().expect("the sender is held"),
+        }
     }
-    Ok(())
 }
 
 /// The same chunks as [`run`], one after another on the calling thread: the
@@ -129,5 +180,100 @@ mod tests {
             Chunks::new(7, 3, 100).collect::<Vec<_>>(),
             vec![0..3, 3..6, 6..7]
         );
+    }
+
+    fn test_grid() -> Grid {
+        // 3 x 2 x 5 runs of 40001 wf values: 1200030 rows in row groups of
+        // 200000, so chunks are cut at row groups too, and there are more
+        // chunks than fit in a window.
+        crate::grid::parse(
+            "[parameters]\nm = [1.0, 2.0, 3.0]\nk = [1.0, 4.0]\n\
+             c = { start = 0.0, stop = 2.0, num = 5 }\nwf = { start = 0.0, stop = 3.0, num = 40001 }\n\
+             [output]\nrow_group_rows = 200000\n",
+            "g",
+            crate::grid::Limits::default(),
+        )
+        .unwrap()
+    }
+
+    /// (start, len, a per-row metric's values) of a chunk.
+    type Fingerprint = (u64, usize, Vec<f64>);
+
+    fn fingerprint(c: &Chunk) -> Fingerprint {
+        let per_row = c.metrics.iter().find(|m| m.len() == c.len);
+        (c.start, c.len, per_row.cloned().unwrap_or_default())
+    }
+
+    /// The fingerprints of every chunk [`run`] delivers, in delivery order.
+    fn delivered(g: &Grid) -> Vec<Fingerprint> {
+        let mut out = Vec::new();
+        run(g, |c| -> Result<(), ()> {
+            out.push(fingerprint(c));
+            Ok(())
+        })
+        .unwrap();
+        out
+    }
+
+    #[test]
+    fn chunks_arrive_in_order_from_any_thread() {
+        let g = test_grid();
+        let mut reference = Vec::new();
+        run_sequential(&g, |c| -> Result<(), ()> {
+            reference.push(fingerprint(c));
+            Ok(())
+        })
+        .unwrap();
+        let expected = Chunks::new(g.rows, g.row_group_rows, CHUNK_ROWS).count();
+        assert_eq!(reference.len(), expected);
+        assert!(
+            expected > WINDOW_PER_THREAD * 3,
+            "more chunks than a window"
+        );
+        assert!(reference.iter().all(|(_, _, m)| !m.is_empty()));
+        // From outside any pool (the global one), and from a worker of
+        // pools of one thread (where waiting must run the chunks itself) and
+        // of three.
+        assert!(delivered(&g) == reference, "outside a pool");
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let inside = pool.install(|| delivered(&g));
+            assert!(inside == reference, "inside a pool of {threads}");
+        }
+    }
+
+    #[test]
+    fn consumer_error_stops_the_sweep() {
+        let g = test_grid();
+        let mut seen = 0;
+        let result = run(&g, |_| {
+            seen += 1;
+            if seen == 3 { Err("stop") } else { Ok(()) }
+        });
+        assert_eq!(result, Err("stop"));
+        assert_eq!(seen, 3);
+    }
+
+    #[test]
+    fn a_panicking_stage_panics_the_caller_instead_of_hanging() {
+        let g = test_grid();
+        let third = 2 * CHUNK_ROWS as u64;
+        let caught = panic::catch_unwind(AssertUnwindSafe(|| {
+            run_staged(
+                &g,
+                |c, _: &mut ()| assert!(c.start < third || g.rows <= third, "stage failed"),
+                |_, _| Ok::<(), ()>(()),
+            )
+        }));
+        let payload = caught.expect_err("the stage's panic reaches the caller");
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        assert!(message.contains("stage failed"), "{message}");
     }
 }

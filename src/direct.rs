@@ -1,0 +1,416 @@
+//! The output file's writer: direct I/O where the file system allows it.
+//!
+//! A sweep writes hundreds of megabytes once and never reads them back. Through
+//! the page cache, every byte is copied into the kernel, and the kernel's
+//! writeback threads spend more CPU sending it to the disk: on two cores that
+//! is CPU taken from the sweep. With `O_DIRECT` the device reads the bytes
+//! straight from this writer's buffer, so the only copy is the one into the
+//! buffer.
+//!
+//! Direct I/O needs the buffer, the file offset and the length aligned to the
+//! device's block size; [`ALIGN`] (4 KiB) covers the usual 512-byte and 4 KiB
+//! sectors. The writer collects bytes into an aligned buffer and writes whole
+//! blocks; [`OutputFile::finish`] writes the last partial block padded with
+//! zeros and cuts the file back to its true length.
+//!
+//! Where `O_DIRECT` is refused (at open, or by a first write failing with
+//! `EINVAL`), the writer falls back to ordinary buffered writes; the bytes
+//! written are the same either way.
+
+use std::alloc::{Layout, alloc_zeroed, dealloc};
+use std::fs::File;
+use std::io::{self, Write};
+use std::path::Path;
+use std::ptr::NonNull;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, mpsc};
+use std::thread::JoinHandle;
+
+/// Alignment of buffer addresses, file offsets and write lengths.
+pub const ALIGN: usize = 4096;
+
+/// Bytes collected before a write: large writes keep the device busy with few
+/// system calls.
+const CAPACITY: usize = 8 << 20;
+
+/// A zeroed, [`ALIGN`]-aligned heap buffer.
+struct AlignedBuf {
+    ptr: NonNull<u8>,
+    len: usize,
+}
+
+// The buffer is plain owned memory.
+unsafe impl Send for AlignedBuf {}
+
+impl AlignedBuf {
+    fn new(len: usize) -> Self {
+        let layout = Self::layout(len);
+        // SAFETY: the layout has a non-zero size.
+        let ptr = NonNull::new(unsafe { alloc_zeroed(layout) })
+            .unwrap_or_else(|| std::alloc::handle_alloc_error(layout));
+        AlignedBuf { ptr, len }
+    }
+
+    fn layout(len: usize) -> Layout {
+        Layout::from_size_align(len.max(ALIGN), ALIGN).expect("valid buffer layout")
+    }
+
+    fn as_slice(&self) -> &[u8] {
+        // SAFETY: `ptr` owns `len` initialised (zeroed at allocation) bytes.
+        unsafe { std::slice::from_raw_parts(self.ptr.as_ptr(), self.len) }
+    }
+
+    fn as_mut_slice(&mut self) -> &mut [u8] {
+        // SAFETY: as in `as_slice`, and `&mut self` makes the access unique.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr.as_ptr(), self.len) }
+    }
+}
+
+impl Drop for AlignedBuf {
+    fn drop(&mut self) {
+        // SAFETY: allocated in `new` with this layout.
+        unsafe { dealloc(self.ptr.as_ptr(), Self::layout(self.len)) }
+    }
+}
+
+/// A file written sequentially from the start, through aligned buffers, with
+/// `O_DIRECT` when the file system accepts it.
+///
+/// Full buffers go to a writer thread, which writes them while the caller
+/// fills the next one, so copying and waiting for the device overlap. At most
+/// [`BUFFERS`] buffers exist; the caller waits when all are being written.
+pub struct OutputFile {
+    file: Arc<File>,
+    direct: Arc<AtomicBool>,
+    /// The buffer being filled.
+    buf: AlignedBuf,
+    /// Bytes of `buf` in use.
+    filled: usize,
+    /// Bytes handed to the writer thread (a multiple of [`ALIGN`] while
+    /// direct, until the last block).
+    offset: u64,
+    /// Buffers allocated so far, at most [`BUFFERS`].
+    allocated: usize,
+    /// Buffers with the writer thread.
+    in_flight: usize,
+    jobs: Option<mpsc::SyncSender<Job>>,
+    returned: mpsc::Receiver<io::Result<AlignedBuf>>,
+    thread: Option<JoinHandle<()>>,
+}
+
+/// Aligned buffers per file: one being filled, the others being written.
+pub const BUFFERS: usize = 3;
+
+/// A buffer to write: its first `len` bytes at `offset`.
+struct Job {
+    buf: AlignedBuf,
+    len: usize,
+    offset: u64,
+}
+
+impl OutputFile {
+    /// Creates (or truncates) `path` for writing, direct where possible.
+    pub fn create(path: &Path) -> io::Result<Self> {
+        Self::with_mode(path, true)
+    }
+
+    fn with_mode(path: &Path, try_direct: bool) -> io::Result<Self> {
+        let direct = if try_direct { open_direct(path) } else { None };
+        let (file, direct) = match direct {
+            Some(file) => (file, true),
+            None => (File::create(path)?, false),
+        };
+        let file = Arc::new(file);
+        let direct = Arc::new(AtomicBool::new(direct));
+        let (jobs, jobs_rx) = mpsc::sync_channel::<Job>(BUFFERS);
+        let (returned_tx, returned) = mpsc::channel();
+        let thread = {
+            let (file, direct) = (file.clone(), direct.clone());
+            std::thread::Builder::new()
+                .name("msd-sweep-io".into())
+                .spawn(move || {
+                    for job in jobs_rx {
+                        let bytes = &job.buf.as_slice()[..job.len];
+                        let result = write_at(&file, &direct, bytes, job.offset).map(|()| job.buf);
+                        if returned_tx.send(result).is_err() {
+                            break;
+                        }
+                    }
+                })?
+        };
+        Ok(OutputFile {
+            file,
+            direct,
+            buf: AlignedBuf::new(CAPACITY),
+            filled: 0,
+            offset: 0,
+            allocated: 1,
+            in_flight: 0,
+            jobs: Some(jobs),
+            returned,
+            thread: Some(thread),
+        })
+    }
+
+    /// Whether writes bypass the page cache (they may stop doing so if the
+    /// device refuses a direct write).
+    pub fn is_direct(&self) -> bool {
+        self.direct.load(Ordering::Relaxed)
+    }
+
+    /// Makes what was written so far durable where that takes work: buffered
+    /// writes are written out and synced, so that dirty pages do not pile up;
+    /// direct writes need nothing, as full buffers are already on their way to
+    /// the device.
+    pub fn write_back(&mut self) -> io::Result<()> {
+        if self.is_direct() {
+            return Ok(());
+        }
+        self.submit(self.filled)?;
+        self.wait_all()?;
+        self.file.sync_data()
+    }
+
+    /// Writes everything (a direct file's last partial block padded with
+    /// zeros, then the file cut back to its length) and returns a handle to
+    /// the file, not yet synced.
+    pub fn finish(mut self) -> io::Result<File> {
+        let (filled, end) = (self.filled, self.offset + self.filled as u64);
+        let len = if self.is_direct() {
+            filled.div_ceil(ALIGN) * ALIGN
+        } else {
+            filled
+        };
+        self.buf.as_mut_slice()[filled..len].fill(0);
+        self.submit(len)?;
+        self.wait_all()?;
+        if len != filled {
+            self.file.set_len(end)?;
+        }
+        // A second handle to the same open file; this one closes on drop.
+        self.file.try_clone()
+    }
+
+    /// Hands the first `len` bytes of the buffer to the writer thread and
+    /// takes another buffer: a new one while fewer than [`BUFFERS`] exist,
+    /// else the next one written.
+    fn submit(&mut self, len: usize) -> io::Result<()> {
+        if len == 0 {
+            return Ok(());
+        }
+        let next = if self.allocated < BUFFERS {
+            self.allocated += 1;
+            AlignedBuf::new(CAPACITY)
+        } else {
+            // All buffers exist, and `self.buf` is the only one not in flight.
+            self.take_returned()?
+        };
+        let buf = std::mem::replace(&mut self.buf, next);
+        let job = Job {
+            buf,
+            len,
+            offset: self.offset,
+        };
+        let sent = self.jobs.as_ref().expect("open until finish").send(job);
+        if sent.is_err() {
+            return Err(io::Error::other("the file writer thread stopped"));
+        }
+        self.in_flight += 1;
+        self.offset += len as u64;
+        self.filled = 0;
+        Ok(())
+    }
+
+    /// The next buffer back from the writer thread, or its write error.
+    fn take_returned(&mut self) -> io::Result<AlignedBuf> {
+        let buf = self
+            .returned
+            .recv()
+            .map_err(|_| io::Error::other("the file writer thread stopped"))?;
+        self.in_flight -= 1;
+        buf
+    }
+
+    /// Waits until every submitted buffer is written.
+    fn wait_all(&mut self) -> io::Result<()> {
+        while self.in_flight > 0 {
+            self.take_returned()?;
+        }
+        Ok(())
+    }
+
+    fn stop(&mut self) {
+        self.jobs = None;
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+impl Drop for OutputFile {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}
+
+impl Write for OutputFile {
+    fn write(&mut self, data: &[u8]) -> io::Result<usize> {
+        if self.filled == CAPACITY {
+            self.submit(CAPACITY)?;
+        }
+        let n = data.len().min(CAPACITY - self.filled);
+        self.buf.as_mut_slice()[self.filled..self.filled + n].copy_from_slice(&data[..n]);
+        self.filled += n;
+        Ok(n)
+    }
+
+    /// Nothing to do: full buffers are written as they fill, and
+    /// [`OutputFile::write_back`] and [`OutputFile::finish`] write the rest.
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// Writes `bytes` at `offset`; a direct write refused for its alignment
+/// (`EINVAL`) turns direct I/O off for the file and is written again buffered.
+fn write_at(file: &File, direct: &AtomicBool, bytes: &[u8], offset: u64) -> io::Result<()> {
+    match write_all_at(file, bytes, offset) {
+        Err(e) if direct.load(Ordering::Relaxed) && e.kind() == io::ErrorKind::InvalidInput => {
+            direct.store(false, Ordering::Relaxed);
+            clear_direct(file)?;
+            write_all_at(file, bytes, offset)
+        }
+        r => r,
+    }
+}
+
+#[cfg(unix)]
+fn write_all_at(file: &File, bytes: &[u8], offset: u64) -> io::Result<()> {
+    std::os::unix::fs::FileExt::write_all_at(file, bytes, offset)
+}
+
+#[cfg(not(unix))]
+fn write_all_at(mut file: &File, bytes: &[u8], offset: u64) -> io::Result<()> {
+    use std::io::{Seek, SeekFrom};
+    file.seek(SeekFrom::Start(offset))?;
+    file.write_all(bytes)
+}
+
+#[cfg(target_os = "linux")]
+fn open_direct(path: &Path) -> Option<File> {
+    use std::os::unix::fs::OpenOptionsExt;
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .custom_flags(libc::O_DIRECT)
+        .open(path)
+        .ok()
+}
+
+#[cfg(not(target_os = "linux"))]
+fn open_direct(_path: &Path) -> Option<File> {
+    None
+}
+
+#[cfg(target_os = "linux")]
+fn clear_direct(file: &File) -> io::Result<()> {
+    use std::os::fd::AsRawFd;
+    let fd = file.as_raw_fd();
+    // SAFETY: fcntl on an open descriptor owned by `file`.
+    let flags = unsafe { libc::fcntl(fd, libc::F_GETFL) };
+    if flags < 0 || unsafe { libc::fcntl(fd, libc::F_SETFL, flags & !libc::O_DIRECT) } < 0 {
+        return Err(io::Error::last_os_error());
+    }
+    Ok(())
+}
+
+#[cfg(not(target_os = "linux"))]
+fn clear_direct(_file: &File) -> io::Result<()> {
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Writes `pieces` through an [`OutputFile`], flushing after every
+    /// `flush_every` pieces, and returns what the file holds.
+    fn round_trip(dir: &Path, pieces: &[Vec<u8>], flush_every: usize) -> (bool, Vec<u8>) {
+        let path = dir.join("out.bin");
+        let mut out = OutputFile::create(&path).unwrap();
+        let direct = out.is_direct();
+        for (i, p) in pieces.iter().enumerate() {
+            out.write_all(p).unwrap();
+            if (i + 1) % flush_every == 0 {
+                out.write_back().unwrap();
+            }
+        }
+        let file = out.finish().unwrap();
+        file.sync_all().unwrap();
+        (direct, std::fs::read(&path).unwrap())
+    }
+
+    #[test]
+    fn bytes_arrive_in_order_whatever_the_sizes() {
+        let dir = tempfile::tempdir().unwrap();
+        // Sizes around the block and buffer sizes, with a seeded pattern so a
+        // misplaced block shows.
+        let sizes = [
+            1,
+            ALIGN - 1,
+            ALIGN,
+            ALIGN + 1,
+            3 * ALIGN + 17,
+            CAPACITY - 5,
+            CAPACITY,
+            CAPACITY + ALIGN + 3,
+            2 * CAPACITY + 1,
+            7,
+        ];
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let pieces: Vec<Vec<u8>> = sizes
+            .iter()
+            .map(|&n| {
+                (0..n)
+                    .map(|_| {
+                        state = state.wrapping_mul(6364136223846793005).wrapping_add(1);
+                        (state >> 56) as u8
+                    })
+                    .collect()
+            })
+            .collect();
+        let expected: Vec<u8> = pieces.concat();
+        for flush_every in [1, 3, usize::MAX] {
+            let (_, got) = round_trip(dir.path(), &pieces, flush_every);
+            assert_eq!(got.len(), expected.len(), "flush every {flush_every}");
+            assert!(
+                got == expected,
+                "content differs, flush every {flush_every}"
+            );
+        }
+    }
+
+    #[test]
+    fn empty_and_tiny_files_have_their_true_length() {
+        let dir = tempfile::tempdir().unwrap();
+        assert_eq!(round_trip(dir.path(), &[], 1).1, Vec::<u8>::new());
+        assert_eq!(round_trip(dir.path(), &[b"PAR1".to_vec()], 1).1, b"PAR1");
+    }
+
+    #[test]
+    fn buffered_mode_writes_the_same_bytes() {
+        let dir = tempfile::tempdir().unwrap();
+        let data: Vec<u8> = (0..3 * ALIGN as u32 + 5)
+            .map(|i| (i * 7 % 251) as u8)
+            .collect();
+        let path = dir.path().join("buffered.bin");
+        let mut out = OutputFile::with_mode(&path, false).unwrap();
+        assert!(!out.is_direct());
+        out.write_all(&data[..ALIGN + 1]).unwrap();
+        out.write_back().unwrap();
+        out.write_all(&data[ALIGN + 1..]).unwrap();
+        out.finish().unwrap();
+        assert!(std::fs::read(&path).unwrap() == data);
+    }
+}
