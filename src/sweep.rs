@@ -57,7 +57,7 @@ impl Iterator for Chunks {
 
 /// Chunk buffers in flight per worker thread: enough that the workers keep
 /// computing while the consumer waits for the disk for a while.
-pub const WINDOW_PER_THREAD: usize = 8;
+pub const WINDOW_PER_THREAD: usize = 2;
 
 /// Evaluates every row of `grid` and hands the chunks to `consume` in point
 /// order, computing the chunks ahead in parallel while `consume` runs. Chunk
