@@ -9,7 +9,8 @@
 //!           ─► physics  pure closed forms
 //!           ─► pages    on the same worker: per-row columns → compressed Parquet pages
 //!           ─► sink     row groups: run columns encoded directly, pages collected
-//!                       → file thread → hidden temp file → fsync → rename
+//!                       → file thread → direct   aligned buffers, O_DIRECT writer thread
+//!                       → hidden temp file → fsync → rename
 //! ```
 //!
 //! [`run`] reads top-down as that pipeline.
