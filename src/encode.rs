@@ -219,6 +219,36 @@ impl Hybrid {
         pack_bits(&mut self.out, values, self.width);
     }
 
+    /// Appends `values` as the stock encoder does: runs of 8 or more equal
+    /// values (and a shorter run that ends the values) as RLE runs, the rest
+    /// bit-packed in groups of 8. Only the last call for a page may end in a
+    /// bit-packed run whose length is not a multiple of 8.
+    pub fn values(&mut self, values: &[u32]) {
+        let n = values.len();
+        let run_end = |i: usize| {
+            let v = values[i];
+            i + values[i..].iter().take_while(|&&x| x == v).count()
+        };
+        let mut i = 0;
+        while i < n {
+            let j = run_end(i);
+            if j - i >= 8 || j == n {
+                self.run(values[i], (j - i) as u64);
+                i = j;
+                continue;
+            }
+            // Bit-pack whole groups until one starts a long run (or the end).
+            let start = i;
+            loop {
+                i = (i + 8).min(n);
+                if i == n || run_end(i) - i >= 8 {
+                    break;
+                }
+            }
+            self.bit_packed(&values[start..i]);
+        }
+    }
+
     /// Appends the `count` values `0, 1, …, period − 1, 0, 1, …` as one
     /// bit-packed run: one cycle of `lcm(period, 8)` values is packed (a whole
     /// number of bytes) and repeated, then the rest is packed.
@@ -620,6 +650,99 @@ mod tests {
         let mut h = Hybrid::new(1);
         h.bit_packed(&[1, 1, 1]);
         assert_eq!(h.finish(), [3, 0b0000_0111]);
+    }
+
+    /// Decodes `n` values of the hybrid encoding (the reader's side).
+    fn decode_hybrid(bytes: &[u8], width: u8, n: usize) -> Vec<u32> {
+        let mut out = Vec::new();
+        let mut pos = 0;
+        while out.len() < n {
+            let mut header = 0u64;
+            let mut shift = 0;
+            loop {
+                let b = bytes[pos];
+                pos += 1;
+                header |= u64::from(b & 0x7f) << shift;
+                shift += 7;
+                if b < 0x80 {
+                    break;
+                }
+            }
+            if header & 1 == 0 {
+                let bytes_per = width.div_ceil(8) as usize;
+                let mut v = [0u8; 4];
+                v[..bytes_per].copy_from_slice(&bytes[pos..pos + bytes_per]);
+                pos += bytes_per;
+                out.extend(std::iter::repeat_n(
+                    u32::from_le_bytes(v),
+                    (header >> 1) as usize,
+                ));
+            } else {
+                let count = (header >> 1) as usize * 8;
+                let (mut acc, mut bits) = (0u64, 0u32);
+                for _ in 0..count {
+                    while bits < u32::from(width) {
+                        acc |= u64::from(bytes[pos]) << bits;
+                        pos += 1;
+                        bits += 8;
+                    }
+                    out.push((acc & ((1 << width) - 1)) as u32);
+                    acc >>= width;
+                    bits -= u32::from(width);
+                }
+            }
+        }
+        assert_eq!(pos, bytes.len(), "no bytes left over");
+        out.truncate(n);
+        out
+    }
+
+    #[test]
+    fn hybrid_values_round_trip_and_bit_pack_short_runs() {
+        // Alternating levels: one bit-packed run, 1 bit per value.
+        let alternating: Vec<u32> = (0..64).map(|i| i % 2).collect();
+        let mut h = Hybrid::new(1);
+        h.values(&alternating);
+        let bytes = h.finish();
+        assert_eq!(
+            bytes,
+            [(8 << 1) | 1, 0xaa, 0xaa, 0xaa, 0xaa, 0xaa, 0xaa, 0xaa, 0xaa]
+        );
+        // Seeded random sequences of runs of every length, for widths 1 and 3.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |m: u64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state % m
+        };
+        for case in 0..300 {
+            let width = if case % 2 == 0 { 1 } else { 3 };
+            let mut values = Vec::new();
+            let target = 1 + next(200) as usize;
+            while values.len() < target {
+                let v = next(1 << width) as u32;
+                let len = if next(3) == 0 {
+                    8 + next(20)
+                } else {
+                    1 + next(4)
+                };
+                values.extend(std::iter::repeat_n(v, len as usize));
+            }
+            let mut h = Hybrid::new(width);
+            h.values(&values);
+            let bytes = h.finish();
+            assert_eq!(
+                decode_hybrid(&bytes, width, values.len()),
+                values,
+                "case {case}"
+            );
+        }
+        // A short run is bit-packed up to the group boundary, where the long
+        // run that follows becomes an RLE run.
+        let mut h = Hybrid::new(1);
+        h.values(&[[1; 3].as_slice(), &[0; 16]].concat());
+        assert_eq!(h.finish(), [3, 0b0000_0111, 11 << 1, 0]);
     }
 
     #[test]

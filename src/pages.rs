@@ -162,6 +162,8 @@ unsafe fn split_streams_avx512(values: &[f64], out: &mut [u8]) -> (i64, i64) {
 struct Scratch {
     raw: Vec<u8>,
     kept: Vec<f64>,
+    /// Definition levels of a nullable page (1 = present).
+    level_buf: Vec<u32>,
     zstd: Option<zstd::bulk::Compressor<'static>>,
 }
 
@@ -171,26 +173,34 @@ thread_local! {
 
 /// Encodes `values` as one `BYTE_STREAM_SPLIT` data page (format v1) with the
 /// output's codec. With `nullable`, NaN values are nulls: the page starts with
-/// their RLE definition levels and holds only the other values.
+/// their definition levels (RLE / bit-packed hybrid) and holds only the other
+/// values.
 pub fn encode_float_page(codec: Compression, values: &[f64], nullable: bool) -> FloatPage {
     debug_assert!(
         nullable || !values.iter().any(|v| v.is_nan()),
         "NaN in a non-nullable column"
     );
     SCRATCH.with(|s| {
-        let Scratch { raw, kept, zstd } = &mut *s.borrow_mut();
+        let Scratch {
+            raw,
+            kept,
+            level_buf,
+            zstd,
+        } = &mut *s.borrow_mut();
         raw.clear();
         let mut present = values;
         if nullable {
-            let mut levels = Hybrid::new(1);
             kept.clear();
+            level_buf.clear();
             for &v in values {
                 let valid = !v.is_nan();
                 if valid {
                     kept.push(v);
                 }
-                levels.run(u32::from(valid), 1); // merged into runs
+                level_buf.push(u32::from(valid));
             }
+            let mut levels = Hybrid::new(1);
+            levels.values(level_buf);
             let levels = levels.finish();
             raw.extend_from_slice(&(levels.len() as u32).to_le_bytes());
             raw.extend_from_slice(&levels);
