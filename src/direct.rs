@@ -91,6 +91,10 @@ pub struct OutputFile {
     offset: u64,
     /// Buffers allocated so far, at most [`BUFFERS`].
     allocated: usize,
+    /// Written buffers back from the writer thread, ready for reuse.
+    spare: Vec<AlignedBuf>,
+    /// The first write error (kind and message), if any.
+    failed: Option<(io::ErrorKind, String)>,
     /// Buffers with the writer thread.
     in_flight: usize,
     jobs: Option<mpsc::SyncSender<Job>>,
@@ -145,6 +149,8 @@ impl OutputFile {
             filled: 0,
             offset: 0,
             allocated: 1,
+            spare: Vec::new(),
+            failed: None,
             in_flight: 0,
             jobs: Some(jobs),
             returned,
@@ -163,6 +169,7 @@ impl OutputFile {
     /// direct writes need nothing, as full buffers are already on their way to
     /// the device.
     pub fn write_back(&mut self) -> io::Result<()> {
+        self.check()?;
         if self.is_direct() {
             return Ok(());
         }
@@ -175,6 +182,7 @@ impl OutputFile {
     /// zeros, then the file cut back to its length) and returns a handle to
     /// the file, not yet synced.
     pub fn finish(mut self) -> io::Result<File> {
+        self.check()?;
         let (filled, end) = (self.filled, self.offset + self.filled as u64);
         let len = if self.is_direct() {
             filled.div_ceil(ALIGN) * ALIGN
@@ -198,11 +206,15 @@ impl OutputFile {
         if len == 0 {
             return Ok(());
         }
-        let next = if self.allocated < BUFFERS {
+        self.check()?;
+        let next = if let Some(spare) = self.spare.pop() {
+            spare
+        } else if self.allocated < BUFFERS {
             self.allocated += 1;
             AlignedBuf::new(CAPACITY)
         } else {
-            // All buffers exist, and `self.buf` is the only one not in flight.
+            // All buffers exist, none is spare and `self.buf` is the only one
+            // not in flight, so at least one is in flight.
             self.take_returned()?
         };
         let buf = std::mem::replace(&mut self.buf, next);
@@ -221,22 +233,34 @@ impl OutputFile {
         Ok(())
     }
 
-    /// The next buffer back from the writer thread, or its write error.
+    /// The next buffer back from the writer thread, or its write error
+    /// (which every later call then returns too).
     fn take_returned(&mut self) -> io::Result<AlignedBuf> {
-        let buf = self
+        debug_assert!(self.in_flight > 0, "waiting for a buffer none has");
+        let returned = self
             .returned
             .recv()
-            .map_err(|_| io::Error::other("the file writer thread stopped"))?;
+            .unwrap_or_else(|_| Err(io::Error::other("the file writer thread stopped")));
         self.in_flight -= 1;
-        buf
+        returned.inspect_err(|e| self.failed = Some((e.kind(), e.to_string())))
     }
 
-    /// Waits until every submitted buffer is written.
+    /// Waits until every submitted buffer is written; they become spares.
     fn wait_all(&mut self) -> io::Result<()> {
         while self.in_flight > 0 {
-            self.take_returned()?;
+            let buf = self.take_returned()?;
+            self.spare.push(buf);
         }
         Ok(())
+    }
+
+    /// The first write error, again, once one has happened: a file with a
+    /// failed write is never finished.
+    fn check(&self) -> io::Result<()> {
+        match &self.failed {
+            Some((kind, message)) => Err(io::Error::new(*kind, message.clone())),
+            None => Ok(()),
+        }
     }
 
     fn stop(&mut self) {
@@ -255,6 +279,7 @@ impl Drop for OutputFile {
 
 impl Write for OutputFile {
     fn write(&mut self, data: &[u8]) -> io::Result<usize> {
+        self.check()?;
         if self.filled == CAPACITY {
             self.submit(CAPACITY)?;
         }
@@ -336,9 +361,14 @@ mod tests {
 
     /// Writes `pieces` through an [`OutputFile`], flushing after every
     /// `flush_every` pieces, and returns what the file holds.
-    fn round_trip(dir: &Path, pieces: &[Vec<u8>], flush_every: usize) -> (bool, Vec<u8>) {
+    fn round_trip(
+        dir: &Path,
+        try_direct: bool,
+        pieces: &[Vec<u8>],
+        flush_every: usize,
+    ) -> (bool, Vec<u8>) {
         let path = dir.join("out.bin");
-        let mut out = OutputFile::create(&path).unwrap();
+        let mut out = OutputFile::with_mode(&path, try_direct).unwrap();
         let direct = out.is_direct();
         for (i, p) in pieces.iter().enumerate() {
             out.write_all(p).unwrap();
@@ -381,36 +411,64 @@ mod tests {
             })
             .collect();
         let expected: Vec<u8> = pieces.concat();
-        for flush_every in [1, 3, usize::MAX] {
-            let (_, got) = round_trip(dir.path(), &pieces, flush_every);
-            assert_eq!(got.len(), expected.len(), "flush every {flush_every}");
-            assert!(
-                got == expected,
-                "content differs, flush every {flush_every}"
-            );
+        // Both modes, with a write-back after every piece (as the sink does
+        // after every row group), every third piece, or never.
+        for try_direct in [true, false] {
+            for flush_every in [1, 3, usize::MAX] {
+                let (direct, got) = round_trip(dir.path(), try_direct, &pieces, flush_every);
+                let case = format!("direct {direct}, write-back every {flush_every}");
+                assert!(try_direct || !direct, "{case}");
+                assert_eq!(got.len(), expected.len(), "{case}");
+                assert!(got == expected, "content differs, {case}");
+            }
         }
     }
 
     #[test]
     fn empty_and_tiny_files_have_their_true_length() {
         let dir = tempfile::tempdir().unwrap();
-        assert_eq!(round_trip(dir.path(), &[], 1).1, Vec::<u8>::new());
-        assert_eq!(round_trip(dir.path(), &[b"PAR1".to_vec()], 1).1, b"PAR1");
+        for try_direct in [true, false] {
+            assert!(round_trip(dir.path(), try_direct, &[], 1).1.is_empty());
+            let tiny = round_trip(dir.path(), try_direct, &[b"PAR1".to_vec()], 1).1;
+            assert_eq!(tiny, b"PAR1");
+        }
     }
 
     #[test]
-    fn buffered_mode_writes_the_same_bytes() {
+    fn buffered_mode_survives_many_write_backs() {
+        // More write-backs than buffers: each returns its buffers for reuse.
         let dir = tempfile::tempdir().unwrap();
-        let data: Vec<u8> = (0..3 * ALIGN as u32 + 5)
-            .map(|i| (i * 7 % 251) as u8)
+        let pieces: Vec<Vec<u8>> = (0..4 * BUFFERS)
+            .map(|i| vec![i as u8; 1000 + 4096 * (i % 3)])
             .collect();
-        let path = dir.path().join("buffered.bin");
-        let mut out = OutputFile::with_mode(&path, false).unwrap();
-        assert!(!out.is_direct());
-        out.write_all(&data[..ALIGN + 1]).unwrap();
-        out.write_back().unwrap();
-        out.write_all(&data[ALIGN + 1..]).unwrap();
-        out.finish().unwrap();
-        assert!(std::fs::read(&path).unwrap() == data);
+        let (direct, got) = round_trip(dir.path(), false, &pieces, 1);
+        assert!(!direct);
+        assert!(got == pieces.concat());
+    }
+
+    #[test]
+    fn a_write_error_is_returned_and_then_returned_again() {
+        // /dev/full fails every write with ENOSPC (and refuses O_DIRECT).
+        let full = Path::new("/dev/full");
+        if !full.exists() {
+            return;
+        }
+        let mut out = OutputFile::create(full).unwrap();
+        let piece = vec![7u8; CAPACITY];
+        let mut errors = 0;
+        // Enough writes to use every buffer several times over: each call
+        // returns (no hang), and once the error is seen every later call
+        // repeats it.
+        for _ in 0..3 * BUFFERS {
+            if let Err(e) = out.write_all(&piece) {
+                assert_eq!(e.kind(), io::ErrorKind::StorageFull, "{e}");
+                errors += 1;
+            } else {
+                assert_eq!(errors, 0, "a write succeeded after an error");
+            }
+        }
+        assert!(errors > 0);
+        let e = out.finish().expect_err("finish reports the failed write");
+        assert_eq!(e.kind(), io::ErrorKind::StorageFull, "{e}");
     }
 }

@@ -131,8 +131,9 @@ pub fn run_staged<S: Default + Send, E>(
 /// A computed chunk with its sequence number, or the panic that stopped it.
 type Done<S> = (usize, thread::Result<Box<(Chunk, S)>>);
 
-/// The next finished chunk. On a worker of the pool, waiting runs pending jobs
-/// (with one thread, the chunks waited for are among them).
+/// The next finished chunk. On a worker of the pool, waiting runs the jobs
+/// queued on that worker (with one thread, the chunks waited for are there);
+/// only local ones, so an unrelated job is never nested inside the consumer.
 fn receive<T>(rx: &mpsc::Receiver<T>) -> T {
     loop {
         match rx.try_recv() {
@@ -140,7 +141,7 @@ fn receive<T>(rx: &mpsc::Receiver<T>) -> T {
             Err(mpsc::TryRecvError::Disconnected) => unreachable!("the sender is held"),
             Err(mpsc::TryRecvError::Empty) => {}
         }
-        match rayon::yield_now() {
+        match rayon::yield_local() {
             Some(rayon::Yield::Executed) => continue,
             // Outside the pool, or nothing left to run here: the chunks
             // waited for are running elsewhere.
