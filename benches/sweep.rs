@@ -40,6 +40,7 @@ fn end_to_end(grid: &Grid, dir: &std::path::Path) {
     let options = RunOptions {
         output: Some(dir.join("bench.parquet")),
         overwrite: true,
+        ..Default::default()
     };
     msd_sweep::run(grid, &options, |_| {}).unwrap();
 }

@@ -118,7 +118,9 @@ impl OutputFile {
         Self::with_mode(path, true)
     }
 
-    fn with_mode(path: &Path, try_direct: bool) -> io::Result<Self> {
+    /// Creates (or truncates) `path` for writing: with `try_direct`, direct
+    /// where possible, else buffered.
+    pub fn with_mode(path: &Path, try_direct: bool) -> io::Result<Self> {
         let direct = if try_direct { open_direct(path) } else { None };
         let (file, direct) = match direct {
             Some(file) => (file, true),

@@ -39,6 +39,9 @@ pub struct RunOptions {
     pub output: Option<PathBuf>,
     /// Replace an existing output (only once the new one is complete).
     pub overwrite: bool,
+    /// Write the output through the page cache instead of with direct I/O
+    /// (which is used where the file system allows it). The bytes are the same.
+    pub buffered_io: bool,
 }
 
 /// What a finished sweep wrote.
@@ -90,7 +93,8 @@ pub fn run(
             return Err(Error::OutputExists(p.clone()));
         }
     }
-    let mut sink = sink::ParquetSink::create(&path, grid).map_err(|e| sink_error(&path, e))?;
+    let mut sink = sink::ParquetSink::create(&path, grid, !options.buffered_io)
+        .map_err(|e| sink_error(&path, e))?;
     let mut done = 0;
     let pages = sink.page_encoder();
     sweep::run_staged(

@@ -30,6 +30,10 @@ struct Cli {
     /// Validate and describe the sweep without writing anything.
     #[arg(long)]
     dry_run: bool,
+    /// Write through the page cache (default: direct I/O where the file
+    /// system allows it; the bytes are the same).
+    #[arg(long)]
+    buffered_io: bool,
     /// Refuse grids with more combinations than this.
     #[arg(long, default_value_t = grid::DEFAULT_MAX_ROWS)]
     max_rows: u64,
@@ -67,6 +71,7 @@ fn run(cli: Cli) -> Result<(), msd_sweep::Error> {
     let options = RunOptions {
         output: cli.output.clone(),
         overwrite: cli.overwrite,
+        buffered_io: cli.buffered_io,
     };
     if cli.dry_run {
         print_dry_run(&grid, &options);

@@ -240,10 +240,10 @@ impl TempFile {
         Self::create_with(target, |p| File::create(p))
     }
 
-    /// Creates `.name.pid.tmp` beside `target` as an [`OutputFile`] (direct
-    /// I/O where the file system allows it).
-    pub fn create_output(target: &Path) -> Result<(TempFile, OutputFile), SinkError> {
-        Self::create_with(target, OutputFile::create)
+    /// Creates `.name.pid.tmp` beside `target` as an [`OutputFile`], with
+    /// `direct` I/O where the file system allows it.
+    pub fn create_output(target: &Path, direct: bool) -> Result<(TempFile, OutputFile), SinkError> {
+        Self::create_with(target, |p| OutputFile::with_mode(p, direct))
     }
 
     fn create_with<F>(
@@ -442,10 +442,10 @@ pub struct ParquetSink<'g> {
 
 impl<'g> ParquetSink<'g> {
     /// Creates the temporary file beside `target`, with the schema and
-    /// properties of `grid`.
-    pub fn create(target: &Path, grid: &'g Grid) -> Result<Self, SinkError> {
+    /// properties of `grid`, written with `direct` I/O where possible.
+    pub fn create(target: &Path, grid: &'g Grid, direct: bool) -> Result<Self, SinkError> {
         let schema = schema(grid);
-        let (temp, file) = TempFile::create_output(target)?;
+        let (temp, file) = TempFile::create_output(target, direct)?;
         let options = ArrowWriterOptions::new().with_properties(writer_properties(grid));
         let arrow =
             ArrowWriter::try_new_with_options(file, schema.clone(), options).map_err(write_err)?;

@@ -227,7 +227,8 @@ fn every_shipped_sweep_is_valid() {
 }
 
 /// The same grid gives byte-identical files, metrics and trajectory, for any
-/// thread count: nothing in the output depends on the run.
+/// thread count, nor on direct or buffered I/O: nothing in the output depends
+/// on the run.
 #[test]
 fn output_bytes_do_not_depend_on_threads_or_runs() {
     let dir = tempfile::tempdir().unwrap();
@@ -239,15 +240,19 @@ fn output_bytes_do_not_depend_on_threads_or_runs() {
          [output]\nrow_group_rows = 20000\n[trajectory]\nt = { start = 0.0, stop = 2.0, num = 5 }\n",
     );
     let mut outputs = Vec::new();
-    for (i, threads) in ["1", "2", "3", "2"].iter().enumerate() {
+    // The last run writes through the page cache instead of direct I/O.
+    let runs = [("1", false), ("2", false), ("3", false), ("2", true)];
+    for (i, (threads, buffered)) in runs.iter().enumerate() {
         let out = dir.path().join(format!("run{i}.parquet"));
-        msd()
-            .arg(&grid)
+        let mut cmd = msd();
+        cmd.arg(&grid)
             .arg("-o")
             .arg(&out)
-            .args(["--threads", threads])
-            .assert()
-            .success();
+            .args(["--threads", threads]);
+        if *buffered {
+            cmd.arg("--buffered-io");
+        }
+        cmd.assert().success();
         let traj = dir.path().join(format!("run{i}-trajectory.parquet"));
         outputs.push((std::fs::read(&out).unwrap(), std::fs::read(&traj).unwrap()));
     }

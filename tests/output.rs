@@ -155,6 +155,16 @@ fn in_memory_round_trip_keeps_values_units_and_metadata() {
 }
 
 fn run_to_file(g: &Grid, threads: usize, dir: &std::path::Path, name: &str) -> Vec<u8> {
+    run_to_file_with(g, threads, dir, name, false)
+}
+
+fn run_to_file_with(
+    g: &Grid,
+    threads: usize,
+    dir: &std::path::Path,
+    name: &str,
+    buffered_io: bool,
+) -> Vec<u8> {
     let path = dir.join(name);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -163,6 +173,7 @@ fn run_to_file(g: &Grid, threads: usize, dir: &std::path::Path, name: &str) -> V
     let options = RunOptions {
         output: Some(path.clone()),
         overwrite: false,
+        buffered_io,
     };
     let summary = pool
         .install(|| msd_sweep::run(g, &options, |_| {}))
@@ -209,6 +220,9 @@ fn check_streamed(text: &str, row_group_rows: u64) -> Vec<RecordBatch> {
     let one = run_to_file(&g, 1, dir.path(), "one.parquet");
     let two = run_to_file(&g, 2, dir.path(), "two.parquet");
     assert!(one == two, "1 and 2 threads wrote different bytes");
+    // Through the page cache: a write-back per row group, same bytes.
+    let buffered = run_to_file_with(&g, 2, dir.path(), "buffered.parquet", true);
+    assert!(one == buffered, "buffered I/O wrote different bytes");
     let (read, meta) = read_all(one.clone());
     assert_eq!(
         meta.num_row_groups(),
@@ -271,6 +285,6 @@ fn check_streamed(text: &str, row_group_rows: u64) -> Vec<RecordBatch> {
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();
-    assert_eq!(names.len(), 2, "{names:?}");
+    assert_eq!(names.len(), 3, "{names:?}");
     read
 }

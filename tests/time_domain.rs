@@ -246,6 +246,7 @@ fn trajectory_file_is_written_beside_the_metrics_table() {
     let options = RunOptions {
         output: Some(out.clone()),
         overwrite: false,
+        ..Default::default()
     };
     let summary = msd_sweep::run(&g, &options, |_| {}).unwrap();
     let (path, rows) = summary.trajectory.unwrap();
