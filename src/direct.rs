@@ -301,14 +301,25 @@ impl Write for OutputFile {
 /// Writes `bytes` at `offset`; a direct write refused for its alignment
 /// (`EINVAL`) turns direct I/O off for the file and is written again buffered.
 fn write_at(file: &File, direct: &AtomicBool, bytes: &[u8], offset: u64) -> io::Result<()> {
+    if !direct.load(Ordering::Relaxed) {
+        return write_buffered_at(file, bytes, offset);
+    }
     match write_all_at(file, bytes, offset) {
         Err(e) if direct.load(Ordering::Relaxed) && e.kind() == io::ErrorKind::InvalidInput => {
             direct.store(false, Ordering::Relaxed);
             clear_direct(file)?;
-            write_all_at(file, bytes, offset)
+            write_buffered_at(file, bytes, offset)
         }
         r => r,
     }
+}
+
+/// Buffered writes in 1 MiB pieces.
+fn write_buffered_at(file: &File, bytes: &[u8], offset: u64) -> io::Result<()> {
+    for (i, piece) in bytes.chunks(1 << 20).enumerate() {
+        write_all_at(file, piece, offset + (i << 20) as u64)?;
+    }
+    Ok(())
 }
 
 #[cfg(unix)]
