@@ -13,9 +13,9 @@
 //! blocks; [`OutputFile::finish`] writes the last partial block padded with
 //! zeros and cuts the file back to its true length.
 //!
-//! Where `O_DIRECT` is refused (at open, or by a first write failing with
-//! `EINVAL`), the writer falls back to ordinary buffered writes; the bytes
-//! written are the same either way.
+//! Where `O_DIRECT` is refused (at open, or by a write failing with
+//! `EINVAL`), or buffered writes are asked for, the writer uses ordinary
+//! buffered writes; the bytes written are the same either way.
 
 use std::alloc::{Layout, alloc_zeroed, dealloc};
 use std::fs::File;

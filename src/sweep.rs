@@ -55,8 +55,9 @@ impl Iterator for Chunks {
     }
 }
 
-/// Chunk buffers in flight per worker thread: enough that the workers keep
-/// computing while the consumer waits for the disk for a while.
+/// Chunk buffers in flight per worker thread: while the consumer takes one,
+/// each worker has the next to compute. More (8 was measured) is no faster,
+/// as the file thread, not the consumer, is what waits for the disk.
 pub const WINDOW_PER_THREAD: usize = 2;
 
 /// Evaluates every row of `grid` and hands the chunks to `consume` in point
