@@ -2,7 +2,7 @@
 //!
 //! Parsing happens in two stages. First serde deserializes the text into raw
 //! structs that refuse unknown keys and keep the span of every value. Then
-//! [`validate`] checks each value against the model's rules and expands the axes.
+//! `validate` checks each value against the model's rules and expands the axes.
 //! Every error names the key, the value, its line and column, and the fix.
 //!
 //! The number of combinations is computed from the axis lengths, with overflow

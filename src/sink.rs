@@ -1,6 +1,6 @@
 //! The sink: chunks → Parquet, streamed row group by row group, written safely.
 //!
-//! Each column of the schema has a [`Plan`]. Columns whose structure the sweep
+//! Each column of the schema has a `Plan`. Columns whose structure the sweep
 //! knows (`point`, the parameters, the `system` metrics: constant along wf;
 //! `wf`: cyclic) are accumulated as runs and encoded directly by
 //! [`crate::encode`] when the row group closes. Per-row metrics arrive as
