@@ -15,6 +15,8 @@
 //!
 //! [`run`] reads top-down as that pipeline.
 
+#![deny(missing_docs)]
+
 pub mod columns;
 pub mod direct;
 pub mod encode;
