@@ -177,7 +177,8 @@ impl OutputFile {
         }
         self.submit(self.filled)?;
         self.wait_all()?;
-        self.file.sync_data()
+        let synced = self.file.sync_data();
+        synced.map_err(|e| self.fail(e))
     }
 
     /// Writes everything (a direct file's last partial block padded with
@@ -227,7 +228,7 @@ impl OutputFile {
         };
         let sent = self.jobs.as_ref().expect("open until finish").send(job);
         if sent.is_err() {
-            return Err(io::Error::other("the file writer thread stopped"));
+            return Err(self.fail(io::Error::other("the file writer thread stopped")));
         }
         self.in_flight += 1;
         self.offset += len as u64;
@@ -244,7 +245,14 @@ impl OutputFile {
             .recv()
             .unwrap_or_else(|_| Err(io::Error::other("the file writer thread stopped")));
         self.in_flight -= 1;
-        returned.inspect_err(|e| self.failed = Some((e.kind(), e.to_string())))
+        returned.map_err(|e| self.fail(e))
+    }
+
+    /// Records `e` as the file's first error (kept if there already is one),
+    /// and returns it.
+    fn fail(&mut self, e: io::Error) -> io::Error {
+        self.failed.get_or_insert_with(|| (e.kind(), e.to_string()));
+        e
     }
 
     /// Waits until every submitted buffer is written; they become spares.
