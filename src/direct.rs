@@ -89,9 +89,8 @@ pub struct OutputFile {
     /// Bytes handed to the writer thread (a multiple of [`ALIGN`] while
     /// direct, until the last block).
     offset: u64,
-    /// Buffers allocated so far, at most [`BUFFERS`].
-    allocated: usize,
-    /// Written buffers back from the writer thread, ready for reuse.
+    /// Buffers neither being filled nor with the writer thread (all
+    /// [`BUFFERS`] are allocated up front).
     spare: Vec<AlignedBuf>,
     /// The first write error (kind and message), if any.
     failed: Option<(io::ErrorKind, String)>,
@@ -150,8 +149,7 @@ impl OutputFile {
             buf: AlignedBuf::new(CAPACITY),
             filled: 0,
             offset: 0,
-            allocated: 1,
-            spare: Vec::new(),
+            spare: (1..BUFFERS).map(|_| AlignedBuf::new(CAPACITY)).collect(),
             failed: None,
             in_flight: 0,
             jobs: Some(jobs),
@@ -203,22 +201,17 @@ impl OutputFile {
     }
 
     /// Hands the first `len` bytes of the buffer to the writer thread and
-    /// takes another buffer: a new one while fewer than [`BUFFERS`] exist,
-    /// else the next one written.
+    /// takes another buffer: a spare one, else the next one written.
     fn submit(&mut self, len: usize) -> io::Result<()> {
         if len == 0 {
             return Ok(());
         }
         self.check()?;
-        let next = if let Some(spare) = self.spare.pop() {
-            spare
-        } else if self.allocated < BUFFERS {
-            self.allocated += 1;
-            AlignedBuf::new(CAPACITY)
-        } else {
-            // All buffers exist, none is spare and `self.buf` is the only one
-            // not in flight, so at least one is in flight.
-            self.take_returned()?
+        let next = match self.spare.pop() {
+            Some(spare) => spare,
+            // None is spare and `self.buf` is being filled: the others are
+            // in flight.
+            None => self.take_returned()?,
         };
         let buf = std::mem::replace(&mut self.buf, next);
         let job = Job {
@@ -272,18 +265,15 @@ impl OutputFile {
             None => Ok(()),
         }
     }
+}
 
-    fn stop(&mut self) {
+impl Drop for OutputFile {
+    /// Closes the job channel and waits for the writer thread.
+    fn drop(&mut self) {
         self.jobs = None;
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
-    }
-}
-
-impl Drop for OutputFile {
-    fn drop(&mut self) {
-        self.stop();
     }
 }
 

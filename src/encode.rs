@@ -229,19 +229,26 @@ impl Hybrid {
             let v = values[i];
             i + values[i..].iter().take_while(|&&x| x == v).count()
         };
-        let mut i = 0;
+        // `j` is the end of the run that starts at `i`.
+        let (mut i, mut j) = (0, if n > 0 { run_end(0) } else { 0 });
         while i < n {
-            let j = run_end(i);
             if j - i >= 8 || j == n {
                 self.run(values[i], (j - i) as u64);
                 i = j;
+                if i < n {
+                    j = run_end(i);
+                }
                 continue;
             }
             // Bit-pack whole groups until one starts a long run (or the end).
             let start = i;
             loop {
                 i = (i + 8).min(n);
-                if i == n || run_end(i) - i >= 8 {
+                if i == n {
+                    break;
+                }
+                j = run_end(i);
+                if j - i >= 8 {
                     break;
                 }
             }

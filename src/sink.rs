@@ -340,12 +340,10 @@ fn encode(
 
 type FileWriter = SerializedFileWriter<OutputFile>;
 
-const QUEUE: usize = 0;
-
-/// The thread that appends encoded row groups to the file and syncs them to
-/// disk, so that copying into the page cache and waiting for the disk overlap
-/// with encoding the next row group. The channel
-/// holds one row group: encoding waits when the disk falls behind.
+/// The thread that appends encoded row groups to the [`OutputFile`], so that
+/// copying them into its buffers and waiting for the disk overlap with
+/// encoding the next row group. The channel is a rendezvous: the consumer
+/// waits with the next row group when the disk falls behind.
 struct FileThread {
     sender: Option<mpsc::SyncSender<Vec<EncodedChunk>>>,
     handle: Option<std::thread::JoinHandle<Result<FileWriter, SinkError>>>,
@@ -353,7 +351,7 @@ struct FileThread {
 
 impl FileThread {
     fn spawn(mut writer: FileWriter) -> Self {
-        let (sender, receiver) = mpsc::sync_channel::<Vec<EncodedChunk>>(QUEUE);
+        let (sender, receiver) = mpsc::sync_channel::<Vec<EncodedChunk>>(0);
         let handle = std::thread::spawn(move || {
             for group in receiver {
                 let mut rg = writer.next_row_group().map_err(write_err)?;
