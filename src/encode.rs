@@ -14,20 +14,16 @@
 //! - `wf`: a dictionary page of the axis values used, and bit-packed indices.
 //!
 //! The result is standard Parquet (the encodings every reader implements),
-//! spliced into the row group with [`SerializedRowGroupWriter::append_column`]
-//! beside the per-row float pages of [`crate::pages`].
-//!
-//! [`SerializedRowGroupWriter::append_column`]: parquet::file::writer::SerializedRowGroupWriter::append_column
+//! written into the row group by [`crate::file::ChunkFileWriter`] beside the
+//! per-row float pages of [`crate::pages`].
 
-use std::collections::{HashMap, VecDeque};
-use std::io::Read;
+use std::collections::HashMap;
 
-use bytes::{Buf, Bytes};
+use bytes::Bytes;
 use parquet::basic::{Compression as Codec, Encoding, PageType};
 use parquet::column::page::{CompressedPage, Page, PageWriteSpec, PageWriter};
 use parquet::column::writer::ColumnCloseResult;
 use parquet::file::metadata::{ColumnChunkMetaData, OffsetIndexBuilder};
-use parquet::file::reader::{ChunkReader, Length};
 use parquet::file::statistics::{Statistics, ValueStatistics};
 use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
 use parquet::schema::types::ColumnDescPtr;
@@ -46,81 +42,31 @@ pub struct EncodedChunk {
 }
 
 /// A column chunk's bytes as the sequence of buffers it was encoded in (one
-/// per page), read as one contiguous stream without being concatenated.
+/// per page), written out one after the other without being concatenated.
 #[derive(Clone, Debug, Default)]
 pub struct Pieces {
     parts: Vec<Bytes>,
-    len: u64,
 }
 
 impl Pieces {
     /// The concatenation of `parts`.
     pub fn new(parts: Vec<Bytes>) -> Self {
-        let len = parts.iter().map(|p| p.len() as u64).sum();
-        Pieces { parts, len }
+        Pieces { parts }
     }
 
-    /// The buffers from byte `start` on.
-    fn tail(&self, start: u64) -> VecDeque<Bytes> {
-        let mut skip = start;
-        let mut out = VecDeque::with_capacity(self.parts.len());
-        for p in &self.parts {
-            let n = p.len() as u64;
-            if skip >= n {
-                skip -= n;
-            } else {
-                out.push_back(p.slice(skip as usize..));
-                skip = 0;
-            }
-        }
-        out
-    }
-}
-
-impl Length for Pieces {
-    fn len(&self) -> u64 {
-        self.len
-    }
-}
-
-/// A reader over [`Pieces`], from some offset to the end.
-pub struct PiecesRead(VecDeque<Bytes>);
-
-impl Read for PiecesRead {
-    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
-        while let Some(front) = self.0.front_mut() {
-            if front.is_empty() {
-                self.0.pop_front();
-                continue;
-            }
-            let n = front.len().min(buf.len());
-            buf[..n].copy_from_slice(&front[..n]);
-            front.advance(n);
-            return Ok(n);
-        }
-        Ok(0)
-    }
-}
-
-impl ChunkReader for Pieces {
-    type T = PiecesRead;
-
-    fn get_read(&self, start: u64) -> parquet::errors::Result<PiecesRead> {
-        Ok(PiecesRead(self.tail(start)))
+    /// The buffers, in order.
+    pub fn parts(&self) -> &[Bytes] {
+        &self.parts
     }
 
-    fn get_bytes(&self, start: u64, length: usize) -> parquet::errors::Result<Bytes> {
-        let mut out = Vec::with_capacity(length);
-        self.get_read(start)?
-            .take(length as u64)
-            .read_to_end(&mut out)?;
-        if out.len() != length {
-            return Err(parquet::errors::ParquetError::EOF(format!(
-                "{length} bytes from {start} of {}",
-                self.len
-            )));
-        }
-        Ok(out.into())
+    /// Bytes in all.
+    pub fn len(&self) -> u64 {
+        self.parts.iter().map(|p| p.len() as u64).sum()
+    }
+
+    /// Whether there are no bytes.
+    pub fn is_empty(&self) -> bool {
+        self.parts.iter().all(|p| p.is_empty())
     }
 }
 

@@ -21,6 +21,7 @@ pub mod columns;
 pub mod direct;
 pub mod encode;
 pub mod error;
+pub mod file;
 pub mod grid;
 pub mod kernel;
 pub mod pages;

@@ -30,13 +30,13 @@ use parquet::arrow::arrow_writer::ArrowWriterOptions;
 use parquet::basic::Encoding;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::{WriterProperties, WriterVersion};
-use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::{ColumnDescPtr, ColumnPath};
 use rayon::prelude::*;
 
 use crate::columns::{self, Kind, METRICS, MetricSpec};
 use crate::direct::OutputFile;
 use crate::encode::{self, EncodedChunk};
+use crate::file::ChunkFileWriter;
 use crate::grid::{Compression, Grid};
 use crate::kernel::{Chunk, Rows};
 use crate::pages::{FloatColumn, FloatPage, encode_float_page};
@@ -338,33 +338,46 @@ fn encode(
     }
 }
 
-type FileWriter = SerializedFileWriter<OutputFile>;
+/// What the consumer sends the file thread.
+enum ToFile {
+    /// The next row group's column chunks.
+    Group(Vec<EncodedChunk>),
+    /// All row groups are sent: write the footer.
+    Finish,
+}
 
-/// The thread that appends encoded row groups to the [`OutputFile`], so that
-/// copying them into its buffers and waiting for the disk overlap with
+/// The thread that writes encoded row groups into the [`OutputFile`], so
+/// that copying them into its buffers and waiting for the disk overlap with
 /// encoding the next row group. The channel is a rendezvous: the consumer
-/// waits with the next row group when the disk falls behind.
+/// waits with the next row group when the disk falls behind. The thread
+/// returns the output once the footer is written.
 struct FileThread {
-    sender: Option<mpsc::SyncSender<Vec<EncodedChunk>>>,
-    handle: Option<std::thread::JoinHandle<Result<FileWriter, SinkError>>>,
+    sender: Option<mpsc::SyncSender<ToFile>>,
+    handle: Option<std::thread::JoinHandle<Result<OutputFile, SinkError>>>,
 }
 
 impl FileThread {
-    fn spawn(mut writer: FileWriter) -> Self {
-        let (sender, receiver) = mpsc::sync_channel::<Vec<EncodedChunk>>(0);
+    fn spawn(mut out: OutputFile, schema: SchemaRef, props: WriterProperties) -> Self {
+        let (sender, receiver) = mpsc::sync_channel::<ToFile>(0);
         let handle = std::thread::spawn(move || {
-            for group in receiver {
-                let mut rg = writer.next_row_group().map_err(write_err)?;
-                for e in group {
-                    rg.append_column(&e.bytes, e.close).map_err(write_err)?;
+            let mut writer = ChunkFileWriter::new(&mut out, &schema, props).map_err(write_err)?;
+            for message in receiver {
+                match message {
+                    ToFile::Group(group) => {
+                        writer.append_row_group(group).map_err(write_err)?;
+                        // Write back as we go, so the fsync before the rename
+                        // finds little left to do; this thread is the only
+                        // one that waits.
+                        writer.flush().map_err(write_err)?;
+                        writer.inner_mut().write_back().map_err(write_err)?;
+                    }
+                    ToFile::Finish => {
+                        writer.finish().map_err(write_err)?;
+                        return Ok(out);
+                    }
                 }
-                rg.close().map_err(write_err)?;
-                // Write back as we go, so the fsync before the rename finds
-                // little left to do; this thread is the only one that waits.
-                writer.flush().map_err(write_err)?;
-                writer.inner_mut().write_back().map_err(write_err)?;
             }
-            Ok(writer)
+            Err(write_err("the file was not finished"))
         });
         FileThread {
             sender: Some(sender),
@@ -372,10 +385,10 @@ impl FileThread {
         }
     }
 
-    /// Queues a row group; if the thread has stopped on an error, returns it.
-    fn send(&mut self, group: Vec<EncodedChunk>) -> Result<(), SinkError> {
+    /// Queues a message; if the thread has stopped on an error, returns it.
+    fn send(&mut self, message: ToFile) -> Result<(), SinkError> {
         let sender = self.sender.as_ref().expect("open until close");
-        if sender.send(group).is_err() {
+        if sender.send(message).is_err() {
             return Err(self
                 .join()
                 .err()
@@ -384,7 +397,7 @@ impl FileThread {
         Ok(())
     }
 
-    fn join(&mut self) -> Result<FileWriter, SinkError> {
+    fn join(&mut self) -> Result<OutputFile, SinkError> {
         self.sender = None;
         match self.handle.take().map(|h| h.join()) {
             Some(Ok(result)) => result,
@@ -393,15 +406,17 @@ impl FileThread {
         }
     }
 
-    /// Waits for every queued row group and returns the writer.
-    fn close(mut self) -> Result<FileWriter, SinkError> {
+    /// Writes the footer after every queued row group and returns the output.
+    fn close(mut self) -> Result<OutputFile, SinkError> {
+        self.send(ToFile::Finish)?;
         self.join()
     }
 }
 
 impl Drop for FileThread {
     fn drop(&mut self) {
-        // Unfinished: stop the thread; the caller's temp file is then removed.
+        // Unfinished: stop the thread (no footer); the caller's temp file is
+        // then removed.
         let _ = self.join();
     }
 }
@@ -443,14 +458,13 @@ impl<'g> ParquetSink<'g> {
     /// properties of `grid`, written with `direct` I/O where possible.
     pub fn create(target: &Path, grid: &'g Grid, direct: bool) -> Result<Self, SinkError> {
         let schema = schema(grid);
-        let (temp, file) = TempFile::create_output(target, direct)?;
-        let options = ArrowWriterOptions::new().with_properties(writer_properties(grid));
-        let arrow =
-            ArrowWriter::try_new_with_options(file, schema.clone(), options).map_err(write_err)?;
-        let (writer, _) = arrow.into_serialized_writer().map_err(write_err)?;
-        let descrs = (0..schema.fields().len())
-            .map(|i| writer.schema_descr().column(i))
-            .collect();
+        let (temp, out) = TempFile::create_output(target, direct)?;
+        let props = writer_properties(grid);
+        let descrs = {
+            let probe = ChunkFileWriter::new(std::io::sink(), &schema, props.clone());
+            let descr = probe.map_err(write_err)?.schema_descr().clone();
+            (0..descr.num_columns()).map(|i| descr.column(i)).collect()
+        };
         let mut plans = vec![Plan::Point];
         plans.extend((0..6).map(Plan::Param));
         plans.push(Plan::Wf);
@@ -470,7 +484,7 @@ impl<'g> ParquetSink<'g> {
             temp,
             plans,
             descrs,
-            file: FileThread::spawn(writer),
+            file: FileThread::spawn(out, schema, props),
             runs: GroupRuns::default(),
             columns: (0..per_row).map(|_| FloatColumn::default()).collect(),
             row_groups: 0,
@@ -534,7 +548,7 @@ impl<'g> ParquetSink<'g> {
             .zip(descrs.par_iter())
             .map(|((plan, pages), descr)| encode(grid, runs, descr.clone(), *plan, pages))
             .collect();
-        self.file.send(encoded)?;
+        self.file.send(ToFile::Group(encoded))?;
         self.row_groups += 1;
         self.runs.clear();
         Ok(())
@@ -544,7 +558,7 @@ impl<'g> ParquetSink<'g> {
     /// the directory. Only after this returns is the output visible.
     pub fn finish(mut self) -> Result<PathBuf, SinkError> {
         self.flush_row_group()?;
-        let out = self.file.close()?.into_inner().map_err(write_err)?;
+        let out = self.file.close()?;
         self.temp.commit(out.finish().map_err(write_err)?)
     }
 }

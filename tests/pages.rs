@@ -1,8 +1,9 @@
 //! Per-row float columns encoded as `BYTE_STREAM_SPLIT` pages by
-//! `msd_sweep::pages`, spliced into a file and read back by the parquet
-//! crate: values, nulls, chunk statistics (equal to the stock Arrow writer's
-//! for the same values) and the page index, over seeded random pages that
-//! include nulls, all-null pages, ±0 and infinities.
+//! `msd_sweep::pages`, written into a file by `msd_sweep::file` (byte for
+//! byte the file the stock writer splices from the same chunks) and read back
+//! by the parquet crate: values, nulls, chunk statistics (equal to the stock
+//! Arrow writer's for the same values) and the page index, over seeded random
+//! pages that include nulls, all-null pages, ±0 and infinities.
 
 mod common;
 
@@ -13,6 +14,8 @@ use arrow_array::types::Float64Type;
 use arrow_array::{ArrayRef, Float64Array, RecordBatch};
 use arrow_schema::{DataType, Field, Schema};
 use bytes::Bytes;
+use msd_sweep::encode::EncodedChunk;
+use msd_sweep::file::ChunkFileWriter;
 use msd_sweep::grid::Compression;
 use msd_sweep::pages::{FloatColumn, encode_float_page};
 use parquet::arrow::ArrowWriter;
@@ -21,7 +24,7 @@ use parquet::basic::{BoundaryOrder, Encoding};
 use parquet::file::metadata::{PageIndexPolicy, ParquetMetaData};
 use parquet::file::page_index::column_index::ColumnIndexMetaData;
 use parquet::file::properties::{WriterProperties, WriterVersion};
-use parquet::schema::types::ColumnPath;
+use parquet::schema::types::{ColumnDescPtr, ColumnPath};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
@@ -50,22 +53,53 @@ fn array(values: &[f64], nullable: bool) -> ArrayRef {
     Arc::new(Float64Array::new(values.to_vec().into(), nulls))
 }
 
-/// A file of one row group per entry of `groups`, each a list of pages of
-/// (a, b) values, written page by page with `msd_sweep::pages`.
-fn direct_file(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) -> Vec<u8> {
-    let writer = ArrowWriter::try_new(Vec::new(), schema(), Some(properties(codec))).unwrap();
-    let (mut file, _) = writer.into_serialized_writer().unwrap();
-    let descrs: Vec<_> = (0..2).map(|i| file.schema_descr().column(i)).collect();
-    for pages in groups {
-        let mut rg = file.next_row_group().unwrap();
-        for (leaf, nullable) in [(0, false), (1, true)] {
+/// The column chunks of one row group of (a, b) pages, encoded page by page
+/// with `msd_sweep::pages`.
+fn chunks(
+    codec: Compression,
+    descrs: &[ColumnDescPtr],
+    pages: &[(Vec<f64>, Vec<f64>)],
+) -> Vec<EncodedChunk> {
+    [(0, false), (1, true)]
+        .into_iter()
+        .map(|(leaf, nullable)| {
             let mut column = FloatColumn::default();
             for (a, b) in pages {
                 let values = if leaf == 0 { a } else { b };
                 column.push(encode_float_page(codec, values, nullable));
             }
-            let chunk = column.finish(descrs[leaf].clone(), codec);
-            rg.append_column(&chunk.bytes, chunk.close).unwrap();
+            column.finish(descrs[leaf].clone(), codec)
+        })
+        .collect()
+}
+
+/// A file of one row group per entry of `groups`, each a list of pages of
+/// (a, b) values, written by `msd_sweep::file::ChunkFileWriter`.
+fn direct_file(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) -> Vec<u8> {
+    let mut out = Vec::new();
+    let mut file = ChunkFileWriter::new(&mut out, &schema(), properties(codec)).unwrap();
+    let descr = file.schema_descr().clone();
+    let descrs: Vec<_> = (0..2).map(|i| descr.column(i)).collect();
+    for pages in groups {
+        file.append_row_group(chunks(codec, &descrs, pages))
+            .unwrap();
+    }
+    file.finish().unwrap();
+    out
+}
+
+/// The same chunks spliced in by the stock file writer
+/// (`SerializedRowGroupWriter::append_column`), each chunk's pages
+/// concatenated first.
+fn spliced_file(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) -> Vec<u8> {
+    let writer = ArrowWriter::try_new(Vec::new(), schema(), Some(properties(codec))).unwrap();
+    let (mut file, _) = writer.into_serialized_writer().unwrap();
+    let descrs: Vec<_> = (0..2).map(|i| file.schema_descr().column(i)).collect();
+    for pages in groups {
+        let mut rg = file.next_row_group().unwrap();
+        for chunk in chunks(codec, &descrs, pages) {
+            let bytes = Bytes::from(chunk.bytes.parts().concat());
+            rg.append_column(&bytes, chunk.close).unwrap();
         }
         rg.close().unwrap();
     }
@@ -103,7 +137,13 @@ fn column(batches: &[RecordBatch], i: usize) -> Vec<Option<f64>> {
 
 /// Checks the direct file against its input and against the stock file.
 fn check(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) {
-    let (got, meta) = read(direct_file(codec, groups));
+    let direct = direct_file(codec, groups);
+    // The file is the stock writer's from the same chunks, byte for byte.
+    assert!(
+        direct == spliced_file(codec, groups),
+        "not the spliced file"
+    );
+    let (got, meta) = read(direct);
     let (want, ref_meta) = read(stock_file(codec, groups));
     // Values and nulls: the input, bit for bit.
     for leaf in 0..2 {
@@ -243,4 +283,41 @@ fn large_uncompressed_bodies_are_kept_whole() {
             .collect();
         check(Compression::None, &[vec![(a.clone(), b)]]);
     }
+}
+
+#[test]
+fn a_file_without_row_groups_is_the_stock_writers() {
+    for codec in [Compression::Zstd, Compression::None] {
+        let stock = ArrowWriter::try_new(Vec::new(), schema(), Some(properties(codec))).unwrap();
+        let stock = stock.into_inner().unwrap();
+        assert_eq!(direct_file(codec, &[]), stock);
+        let (batches, meta) = read(direct_file(codec, &[]));
+        assert!(batches.is_empty());
+        assert_eq!(meta.file_metadata().num_rows(), 0);
+    }
+}
+
+#[test]
+fn chunks_that_do_not_fit_the_schema_are_refused() {
+    let codec = Compression::Zstd;
+    let mut file = ChunkFileWriter::new(Vec::new(), &schema(), properties(codec)).unwrap();
+    let descr = file.schema_descr().clone();
+    let descrs: Vec<_> = (0..2).map(|i| descr.column(i)).collect();
+    let page = (vec![1.0, 2.0, 3.0], vec![f64::NAN, 5.0, 6.0]);
+    // One chunk for two columns.
+    let mut one = chunks(codec, &descrs, std::slice::from_ref(&page));
+    one.pop();
+    let e = file.append_row_group(one).unwrap_err().to_string();
+    assert!(e.contains("1 column chunks for 2 columns"), "{e}");
+    // The columns swapped.
+    let mut swapped = chunks(codec, &descrs, std::slice::from_ref(&page));
+    swapped.reverse();
+    let e = file.append_row_group(swapped).unwrap_err().to_string();
+    assert!(e.contains("column chunk 0 is not of column \"a\""), "{e}");
+    // Columns of different lengths.
+    let mut uneven = chunks(codec, &descrs, std::slice::from_ref(&page));
+    let longer = (vec![1.0; 4], vec![2.0; 4]);
+    uneven[1] = chunks(codec, &descrs, &[longer]).pop().unwrap();
+    let e = file.append_row_group(uneven).unwrap_err().to_string();
+    assert!(e.contains("column chunk 1 has 4 rows, not 3"), "{e}");
 }
