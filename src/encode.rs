@@ -17,7 +17,9 @@
 //! written into the row group by [`crate::file::ChunkFileWriter`] beside the
 //! per-row float pages of [`crate::pages`].
 
+use std::cell::RefCell;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use bytes::Bytes;
 use parquet::basic::{Compression as Codec, Encoding, PageType};
@@ -233,12 +235,23 @@ impl Hybrid {
     }
 }
 
+thread_local! {
+    /// The thread's zstd context for [`compress`], made once: a context
+    /// allocates and clears its tables when created.
+    static ZSTD: RefCell<Option<zstd::bulk::Compressor<'static>>> = const { RefCell::new(None) };
+}
+
 /// Compresses page bodies with the output's codec.
 pub(crate) fn compress(codec: Compression, raw: &[u8]) -> Vec<u8> {
     match codec {
-        Compression::Zstd => {
-            zstd::bulk::compress(raw, ZSTD_LEVEL).expect("in-memory zstd cannot fail")
-        }
+        Compression::Zstd => ZSTD.with(|z| {
+            z.borrow_mut()
+                .get_or_insert_with(|| {
+                    zstd::bulk::Compressor::new(ZSTD_LEVEL).expect("zstd level is valid")
+                })
+                .compress(raw)
+                .expect("in-memory zstd cannot fail")
+        }),
         Compression::Snappy => snap::raw::Encoder::new()
             .compress_vec(raw)
             .expect("in-memory snappy cannot fail"),
@@ -393,6 +406,28 @@ fn total_max(a: f64, b: f64) -> f64 {
     if b.total_cmp(&a).is_gt() { b } else { a }
 }
 
+/// The hasher of the dictionaries of float bit patterns: one multiply and a
+/// fold, as the keys are values of the sweep, not input an attacker chooses.
+#[derive(Default)]
+struct BitsHasher(u64);
+
+impl Hasher for BitsHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u64(&mut self, x: u64) {
+        let h = (self.0 ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        self.0 = h ^ (h >> 32);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
 /// A float column that is constant over runs of rows: `values[i]` repeated
 /// `lens[i]` times. With `nullable`, NaN values are nulls.
 pub fn encode_float_runs(
@@ -403,7 +438,7 @@ pub fn encode_float_runs(
     nullable: bool,
 ) -> EncodedChunk {
     let rows: u64 = lens.iter().sum();
-    let mut index: HashMap<u64, u32> = HashMap::new();
+    let mut index: HashMap<u64, u32, BuildHasherDefault<BitsHasher>> = HashMap::default();
     let mut dict = Vec::new();
     let mut codes = Vec::with_capacity(values.len());
     let (mut min, mut max, mut nulls) = (f64::INFINITY, f64::NEG_INFINITY, 0u64);

@@ -40,6 +40,7 @@ struct Cli {
 }
 
 fn main() -> ExitCode {
+    keep_freed_memory();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -141,5 +142,22 @@ fn print_dry_run(grid: &Grid, options: &RunOptions) {
     for c in columns::output_columns(grid.model, &grid.groups) {
         let unit = if c.unit.is_empty() { "-" } else { c.unit };
         println!("  {:<24} {:<24} {unit}", c.name, c.type_name);
+    }
+}
+
+/// Tells glibc's allocator to keep freed memory for reuse. A sweep allocates
+/// and frees page buffers of a few hundred KiB at a steady rate, on worker
+/// threads and the file thread; by default glibc maps the larger ones afresh
+/// and hands freed memory back to the kernel, so the same bytes are faulted
+/// in and zeroed again and again (a quarter of the page faults, and a tenth
+/// of the time on one core). The heap stays bounded by what the pipeline
+/// holds at once.
+fn keep_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: `mallopt` only sets allocator parameters; it is called before
+    // any other thread exists.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 64 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 512 << 20);
     }
 }

@@ -187,8 +187,8 @@ pub fn encode_float_page(codec: Compression, values: &[f64], nullable: bool) -> 
             level_buf,
             zstd,
         } = &mut *s.borrow_mut();
-        raw.clear();
         let mut present = values;
+        let mut levels = Vec::new();
         if nullable {
             kept.clear();
             level_buf.clear();
@@ -199,15 +199,23 @@ pub fn encode_float_page(codec: Compression, values: &[f64], nullable: bool) -> 
                 }
                 level_buf.push(u32::from(valid));
             }
-            let mut levels = Hybrid::new(1);
-            levels.values(level_buf);
-            let levels = levels.finish();
-            raw.extend_from_slice(&(levels.len() as u32).to_le_bytes());
-            raw.extend_from_slice(&levels);
+            let mut hybrid = Hybrid::new(1);
+            hybrid.values(level_buf);
+            levels = hybrid.finish();
             present = kept;
         }
-        let at = raw.len();
-        raw.resize(at + 8 * present.len(), 0);
+        // The body: [levels' length and levels,] the byte streams. `raw` only
+        // grows (zeroing its new bytes), as every byte used is overwritten.
+        let at = if nullable { 4 + levels.len() } else { 0 };
+        let len = at + 8 * present.len();
+        if raw.len() < len {
+            raw.resize(len, 0);
+        }
+        let raw = &mut raw[..len];
+        if nullable {
+            raw[..4].copy_from_slice(&(levels.len() as u32).to_le_bytes());
+            raw[4..at].copy_from_slice(&levels);
+        }
         let (min, max) = split_streams(present, &mut raw[at..]);
         let body = Bytes::from(match codec {
             Compression::Zstd => zstd
