@@ -406,8 +406,10 @@ fn total_max(a: f64, b: f64) -> f64 {
     if b.total_cmp(&a).is_gt() { b } else { a }
 }
 
-/// The hasher of the dictionaries of float bit patterns: one multiply and a
-/// fold, as the keys are values of the sweep, not input an attacker chooses.
+/// The hasher of the dictionaries of float bit patterns: a 64 × 64 → 128-bit
+/// multiply folded to 64 bits, which spreads every input bit over the low
+/// bits that pick the bucket (round values, whose low mantissa bits are zero,
+/// included). The keys are values of the sweep, not input an attacker chooses.
 #[derive(Default)]
 struct BitsHasher(u64);
 
@@ -419,8 +421,8 @@ impl Hasher for BitsHasher {
     }
 
     fn write_u64(&mut self, x: u64) {
-        let h = (self.0 ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-        self.0 = h ^ (h >> 32);
+        let p = u128::from(self.0 ^ x) * 0x9e37_79b9_7f4a_7c15;
+        self.0 = (p as u64) ^ ((p >> 64) as u64);
     }
 
     fn finish(&self) -> u64 {
@@ -611,6 +613,27 @@ pub fn encode_cyclic(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn round_values_spread_over_the_low_hash_bits() {
+        // Integers, quarters and tenths: the low 10 bits of their hashes (a
+        // table of 1024 buckets) take most of the 1024 values, as random
+        // placement would (about 632 of 1024 for 1024 keys).
+        let low_bits = |keys: &[f64]| {
+            let mut seen = std::collections::HashSet::new();
+            for k in keys {
+                let mut h = BitsHasher::default();
+                h.write_u64(k.to_bits());
+                seen.insert(h.finish() & 1023);
+            }
+            seen.len()
+        };
+        for scale in [1.0, 0.25, 0.1, 1e6] {
+            let keys: Vec<f64> = (0..1024).map(|i| i as f64 * scale).collect();
+            let n = low_bits(&keys);
+            assert!(n > 550, "{n} of 1024 buckets for steps of {scale}");
+        }
+    }
 
     #[test]
     fn varints_and_zigzag() {

@@ -6,22 +6,24 @@
 //! stock [`SerializedRowGroupWriter::append_column`] would splice it in
 //! through `std::io::copy`'s 8 KiB buffer, copying every byte twice on its way
 //! to the output; [`ChunkFileWriter`] writes each page buffer once, straight to
-//! the output, and keeps the metadata the stock writer would keep. The footer
-//! is written by the parquet crate's own [`ParquetMetaDataWriter`], so the
-//! file is the one the stock writer makes from the same chunks, byte for byte
-//! (a test checks it).
+//! the output, and records the metadata the stock writer records for an
+//! appended chunk. The footer is written by the parquet crate's own
+//! [`ParquetMetaDataWriter`], so the file is the one the stock writer makes
+//! from the same chunks, byte for byte (tests check it for every kind of chunk
+//! the sweep writes). Bloom filters are not supported (the sweep writes none).
 //!
 //! [`SerializedRowGroupWriter::append_column`]: parquet::file::writer::SerializedRowGroupWriter::append_column
 
-use std::io::Write;
-use std::sync::Arc;
+use std::io::{self, Write};
+use std::sync::{Arc, Mutex};
 
 use arrow_schema::Schema;
 use parquet::arrow::{ArrowSchemaConverter, add_encoded_arrow_schema_to_metadata};
 use parquet::errors::{ParquetError, Result};
 use parquet::file::metadata::page_index::PageIndexBuilder;
 use parquet::file::metadata::{
-    FileMetaData, ParquetMetaDataBuilder, ParquetMetaDataWriter, RowGroupMetaData,
+    ColumnChunkMetaData, FileMetaData, ParquetMetaDataBuilder, ParquetMetaDataWriter,
+    RowGroupMetaData,
 };
 use parquet::file::page_index::column_index::ColumnIndexMetaData;
 use parquet::file::page_index::offset_index::OffsetIndexMetaData;
@@ -34,10 +36,40 @@ use crate::encode::EncodedChunk;
 /// The four bytes at the start and at the end of every Parquet file.
 const MAGIC: &[u8; 4] = b"PAR1";
 
+/// The output, lent to the writer, with the first write error kept: the
+/// footer's last bytes are flushed when the parquet crate's metadata writer
+/// drops its buffer, which ignores errors.
+struct Lent<'a, W> {
+    out: &'a mut W,
+    error: Arc<Mutex<Option<io::Error>>>,
+}
+
+impl<W: Write> Lent<'_, W> {
+    fn keep<T>(&self, result: io::Result<T>) -> io::Result<T> {
+        result.inspect_err(|e| {
+            let mut slot = self.error.lock().unwrap_or_else(|p| p.into_inner());
+            slot.get_or_insert_with(|| io::Error::new(e.kind(), e.to_string()));
+        })
+    }
+}
+
+impl<W: Write> Write for Lent<'_, W> {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let result = self.out.write(buf);
+        self.keep(result)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        let result = self.out.flush();
+        self.keep(result)
+    }
+}
+
 /// Writes a Parquet file of pre-encoded column chunks, row group by row
-/// group, to `W`.
-pub struct ChunkFileWriter<W: Write> {
-    out: TrackedWrite<W>,
+/// group, to a `W` it borrows.
+pub struct ChunkFileWriter<'a, W: Write> {
+    out: TrackedWrite<Lent<'a, W>>,
+    error: Arc<Mutex<Option<io::Error>>>,
     descr: SchemaDescPtr,
     props: WriterProperties,
     row_groups: Vec<RowGroupMetaData>,
@@ -46,18 +78,23 @@ pub struct ChunkFileWriter<W: Write> {
     offset_indexes: Vec<Vec<Option<OffsetIndexMetaData>>>,
 }
 
-impl<W: Write> ChunkFileWriter<W> {
+impl<'a, W: Write> ChunkFileWriter<'a, W> {
     /// Starts a file of `schema` written with `props` (the Parquet schema and
     /// the embedded Arrow schema as the stock Arrow writer derives them).
-    pub fn new(out: W, schema: &Schema, mut props: WriterProperties) -> Result<Self> {
+    pub fn new(out: &'a mut W, schema: &Schema, mut props: WriterProperties) -> Result<Self> {
         let descr = ArrowSchemaConverter::new()
             .with_coerce_types(props.coerce_types())
             .convert(schema)?;
         add_encoded_arrow_schema_to_metadata(schema, &mut props);
-        let mut out = TrackedWrite::new(out);
+        let error = Arc::new(Mutex::new(None));
+        let mut out = TrackedWrite::new(Lent {
+            out,
+            error: error.clone(),
+        });
         out.write_all(MAGIC)?;
         Ok(ChunkFileWriter {
             out,
+            error,
             descr: Arc::new(descr),
             props,
             row_groups: Vec::new(),
@@ -71,78 +108,83 @@ impl<W: Write> ChunkFileWriter<W> {
         &self.descr
     }
 
-    /// Appends a row group of one chunk per column, in schema order, with the
-    /// same number of rows each.
-    pub fn append_row_group(&mut self, chunks: Vec<EncodedChunk>) -> Result<()> {
+    /// Checks that `chunks` make a row group of this file: one chunk per
+    /// column, in schema order, with the same number of rows, whose bytes
+    /// start at its first page and match its metadata; no bloom filters.
+    fn check(&self, chunks: &[EncodedChunk]) -> Result<u64> {
+        let fail = |m: String| Err(ParquetError::General(m));
         if chunks.len() != self.descr.num_columns() {
-            return Err(ParquetError::General(format!(
+            return fail(format!(
                 "a row group of {} column chunks for {} columns",
                 chunks.len(),
                 self.descr.num_columns()
-            )));
+            ));
         }
+        let rows = chunks.first().map_or(0, |c| c.close.rows_written);
+        for (i, EncodedChunk { bytes, close }) in chunks.iter().enumerate() {
+            let meta = &close.metadata;
+            let column = self.descr.column(i);
+            if meta.column_descr() != column.as_ref() {
+                return fail(format!(
+                    "column chunk {i} is not of column {}",
+                    column.path()
+                ));
+            }
+            if close.rows_written != rows {
+                return fail(format!(
+                    "column chunk {i} has {} rows, not {rows}",
+                    close.rows_written
+                ));
+            }
+            let first = meta
+                .dictionary_page_offset()
+                .unwrap_or(meta.data_page_offset());
+            if first != 0 || bytes.len() as i64 != meta.compressed_size() {
+                return fail(format!(
+                    "column chunk {i} has {} bytes from offset 0; its metadata says {} from {first}",
+                    bytes.len(),
+                    meta.compressed_size()
+                ));
+            }
+            if close.bloom_filter.is_some() {
+                return fail(format!("column chunk {i} has a bloom filter"));
+            }
+        }
+        Ok(rows)
+    }
+
+    /// Appends a row group of one chunk per column, in schema order, with the
+    /// same number of rows each, each chunk's offsets relative to its first
+    /// page. Nothing is written if they do not fit.
+    pub fn append_row_group(&mut self, chunks: Vec<EncodedChunk>) -> Result<()> {
+        let rows = self.check(&chunks)?;
         let ordinal = i32::try_from(self.row_groups.len())
             .map_err(|_| ParquetError::General("too many row groups".into()))?;
         let file_offset = self.out.bytes_written() as i64;
-        let (mut rows, mut uncompressed) = (None, 0i64);
+        let mut uncompressed = 0i64;
         let mut columns = Vec::with_capacity(chunks.len());
         let mut column_indexes = Vec::with_capacity(chunks.len());
         let mut offset_indexes = Vec::with_capacity(chunks.len());
-        for (i, chunk) in chunks.into_iter().enumerate() {
-            let EncodedChunk { bytes, close } = chunk;
-            let meta = close.metadata;
-            if meta.column_descr() != self.descr.column(i).as_ref() {
-                return Err(ParquetError::General(format!(
-                    "column chunk {i} is not of column {}",
-                    self.descr.column(i).path()
-                )));
-            }
-            if *rows.get_or_insert(close.rows_written) != close.rows_written {
-                return Err(ParquetError::General(format!(
-                    "column chunk {i} has {} rows, not {}",
-                    close.rows_written,
-                    rows.unwrap_or_default()
-                )));
-            }
-            // The chunk's offsets are relative to its first page: move them
-            // to where it lands in the file.
-            let src = meta
-                .dictionary_page_offset()
-                .unwrap_or(meta.data_page_offset());
+        for EncodedChunk { bytes, close } in chunks {
             let at = self.out.bytes_written() as i64;
-            let to_file = |x: i64| x - src + at;
-            let mut written = 0u64;
             for piece in bytes.parts() {
                 self.out.write_all(piece)?;
-                written += piece.len() as u64;
             }
-            if written as i64 != meta.compressed_size() {
-                return Err(ParquetError::General(format!(
-                    "column chunk {i} has {written} bytes, its metadata says {}",
-                    meta.compressed_size()
-                )));
-            }
-            uncompressed += meta.uncompressed_size();
-            let (data, dictionary) = (meta.data_page_offset(), meta.dictionary_page_offset());
-            columns.push(
-                meta.into_builder()
-                    .set_data_page_offset(to_file(data))
-                    .set_dictionary_page_offset(dictionary.map(to_file))
-                    .build()?,
-            );
+            uncompressed += close.metadata.uncompressed_size();
+            columns.push(at_file_offset(&close.metadata, at)?);
             let mut offset_index = close.offset_index;
             if let Some(index) = offset_index.as_mut() {
                 for page in &mut index.page_locations {
-                    page.offset = to_file(page.offset);
+                    page.offset += at;
                 }
             }
             column_indexes.push(close.column_index);
-            offset_indexes.push(offset_index);
+            offset_indexes.push(offset_index.filter(|_| !self.props.offset_index_disabled()));
         }
         let row_group = RowGroupMetaData::builder(self.descr.clone())
             .set_column_metadata(columns)
             .set_total_byte_size(uncompressed)
-            .set_num_rows(rows.unwrap_or(0) as i64)
+            .set_num_rows(rows as i64)
             .set_sorting_columns(self.props.sorting_columns().cloned())
             .set_ordinal(ordinal)
             .set_file_offset(file_offset)
@@ -154,19 +196,21 @@ impl<W: Write> ChunkFileWriter<W> {
     }
 
     /// Passes everything written so far on to `W`.
-    pub fn flush(&mut self) -> std::io::Result<()> {
+    pub fn flush(&mut self) -> io::Result<()> {
         self.out.flush()
     }
 
     /// The output the file is written to.
     pub fn inner_mut(&mut self) -> &mut W {
-        self.out.inner_mut()
+        self.out.inner_mut().out
     }
 
-    /// Writes the page indexes and the footer, and flushes.
+    /// Writes the page indexes and the footer, and flushes them to `W` (not
+    /// `W`'s own buffers, if it has any).
     pub fn finish(self) -> Result<()> {
         let ChunkFileWriter {
             mut out,
+            error,
             descr,
             props,
             row_groups,
@@ -198,11 +242,44 @@ impl<W: Write> ChunkFileWriter<W> {
             .set_row_groups(row_groups)
             .set_page_index(Some(Arc::new(index.try_build()?)))
             .build();
-        // The metadata writer owns `out` and flushes it as it drops it; a
-        // failed write there is the output's to report (see `OutputFile`).
+        // The metadata writer flushes `out` as it drops it, keeping quiet
+        // about errors; `Lent` keeps them.
         ParquetMetaDataWriter::new_with_tracked(out, &metadata)
             .with_write_path_in_schema(props.write_path_in_schema())
             .with_preserve_page_index_locations(false)
-            .finish()
+            .finish()?;
+        let lost = error.lock().unwrap_or_else(|p| p.into_inner()).take();
+        lost.map_or(Ok(()), |e| Err(e.into()))
     }
+}
+
+/// `meta` of a chunk whose first page is at file offset `at`, with the fields
+/// the stock writer keeps for an appended chunk
+/// (`SerializedRowGroupWriter::append_column`).
+fn at_file_offset(meta: &ColumnChunkMetaData, at: i64) -> Result<ColumnChunkMetaData> {
+    let mut b = ColumnChunkMetaData::builder(meta.column_descr_ptr())
+        .set_compression_codec(meta.compression_codec())
+        .set_encodings_mask(*meta.encodings_mask())
+        .set_total_compressed_size(meta.compressed_size())
+        .set_total_uncompressed_size(meta.uncompressed_size())
+        .set_num_values(meta.num_values())
+        .set_data_page_offset(meta.data_page_offset() + at)
+        .set_dictionary_page_offset(meta.dictionary_page_offset().map(|d| d + at))
+        .set_unencoded_byte_array_data_bytes(meta.unencoded_byte_array_data_bytes());
+    if let Some(h) = meta.repetition_level_histogram() {
+        b = b.set_repetition_level_histogram(Some(h.clone()));
+    }
+    if let Some(h) = meta.definition_level_histogram() {
+        b = b.set_definition_level_histogram(Some(h.clone()));
+    }
+    if let Some(s) = meta.statistics() {
+        b = b.set_statistics(s.clone());
+    }
+    if let Some(s) = meta.geo_statistics() {
+        b = b.set_geo_statistics(Box::new(s.clone()));
+    }
+    if let Some(s) = meta.page_encoding_stats() {
+        b = b.set_page_encoding_stats(s.clone());
+    }
+    b.build()
 }

@@ -157,7 +157,11 @@ fn keep_freed_memory() {
     // SAFETY: `mallopt` only sets allocator parameters; it is called before
     // any other thread exists.
     unsafe {
-        libc::mallopt(libc::M_MMAP_THRESHOLD, 64 << 20);
-        libc::mallopt(libc::M_TRIM_THRESHOLD, 512 << 20);
+        // 32 MiB is the largest threshold every glibc accepts; setting the
+        // trim threshold too would stop glibc adapting the mmap threshold by
+        // itself, so only after the first setting took.
+        if libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20) == 1 {
+            libc::mallopt(libc::M_TRIM_THRESHOLD, 512 << 20);
+        }
     }
 }

@@ -30,7 +30,7 @@ use parquet::arrow::arrow_writer::ArrowWriterOptions;
 use parquet::basic::Encoding;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::{WriterProperties, WriterVersion};
-use parquet::schema::types::{ColumnDescPtr, ColumnPath};
+use parquet::schema::types::{ColumnDescPtr, ColumnPath, SchemaDescPtr};
 use rayon::prelude::*;
 
 use crate::columns::{self, Kind, METRICS, MetricSpec};
@@ -415,8 +415,8 @@ impl FileThread {
 
 impl Drop for FileThread {
     fn drop(&mut self) {
-        // Unfinished: stop the thread (no footer); the caller's temp file is
-        // then removed.
+        // Unfinished: stop the thread (no footer); the sink then removes
+        // the temp file.
         let _ = self.join();
     }
 }
@@ -441,30 +441,18 @@ impl PageEncoder {
     }
 }
 
-/// Streams chunks into a Parquet file.
-pub struct ParquetSink<'g> {
+/// The open row group of a file of `grid`: chunks in, column chunks out.
+struct RowGroups<'g> {
     grid: &'g Grid,
-    temp: TempFile,
     plans: Vec<Plan>,
     descrs: Vec<ColumnDescPtr>,
-    file: FileThread,
     runs: GroupRuns,
     columns: Vec<FloatColumn>,
-    row_groups: usize,
 }
 
-impl<'g> ParquetSink<'g> {
-    /// Creates the temporary file beside `target`, with the schema and
-    /// properties of `grid`, written with `direct` I/O where possible.
-    pub fn create(target: &Path, grid: &'g Grid, direct: bool) -> Result<Self, SinkError> {
-        let schema = schema(grid);
-        let (temp, out) = TempFile::create_output(target, direct)?;
-        let props = writer_properties(grid);
-        let descrs = {
-            let probe = ChunkFileWriter::new(std::io::sink(), &schema, props.clone());
-            let descr = probe.map_err(write_err)?.schema_descr().clone();
-            (0..descr.num_columns()).map(|i| descr.column(i)).collect()
-        };
+impl<'g> RowGroups<'g> {
+    /// The row groups of a file of `grid` with the Parquet schema `descr`.
+    fn new(grid: &'g Grid, descr: &SchemaDescPtr) -> Self {
         let mut plans = vec![Plan::Point];
         plans.extend((0..6).map(Plan::Param));
         plans.push(Plan::Wf);
@@ -479,21 +467,17 @@ impl<'g> ParquetSink<'g> {
             .iter()
             .filter(|p| matches!(p, Plan::RowMetric(_)))
             .count();
-        Ok(ParquetSink {
+        RowGroups {
             grid,
-            temp,
             plans,
-            descrs,
-            file: FileThread::spawn(out, schema, props),
+            descrs: (0..descr.num_columns()).map(|i| descr.column(i)).collect(),
             runs: GroupRuns::default(),
             columns: (0..per_row).map(|_| FloatColumn::default()).collect(),
-            row_groups: 0,
-        })
+        }
     }
 
-    /// The encoder of this file's per-row columns, in schema order, for the
-    /// workers ([`crate::sweep::run_staged`]).
-    pub fn page_encoder(&self) -> PageEncoder {
+    /// The encoder of the per-row columns, in schema order.
+    fn page_encoder(&self) -> PageEncoder {
         PageEncoder {
             codec: self.grid.compression,
             columns: self
@@ -507,11 +491,9 @@ impl<'g> ParquetSink<'g> {
         }
     }
 
-    /// Adds `chunk`, whose per-row pages [`PageEncoder::encode`] made, to the
-    /// open row group, and flushes the row group when it is full. Chunks must
-    /// not straddle row groups (the sweep cuts them at multiples of
-    /// `row_group_rows`).
-    pub fn write(&mut self, chunk: &Chunk, pages: &mut Vec<FloatPage>) -> Result<(), SinkError> {
+    /// Adds `chunk` and its per-row `pages` to the open row group; returns
+    /// its column chunks when that fills it.
+    fn push(&mut self, chunk: &Chunk, pages: &mut Vec<FloatPage>) -> Option<Vec<EncodedChunk>> {
         assert_eq!(
             pages.len(),
             self.columns.len(),
@@ -521,16 +503,16 @@ impl<'g> ParquetSink<'g> {
         for (column, page) in self.columns.iter_mut().zip(pages.drain(..)) {
             column.push(page);
         }
-        if self.runs.rows >= self.grid.row_group_rows as u64 {
-            self.flush_row_group()?;
-        }
-        Ok(())
+        (self.runs.rows >= self.grid.row_group_rows as u64).then(|| self.close())
     }
 
-    fn flush_row_group(&mut self) -> Result<(), SinkError> {
-        if self.runs.rows == 0 {
-            return Ok(());
-        }
+    /// The column chunks of the open row group, if it has rows, encoded in
+    /// parallel; the next row group starts empty.
+    fn take(&mut self) -> Option<Vec<EncodedChunk>> {
+        (self.runs.rows > 0).then(|| self.close())
+    }
+
+    fn close(&mut self) -> Vec<EncodedChunk> {
         let mut columns = self.columns.iter_mut();
         let mut slots: Vec<Option<&mut FloatColumn>> = self
             .plans
@@ -548,17 +530,142 @@ impl<'g> ParquetSink<'g> {
             .zip(descrs.par_iter())
             .map(|((plan, pages), descr)| encode(grid, runs, descr.clone(), *plan, pages))
             .collect();
-        self.file.send(ToFile::Group(encoded))?;
-        self.row_groups += 1;
         self.runs.clear();
-        Ok(())
+        encoded
+    }
+}
+
+/// Streams chunks into a Parquet file.
+pub struct ParquetSink<'g> {
+    // Dropped before `temp`: the file thread stops before the file is removed.
+    file: FileThread,
+    temp: TempFile,
+    groups: RowGroups<'g>,
+}
+
+impl<'g> ParquetSink<'g> {
+    /// Creates the temporary file beside `target`, with the schema and
+    /// properties of `grid`, written with `direct` I/O where possible.
+    pub fn create(target: &Path, grid: &'g Grid, direct: bool) -> Result<Self, SinkError> {
+        let schema = schema(grid);
+        let (temp, out) = TempFile::create_output(target, direct)?;
+        let props = writer_properties(grid);
+        let mut nowhere = std::io::sink();
+        let probe = ChunkFileWriter::new(&mut nowhere, &schema, props.clone());
+        let groups = RowGroups::new(grid, probe.map_err(write_err)?.schema_descr());
+        Ok(ParquetSink {
+            file: FileThread::spawn(out, schema, props),
+            temp,
+            groups,
+        })
+    }
+
+    /// The encoder of this file's per-row columns, in schema order, for the
+    /// workers ([`crate::sweep::run_staged`]).
+    pub fn page_encoder(&self) -> PageEncoder {
+        self.groups.page_encoder()
+    }
+
+    /// Adds `chunk`, whose per-row pages [`PageEncoder::encode`] made, to the
+    /// open row group, and hands the row group to the file thread when it is
+    /// full. Chunks must not straddle row groups (the sweep cuts them at
+    /// multiples of `row_group_rows`).
+    pub fn write(&mut self, chunk: &Chunk, pages: &mut Vec<FloatPage>) -> Result<(), SinkError> {
+        match self.groups.push(chunk, pages) {
+            Some(group) => self.file.send(ToFile::Group(group)),
+            None => Ok(()),
+        }
     }
 
     /// Closes the file, fsyncs it, renames it to the target name and fsyncs
     /// the directory. Only after this returns is the output visible.
     pub fn finish(mut self) -> Result<PathBuf, SinkError> {
-        self.flush_row_group()?;
+        if let Some(group) = self.groups.take() {
+            self.file.send(ToFile::Group(group))?;
+        }
         let out = self.file.close()?;
         self.temp.commit(out.finish().map_err(write_err)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use bytes::Bytes;
+
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+
+    use super::*;
+    use crate::grid::{Limits, parse};
+
+    /// The row groups of `grid`'s sweep, as the sink makes them.
+    fn row_groups(grid: &Grid, descr: &SchemaDescPtr) -> Vec<Vec<EncodedChunk>> {
+        let mut groups = RowGroups::new(grid, descr);
+        let encoder = groups.page_encoder();
+        let (mut out, mut pages) = (Vec::new(), Vec::new());
+        crate::sweep::run(grid, |chunk| {
+            encoder.encode(chunk, &mut pages);
+            out.extend(groups.push(chunk, &mut pages));
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+        out.extend(groups.take());
+        out
+    }
+
+    /// `grid`'s file from [`ChunkFileWriter`], and from the stock file writer
+    /// splicing in the same column chunks.
+    fn both_files(grid: &Grid) -> (Vec<u8>, Vec<u8>) {
+        let (schema, props) = (schema(grid), writer_properties(grid));
+        let mut ours = Vec::new();
+        let mut file = ChunkFileWriter::new(&mut ours, &schema, props.clone()).unwrap();
+        let groups = row_groups(grid, &file.schema_descr().clone());
+        let options = ArrowWriterOptions::new().with_properties(props);
+        let stock = ArrowWriter::try_new_with_options(Vec::new(), schema, options).unwrap();
+        let (mut stock, _) = stock.into_serialized_writer().unwrap();
+        for group in groups {
+            let mut rg = stock.next_row_group().unwrap();
+            for chunk in &group {
+                let bytes = Bytes::from(chunk.bytes.parts().concat());
+                rg.append_column(&bytes, chunk.close.clone()).unwrap();
+            }
+            rg.close().unwrap();
+            file.append_row_group(group).unwrap();
+        }
+        file.finish().unwrap();
+        (ours, stock.into_inner().unwrap())
+    }
+
+    #[test]
+    fn the_file_is_the_stock_writers_splice_for_every_kind_of_column() {
+        // Every plan: point (delta), parameters and system metrics (dictionary
+        // pages, runs split across chunks and row groups), damping_class
+        // (strings), wf (cyclic), per-row pages; nullable run and per-row
+        // columns (c = 0 is undamped: no settling time, no Q); both models,
+        // every codec, a short last row group.
+        let codecs = ["zstd", "snappy", "lz4", "none"];
+        for (i, codec) in codecs.iter().enumerate() {
+            let model = if i % 2 == 0 {
+                "mechanical"
+            } else {
+                "electrical"
+            };
+            let (a, b, c) = if model == "mechanical" {
+                ("m", "k", "c")
+            } else {
+                ("L", "C", "R")
+            };
+            let text = format!(
+                "model = \"{model}\"\n[parameters]\n{a} = [1.0, 2.0]\n{b} = [1.0, 4.0]\n\
+                 {c} = [0.0, 0.5, 3.0]\nwf = {{ start = 0.0, stop = 3.0, num = 3001 }}\n\
+                 [metrics]\ngroups = [\"system\", \"response\", \"transient\"]\nhorizon = 5.0\n\
+                 [output]\ncompression = \"{codec}\"\nrow_group_rows = 15000\n"
+            );
+            let grid = parse(&text, "t", Limits::default()).unwrap();
+            let (ours, stock) = both_files(&grid);
+            assert!(ours == stock, "{model} {codec}: not the stock splice");
+            let meta = ParquetRecordBatchReaderBuilder::try_new(Bytes::from(ours)).unwrap();
+            assert_eq!(meta.metadata().num_row_groups(), 3);
+            assert_eq!(meta.metadata().file_metadata().num_rows(), 36012);
+        }
     }
 }

@@ -21,7 +21,7 @@ use msd_sweep::pages::{FloatColumn, encode_float_page};
 use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_reader::{ArrowReaderOptions, ParquetRecordBatchReaderBuilder};
 use parquet::basic::{BoundaryOrder, Encoding};
-use parquet::file::metadata::{PageIndexPolicy, ParquetMetaData};
+use parquet::file::metadata::{KeyValue, PageIndexPolicy, ParquetMetaData, SortingColumn};
 use parquet::file::page_index::column_index::ColumnIndexMetaData;
 use parquet::file::properties::{WriterProperties, WriterVersion};
 use parquet::schema::types::{ColumnDescPtr, ColumnPath};
@@ -75,9 +75,13 @@ fn chunks(
 
 /// A file of one row group per entry of `groups`, each a list of pages of
 /// (a, b) values, written by `msd_sweep::file::ChunkFileWriter`.
-fn direct_file(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) -> Vec<u8> {
+fn direct_file(
+    props: WriterProperties,
+    codec: Compression,
+    groups: &[Vec<(Vec<f64>, Vec<f64>)>],
+) -> Vec<u8> {
     let mut out = Vec::new();
-    let mut file = ChunkFileWriter::new(&mut out, &schema(), properties(codec)).unwrap();
+    let mut file = ChunkFileWriter::new(&mut out, &schema(), props).unwrap();
     let descr = file.schema_descr().clone();
     let descrs: Vec<_> = (0..2).map(|i| descr.column(i)).collect();
     for pages in groups {
@@ -91,8 +95,12 @@ fn direct_file(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) -> Vec<
 /// The same chunks spliced in by the stock file writer
 /// (`SerializedRowGroupWriter::append_column`), each chunk's pages
 /// concatenated first.
-fn spliced_file(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) -> Vec<u8> {
-    let writer = ArrowWriter::try_new(Vec::new(), schema(), Some(properties(codec))).unwrap();
+fn spliced_file(
+    props: WriterProperties,
+    codec: Compression,
+    groups: &[Vec<(Vec<f64>, Vec<f64>)>],
+) -> Vec<u8> {
+    let writer = ArrowWriter::try_new(Vec::new(), schema(), Some(props)).unwrap();
     let (mut file, _) = writer.into_serialized_writer().unwrap();
     let descrs: Vec<_> = (0..2).map(|i| file.schema_descr().column(i)).collect();
     for pages in groups {
@@ -137,10 +145,10 @@ fn column(batches: &[RecordBatch], i: usize) -> Vec<Option<f64>> {
 
 /// Checks the direct file against its input and against the stock file.
 fn check(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) {
-    let direct = direct_file(codec, groups);
+    let direct = direct_file(properties(codec), codec, groups);
     // The file is the stock writer's from the same chunks, byte for byte.
     assert!(
-        direct == spliced_file(codec, groups),
+        direct == spliced_file(properties(codec), codec, groups),
         "not the spliced file"
     );
     let (got, meta) = read(direct);
@@ -290,8 +298,8 @@ fn a_file_without_row_groups_is_the_stock_writers() {
     for codec in [Compression::Zstd, Compression::None] {
         let stock = ArrowWriter::try_new(Vec::new(), schema(), Some(properties(codec))).unwrap();
         let stock = stock.into_inner().unwrap();
-        assert_eq!(direct_file(codec, &[]), stock);
-        let (batches, meta) = read(direct_file(codec, &[]));
+        assert_eq!(direct_file(properties(codec), codec, &[]), stock);
+        let (batches, meta) = read(direct_file(properties(codec), codec, &[]));
         assert!(batches.is_empty());
         assert_eq!(meta.file_metadata().num_rows(), 0);
     }
@@ -300,7 +308,8 @@ fn a_file_without_row_groups_is_the_stock_writers() {
 #[test]
 fn chunks_that_do_not_fit_the_schema_are_refused() {
     let codec = Compression::Zstd;
-    let mut file = ChunkFileWriter::new(Vec::new(), &schema(), properties(codec)).unwrap();
+    let mut out = Vec::new();
+    let mut file = ChunkFileWriter::new(&mut out, &schema(), properties(codec)).unwrap();
     let descr = file.schema_descr().clone();
     let descrs: Vec<_> = (0..2).map(|i| descr.column(i)).collect();
     let page = (vec![1.0, 2.0, 3.0], vec![f64::NAN, 5.0, 6.0]);
@@ -320,4 +329,96 @@ fn chunks_that_do_not_fit_the_schema_are_refused() {
     uneven[1] = chunks(codec, &descrs, &[longer]).pop().unwrap();
     let e = file.append_row_group(uneven).unwrap_err().to_string();
     assert!(e.contains("column chunk 1 has 4 rows, not 3"), "{e}");
+}
+
+#[test]
+fn sorting_columns_metadata_and_a_disabled_offset_index_are_the_stock_writers() {
+    let codec = Compression::Zstd;
+    let props = || {
+        let mut b = WriterProperties::builder()
+            .set_compression(msd_sweep::encode::parquet_codec(codec))
+            .set_sorting_columns(Some(vec![SortingColumn {
+                column_idx: 0,
+                descending: false,
+                nulls_first: true,
+            }]))
+            .set_offset_index_disabled(true)
+            .set_key_value_metadata(Some(vec![KeyValue::new("k".into(), "v".to_owned())]));
+        for c in ["a", "b"] {
+            b = b.set_column_encoding(ColumnPath::from(c), Encoding::BYTE_STREAM_SPLIT);
+        }
+        b.build()
+    };
+    let page = |x: f64| (vec![x, x + 1.0, x + 2.0], vec![x, f64::NAN, -x]);
+    let groups = [vec![page(1.0), page(5.0)], vec![page(-3.0)]];
+    let direct = direct_file(props(), codec, &groups);
+    assert!(direct == spliced_file(props(), codec, &groups));
+    let meta = read_meta(direct);
+    let rg = meta.row_group(0);
+    assert_eq!(rg.sorting_columns().map(|s| s.len()), Some(1));
+    let kv = meta.file_metadata().key_value_metadata().unwrap();
+    assert!(
+        kv.iter()
+            .any(|e| e.key == "k" && e.value.as_deref() == Some("v"))
+    );
+    assert!(kv.iter().any(|e| e.key == "ARROW:schema"));
+    // No offset index written, though the chunks came with one.
+    assert!(rg.column(0).offset_index_offset().is_none());
+}
+
+/// The metadata of `bytes`, page index not required.
+fn read_meta(bytes: Vec<u8>) -> ParquetMetaData {
+    let builder = ParquetRecordBatchReaderBuilder::try_new(Bytes::from(bytes)).unwrap();
+    builder.metadata().as_ref().clone()
+}
+
+/// A writer that takes `left` bytes, then fails.
+struct FailAfter {
+    left: usize,
+}
+
+impl std::io::Write for FailAfter {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if self.left == 0 {
+            return Err(std::io::Error::other("device full"));
+        }
+        let n = buf.len().min(self.left);
+        self.left -= n;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn a_write_error_anywhere_is_returned() {
+    let codec = Compression::Zstd;
+    let groups = [vec![(vec![1.0; 500], vec![2.0; 500])]];
+    let whole = direct_file(properties(codec), codec, &groups).len();
+    // Failing in the pages, in the page index and in the footer's last bytes
+    // (which reach the output only when the metadata writer drops its buffer).
+    for left in [0, 100, whole / 2, whole - 10, whole - 1] {
+        let mut out = FailAfter { left };
+        let result = (|| {
+            let mut file = ChunkFileWriter::new(&mut out, &schema(), properties(codec))?;
+            let descr = file.schema_descr().clone();
+            let descrs: Vec<_> = (0..2).map(|i| descr.column(i)).collect();
+            file.append_row_group(chunks(codec, &descrs, &groups[0]))?;
+            file.finish()
+        })();
+        let e = result
+            .expect_err(&format!("a failed write at {left} of {whole}"))
+            .to_string();
+        assert!(e.contains("device full"), "{left}: {e}");
+    }
+    // With room for every byte, it succeeds.
+    let mut out = FailAfter { left: whole };
+    let mut file = ChunkFileWriter::new(&mut out, &schema(), properties(codec)).unwrap();
+    let descr = file.schema_descr().clone();
+    let descrs: Vec<_> = (0..2).map(|i| descr.column(i)).collect();
+    file.append_row_group(chunks(codec, &descrs, &groups[0]))
+        .unwrap();
+    file.finish().unwrap();
 }

@@ -1,8 +1,16 @@
 #!/usr/bin/env bash
 # Side-by-side end-to-end comparison against the peers in ../shared/peers:
 # msd-sweep (2 threads; 1 compute thread, whose file writes still overlap on
-# the second core; and everything pinned to one core), the polars peer and the
-# numba peer on the same grid, alternating in one hyperfine run, then the ratios.
+# the second core; everything pinned to one core; and 2 threads replacing an
+# existing output), the polars peer and the numba peer on the same grid, in
+# one hyperfine run (each command's runs in turn), then the ratios. A last
+# command writes as many bytes as msd-sweep's output with `dd` (O_DIRECT,
+# fsync): the disk's own time for the file, the floor of any writer.
+#
+# Every run starts with its output removed (hyperfine --prepare), except the
+# replacing one: on ext4 mounted with `discard`, freeing an old 600 MB file
+# takes about 0.1 s, which the program that replaces it pays (in a rename, or
+# in the truncating open of the peers), whatever it does.
 #
 # Usage: benches/compare/run.sh [GRID] [RUNS]
 #   GRID defaults to ../shared/peers/bench16m.toml, RUNS to 5.
@@ -22,13 +30,30 @@ command -v hyperfine >/dev/null || { echo "hyperfine is needed: apt-get install 
 (cd "$here" && cargo build --release --locked -q)
 bin=$here/target/release/msd-sweep
 
+# One run first, for the output's size (the disk floor writes as many bytes).
+"$bin" "$grid" -o "$out/msd.parquet" --overwrite
+mib=$(( ($(stat -c %s "$out/msd.parquet") + (1 << 20) - 1) >> 20 ))
+# Direct I/O where the file system has it (tmpfs has not).
+direct=oflag=direct
+dd if=/dev/zero of="$out/floor.bin" bs=1M count=1 $direct status=none 2>/dev/null || direct=
+rm -f "$out/floor.bin"
+
 cd "$peers"
 hyperfine -N -w 1 -r "$runs" --export-json "$out/compare.json" \
-  -n msd-sweep "$bin $grid -o $out/msd.parquet --overwrite" \
-  -n msd-sweep-1-thread "$bin $grid -o $out/msd1.parquet --overwrite --threads 1" \
-  -n msd-sweep-1-core "taskset -c 0 $bin $grid -o $out/msd1c.parquet --overwrite --threads 1" \
+  --prepare "rm -f $out/msd.parquet" \
+  -n msd-sweep "$bin $grid -o $out/msd.parquet" \
+  --prepare "rm -f $out/msd1.parquet" \
+  -n msd-sweep-1-thread "$bin $grid -o $out/msd1.parquet --threads 1" \
+  --prepare "rm -f $out/msd1c.parquet" \
+  -n msd-sweep-1-core "taskset -c 0 $bin $grid -o $out/msd1c.parquet --threads 1" \
+  --prepare "true" \
+  -n msd-sweep-replacing "$bin $grid -o $out/msdr.parquet --overwrite" \
+  --prepare "rm -f $out/polars.parquet" \
   -n polars "$venv/bin/python polars_sweep.py $grid $out/polars.parquet" \
-  -n numba "$venv/bin/python numba_sweep.py $grid $out/numba.parquet"
+  --prepare "rm -f $out/numba.parquet" \
+  -n numba "$venv/bin/python numba_sweep.py $grid $out/numba.parquet" \
+  --prepare "rm -f $out/floor.bin" \
+  -n disk-floor "dd if=/dev/zero of=$out/floor.bin bs=1M count=$mib $direct conv=fsync status=none"
 
 python3 - "$out/compare.json" <<'PY'
 import json, sys
@@ -42,5 +67,8 @@ for name, x in r.items():
 for other in ("msd-sweep-1-thread", "msd-sweep-1-core"):
     print(f"  scaling, 2 threads vs {other}: {r[other]['mean'] / base:.2f}x of means, "
           f"{r[other]['median'] / base_med:.2f}x of medians")
+floor = r["disk-floor"]
+print(f"  msd-sweep takes {base / floor['mean']:.2f}x the disk's time for its file "
+      f"({base_med / floor['median']:.2f}x of medians)")
 PY
 ls -l "$out"/*.parquet
