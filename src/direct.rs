@@ -112,11 +112,6 @@ struct Job {
 }
 
 impl OutputFile {
-    /// Creates (or truncates) `path` for writing, direct where possible.
-    pub fn create(path: &Path) -> io::Result<Self> {
-        Self::with_mode(path, true)
-    }
-
     /// Creates (or truncates) `path` for writing: with `try_direct`, direct
     /// where possible, else buffered.
     pub fn with_mode(path: &Path, try_direct: bool) -> io::Result<Self> {
@@ -464,7 +459,7 @@ mod tests {
         if !full.exists() {
             return;
         }
-        let mut out = OutputFile::create(full).unwrap();
+        let mut out = OutputFile::with_mode(full, true).unwrap();
         let piece = vec![7u8; CAPACITY];
         let mut errors = 0;
         // Enough writes to use every buffer several times over: each call

@@ -78,13 +78,20 @@ pub struct ChunkFileWriter<'a, W: Write> {
     offset_indexes: Vec<Vec<Option<OffsetIndexMetaData>>>,
 }
 
+/// The Parquet schema of a file of `schema` written with `props`, as the
+/// stock Arrow writer derives it.
+pub fn parquet_schema(schema: &Schema, props: &WriterProperties) -> Result<SchemaDescPtr> {
+    let descr = ArrowSchemaConverter::new()
+        .with_coerce_types(props.coerce_types())
+        .convert(schema)?;
+    Ok(Arc::new(descr))
+}
+
 impl<'a, W: Write> ChunkFileWriter<'a, W> {
     /// Starts a file of `schema` written with `props` (the Parquet schema and
     /// the embedded Arrow schema as the stock Arrow writer derives them).
     pub fn new(out: &'a mut W, schema: &Schema, mut props: WriterProperties) -> Result<Self> {
-        let descr = ArrowSchemaConverter::new()
-            .with_coerce_types(props.coerce_types())
-            .convert(schema)?;
+        let descr = parquet_schema(schema, &props)?;
         add_encoded_arrow_schema_to_metadata(schema, &mut props);
         let error = Arc::new(Mutex::new(None));
         let mut out = TrackedWrite::new(Lent {
@@ -95,7 +102,7 @@ impl<'a, W: Write> ChunkFileWriter<'a, W> {
         Ok(ChunkFileWriter {
             out,
             error,
-            descr: Arc::new(descr),
+            descr,
             props,
             row_groups: Vec::new(),
             column_indexes: Vec::new(),

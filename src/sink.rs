@@ -36,7 +36,7 @@ use rayon::prelude::*;
 use crate::columns::{self, Kind, METRICS, MetricSpec};
 use crate::direct::OutputFile;
 use crate::encode::{self, EncodedChunk};
-use crate::file::ChunkFileWriter;
+use crate::file::{self, ChunkFileWriter};
 use crate::grid::{Compression, Grid};
 use crate::kernel::{Chunk, Rows};
 use crate::pages::{FloatColumn, FloatPage, encode_float_page};
@@ -550,9 +550,8 @@ impl<'g> ParquetSink<'g> {
         let schema = schema(grid);
         let (temp, out) = TempFile::create_output(target, direct)?;
         let props = writer_properties(grid);
-        let mut nowhere = std::io::sink();
-        let probe = ChunkFileWriter::new(&mut nowhere, &schema, props.clone());
-        let groups = RowGroups::new(grid, probe.map_err(write_err)?.schema_descr());
+        let descr = file::parquet_schema(&schema, &props).map_err(write_err)?;
+        let groups = RowGroups::new(grid, &descr);
         Ok(ParquetSink {
             file: FileThread::spawn(out, schema, props),
             temp,

@@ -73,6 +73,12 @@ fn chunks(
         .collect()
 }
 
+/// The two leaf columns of `file`'s schema.
+fn leaves<W: std::io::Write>(file: &ChunkFileWriter<'_, W>) -> Vec<ColumnDescPtr> {
+    let descr = file.schema_descr();
+    (0..2).map(|i| descr.column(i)).collect()
+}
+
 /// A file of one row group per entry of `groups`, each a list of pages of
 /// (a, b) values, written by `msd_sweep::file::ChunkFileWriter`.
 fn direct_file(
@@ -82,8 +88,7 @@ fn direct_file(
 ) -> Vec<u8> {
     let mut out = Vec::new();
     let mut file = ChunkFileWriter::new(&mut out, &schema(), props).unwrap();
-    let descr = file.schema_descr().clone();
-    let descrs: Vec<_> = (0..2).map(|i| descr.column(i)).collect();
+    let descrs = leaves(&file);
     for pages in groups {
         file.append_row_group(chunks(codec, &descrs, pages))
             .unwrap();
@@ -310,8 +315,7 @@ fn chunks_that_do_not_fit_the_schema_are_refused() {
     let codec = Compression::Zstd;
     let mut out = Vec::new();
     let mut file = ChunkFileWriter::new(&mut out, &schema(), properties(codec)).unwrap();
-    let descr = file.schema_descr().clone();
-    let descrs: Vec<_> = (0..2).map(|i| descr.column(i)).collect();
+    let descrs = leaves(&file);
     let page = (vec![1.0, 2.0, 3.0], vec![f64::NAN, 5.0, 6.0]);
     // One chunk for two columns.
     let mut one = chunks(codec, &descrs, std::slice::from_ref(&page));
@@ -403,8 +407,7 @@ fn a_write_error_anywhere_is_returned() {
         let mut out = FailAfter { left };
         let result = (|| {
             let mut file = ChunkFileWriter::new(&mut out, &schema(), properties(codec))?;
-            let descr = file.schema_descr().clone();
-            let descrs: Vec<_> = (0..2).map(|i| descr.column(i)).collect();
+            let descrs = leaves(&file);
             file.append_row_group(chunks(codec, &descrs, &groups[0]))?;
             file.finish()
         })();
@@ -416,8 +419,7 @@ fn a_write_error_anywhere_is_returned() {
     // With room for every byte, it succeeds.
     let mut out = FailAfter { left: whole };
     let mut file = ChunkFileWriter::new(&mut out, &schema(), properties(codec)).unwrap();
-    let descr = file.schema_descr().clone();
-    let descrs: Vec<_> = (0..2).map(|i| descr.column(i)).collect();
+    let descrs = leaves(&file);
     file.append_row_group(chunks(codec, &descrs, &groups[0]))
         .unwrap();
     file.finish().unwrap();
