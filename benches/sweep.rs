@@ -13,8 +13,9 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use msd_sweep::RunOptions;
+use msd_sweep::engine::sweep;
 use msd_sweep::grid::{Grid, Limits, parse};
-use msd_sweep::{RunOptions, sweep};
 
 /// The peers' comparison grid (40 × 40 × 40 systems × 250 frequencies), with
 /// the wf axis shortened to `nw` points.

@@ -18,17 +18,11 @@
 #![deny(missing_docs)]
 
 pub mod columns;
-pub mod direct;
-pub mod encode;
+pub mod engine;
 pub mod error;
-pub mod file;
 pub mod grid;
-pub mod kernel;
-pub mod pages;
+pub mod output;
 pub mod physics;
-pub mod sink;
-pub mod sweep;
-pub mod trajectory;
 
 use std::path::{Path, PathBuf};
 
@@ -73,7 +67,7 @@ pub fn trajectory_path(grid: &Grid, options: &RunOptions) -> Option<PathBuf> {
     Some(
         t.output
             .clone()
-            .unwrap_or_else(|| trajectory::default_path(&output_path(grid, options))),
+            .unwrap_or_else(|| output::trajectory::default_path(&output_path(grid, options))),
     )
 }
 
@@ -96,11 +90,11 @@ pub fn run(
             return Err(Error::OutputExists(p.clone()));
         }
     }
-    let mut sink = sink::ParquetSink::create(&path, grid, !options.buffered_io)
+    let mut sink = output::sink::ParquetSink::create(&path, grid, !options.buffered_io)
         .map_err(|e| sink_error(&path, e))?;
     let mut done = 0;
     let pages = sink.page_encoder();
-    sweep::run_staged(
+    engine::sweep::run_staged(
         grid,
         |chunk, p| pages.encode(chunk, p),
         |chunk, p| {
@@ -114,7 +108,8 @@ pub fn run(
     let path = sink.finish().map_err(|e| sink_error(&path, e))?;
     let trajectory = match (&grid.trajectory, traj_path) {
         (Some(t), Some(tp)) => {
-            let written = trajectory::write(grid, t, &tp).map_err(|e| sink_error(&tp, e))?;
+            let written =
+                output::trajectory::write(grid, t, &tp).map_err(|e| sink_error(&tp, e))?;
             Some((written, t.rows))
         }
         _ => None,
@@ -142,13 +137,13 @@ fn same_file_name(a: &Path, b: &Path) -> bool {
     resolve(a) == resolve(b)
 }
 
-fn sink_error(path: &Path, e: sink::SinkError) -> Error {
+fn sink_error(path: &Path, e: output::sink::SinkError) -> Error {
     match e {
-        sink::SinkError::Create(source) => Error::CannotCreate {
+        output::sink::SinkError::Create(source) => Error::CannotCreate {
             path: path.to_owned(),
             source,
         },
-        sink::SinkError::Write(message) => Error::Write {
+        output::sink::SinkError::Write(message) => Error::Write {
             path: path.to_owned(),
             message,
         },

@@ -7,9 +7,9 @@ use arrow_array::RecordBatch;
 use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
 use msd_sweep::columns::{self, Metric};
+use msd_sweep::engine::kernel::{Kernel, Rows};
 use msd_sweep::grid::{Grid, Limits, Model, parse};
-use msd_sweep::kernel::{Kernel, Rows};
-use msd_sweep::trajectory;
+use msd_sweep::output::trajectory;
 
 fn grid(text: &str) -> Grid {
     parse(text, "t", Limits::default()).unwrap()

@@ -5,8 +5,8 @@
 mod common;
 
 use msd_sweep::columns::Metric;
+use msd_sweep::engine::kernel::{Kernel, Rows};
 use msd_sweep::grid::{Limits, parse};
-use msd_sweep::kernel::{Kernel, Rows};
 use msd_sweep::physics::sdof::{DampingClass, System};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};

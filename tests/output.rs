@@ -9,10 +9,11 @@ use arrow_array::types::{Float64Type, Int8Type, UInt64Type};
 use arrow_schema::DataType;
 use bytes::Bytes;
 use msd_sweep::columns::{self, Metric};
+use msd_sweep::engine::kernel::Kernel;
+use msd_sweep::engine::sweep;
 use msd_sweep::grid::{Limits, parse};
-use msd_sweep::kernel::Kernel;
-use msd_sweep::sink::{self, META_GRID, META_VERSION};
-use msd_sweep::{Grid, RunOptions, sweep};
+use msd_sweep::output::sink::{self, META_GRID, META_VERSION};
+use msd_sweep::{Grid, RunOptions};
 use parquet::arrow::arrow_reader::{
     ArrowReaderOptions, ParquetRecordBatchReaderBuilder, RowSelection, RowSelector,
 };

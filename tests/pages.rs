@@ -1,5 +1,5 @@
 //! Per-row float columns encoded as `BYTE_STREAM_SPLIT` pages by
-//! `msd_sweep::pages`, written into a file by `msd_sweep::file` (byte for
+//! `msd_sweep::output::parquet::pages`, written into a file by `msd_sweep::output::parquet::file` (byte for
 //! byte the file the stock writer splices from the same chunks) and read back
 //! by the parquet crate: values, nulls, chunk statistics (equal to the stock
 //! Arrow writer's for the same values) and the page index, over seeded random
@@ -14,10 +14,10 @@ use arrow_array::types::Float64Type;
 use arrow_array::{ArrayRef, Float64Array, RecordBatch};
 use arrow_schema::{DataType, Field, Schema};
 use bytes::Bytes;
-use msd_sweep::encode::EncodedChunk;
-use msd_sweep::file::ChunkFileWriter;
 use msd_sweep::grid::Compression;
-use msd_sweep::pages::{FloatColumn, encode_float_page};
+use msd_sweep::output::parquet::encode::EncodedChunk;
+use msd_sweep::output::parquet::file::ChunkFileWriter;
+use msd_sweep::output::parquet::pages::{FloatColumn, encode_float_page};
 use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_reader::{ArrowReaderOptions, ParquetRecordBatchReaderBuilder};
 use parquet::basic::{BoundaryOrder, Encoding};
@@ -39,7 +39,7 @@ fn schema() -> Arc<Schema> {
 fn properties(codec: Compression) -> WriterProperties {
     let mut b = WriterProperties::builder()
         .set_writer_version(WriterVersion::PARQUET_1_0)
-        .set_compression(msd_sweep::encode::parquet_codec(codec));
+        .set_compression(msd_sweep::output::parquet::encode::parquet_codec(codec));
     for c in ["a", "b"] {
         b = b
             .set_column_dictionary_enabled(ColumnPath::from(c), false)
@@ -54,7 +54,7 @@ fn array(values: &[f64], nullable: bool) -> ArrayRef {
 }
 
 /// The column chunks of one row group of (a, b) pages, encoded page by page
-/// with `msd_sweep::pages`.
+/// with `msd_sweep::output::parquet::pages`.
 fn chunks(
     codec: Compression,
     descrs: &[ColumnDescPtr],
@@ -80,7 +80,7 @@ fn leaves<W: std::io::Write>(file: &ChunkFileWriter<'_, W>) -> Vec<ColumnDescPtr
 }
 
 /// A file of one row group per entry of `groups`, each a list of pages of
-/// (a, b) values, written by `msd_sweep::file::ChunkFileWriter`.
+/// (a, b) values, written by `msd_sweep::output::parquet::file::ChunkFileWriter`.
 fn direct_file(
     props: WriterProperties,
     codec: Compression,
@@ -340,7 +340,7 @@ fn sorting_columns_metadata_and_a_disabled_offset_index_are_the_stock_writers() 
     let codec = Compression::Zstd;
     let props = || {
         let mut b = WriterProperties::builder()
-            .set_compression(msd_sweep::encode::parquet_codec(codec))
+            .set_compression(msd_sweep::output::parquet::encode::parquet_codec(codec))
             .set_sorting_columns(Some(vec![SortingColumn {
                 column_idx: 0,
                 descending: false,

@@ -7,10 +7,11 @@ mod common;
 use arrow_array::RecordBatch;
 use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
+use msd_sweep::RunOptions;
 use msd_sweep::columns::Metric;
+use msd_sweep::engine::kernel::{Kernel, Rows};
 use msd_sweep::grid::{Grid, Limits, parse};
-use msd_sweep::kernel::{Kernel, Rows};
-use msd_sweep::{RunOptions, trajectory};
+use msd_sweep::output::trajectory;
 
 fn load(path: &str) -> Grid {
     parse(

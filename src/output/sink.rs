@@ -3,9 +3,9 @@
 //! Each column of the schema has a `Plan`. Columns whose structure the sweep
 //! knows (`point`, the parameters, the `system` metrics: constant along wf;
 //! `wf`: cyclic) are accumulated as runs and encoded directly by
-//! [`crate::encode`] when the row group closes. Per-row metrics arrive as
+//! [`crate::output::parquet::encode`] when the row group closes. Per-row metrics arrive as
 //! pages already encoded by the worker that computed the chunk
-//! ([`PageEncoder`], [`crate::pages`]); the sink only collects them. Memory
+//! ([`PageEncoder`], [`crate::output::parquet::pages`]); the sink only collects them. Memory
 //! therefore depends on the row-group size, not on the number of rows.
 //!
 //! The file is written under a hidden temporary name (`.name.pid.tmp`) in the
@@ -34,12 +34,12 @@ use parquet::schema::types::{ColumnDescPtr, ColumnPath, SchemaDescPtr};
 use rayon::prelude::*;
 
 use crate::columns::{self, Kind, METRICS, MetricSpec};
-use crate::direct::OutputFile;
-use crate::encode::{self, EncodedChunk};
-use crate::file::{self, ChunkFileWriter};
+use crate::engine::kernel::{Chunk, Rows};
 use crate::grid::{Compression, Grid};
-use crate::kernel::{Chunk, Rows};
-use crate::pages::{FloatColumn, FloatPage, encode_float_page};
+use crate::output::direct::OutputFile;
+use crate::output::parquet::encode::{self, EncodedChunk};
+use crate::output::parquet::file::{self, ChunkFileWriter};
+use crate::output::parquet::pages::{FloatColumn, FloatPage, encode_float_page};
 use crate::physics::sdof::DampingClass;
 
 /// Key of the grid file's text in the Parquet key-value metadata.
@@ -422,7 +422,7 @@ impl Drop for FileThread {
 }
 
 /// Encodes a chunk's per-row metrics into pages, one per column: the part of
-/// the sink that runs on the workers ([`crate::sweep::run_staged`]).
+/// the sink that runs on the workers ([`crate::engine::sweep::run_staged`]).
 #[derive(Clone, Debug)]
 pub struct PageEncoder {
     codec: Compression,
@@ -560,7 +560,7 @@ impl<'g> ParquetSink<'g> {
     }
 
     /// The encoder of this file's per-row columns, in schema order, for the
-    /// workers ([`crate::sweep::run_staged`]).
+    /// workers ([`crate::engine::sweep::run_staged`]).
     pub fn page_encoder(&self) -> PageEncoder {
         self.groups.page_encoder()
     }
@@ -601,7 +601,7 @@ mod tests {
         let mut groups = RowGroups::new(grid, descr);
         let encoder = groups.page_encoder();
         let (mut out, mut pages) = (Vec::new(), Vec::new());
-        crate::sweep::run(grid, |chunk| {
+        crate::engine::sweep::run(grid, |chunk| {
             encoder.encode(chunk, &mut pages);
             out.extend(groups.push(chunk, &mut pages));
             Ok::<(), ()>(())

@@ -31,7 +31,7 @@ use parquet::file::properties::WriterProperties;
 use parquet::file::writer::TrackedWrite;
 use parquet::schema::types::SchemaDescPtr;
 
-use crate::encode::EncodedChunk;
+use crate::output::parquet::encode::EncodedChunk;
 
 /// The four bytes at the start and at the end of every Parquet file.
 const MAGIC: &[u8; 4] = b"PAR1";

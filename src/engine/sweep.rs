@@ -12,8 +12,8 @@ use std::panic::{self, AssertUnwindSafe};
 use std::sync::mpsc;
 use std::thread;
 
+use crate::engine::kernel::{Chunk, Kernel};
 use crate::grid::Grid;
-use crate::kernel::{Chunk, Kernel};
 
 /// Rows per chunk: small enough that a window of chunks stays a few tens of MB.
 pub const CHUNK_ROWS: usize = 1 << 15;

@@ -14,8 +14,8 @@
 //! - `wf`: a dictionary page of the axis values used, and bit-packed indices.
 //!
 //! The result is standard Parquet (the encodings every reader implements),
-//! written into the row group by [`crate::file::ChunkFileWriter`] beside the
-//! per-row float pages of [`crate::pages`].
+//! written into the row group by [`crate::output::parquet::file::ChunkFileWriter`] beside the
+//! per-row float pages of [`crate::output::parquet::pages`].
 
 use std::cell::RefCell;
 use std::collections::HashMap;

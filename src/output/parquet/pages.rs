@@ -22,8 +22,8 @@ use parquet::file::metadata::{ColumnChunkMetaData, ColumnIndexBuilder, OffsetInd
 use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
 use parquet::schema::types::ColumnDescPtr;
 
-use crate::encode::{self, EncodedChunk, Hybrid, Pieces};
 use crate::grid::Compression;
+use crate::output::parquet::encode::{self, EncodedChunk, Hybrid, Pieces};
 
 /// One encoded data page of a per-row float column.
 #[derive(Clone, Debug)]

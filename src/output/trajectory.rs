@@ -22,8 +22,8 @@ use rayon::prelude::*;
 
 use crate::columns;
 use crate::grid::{Grid, Model, Trajectory};
+use crate::output::sink::{self, SinkError, TempFile, write_err};
 use crate::physics::time::{Oscillator, Response};
-use crate::sink::{self, SinkError, TempFile, write_err};
 
 /// Rows per record batch (whole points only).
 const BATCH_ROWS: usize = 1 << 16;

@@ -1,0 +1,6 @@
+//! The engine: a sweep's index space cut into chunks, evaluated in parallel
+//! and handed over in order ([`sweep`]); a chunk of points turned into column
+//! buffers by the model's closed forms ([`kernel`]).
+
+pub mod kernel;
+pub mod sweep;

@@ -1,0 +1,9 @@
+//! A Parquet writer for the sweep's column chunks, on the parquet crate.
+//!
+//! [`encode`] encodes the run-structured columns directly, [`pages`] the
+//! per-row float columns as `BYTE_STREAM_SPLIT` pages, and [`file`] writes
+//! them into a file with the parquet crate's footer.
+
+pub mod encode;
+pub mod file;
+pub mod pages;

@@ -1,0 +1,384 @@
+//! The homogeneous part: damping classes, characteristic roots and the two
+//! basis functions of each class, with their derivative bounds.
+
+use super::*;
+
+/// The damping class of `m y'' + c y' + k y = 0`, exactly as the `system`
+/// metrics classify it (the same ζ, the same tolerance), so that the closed
+/// form chosen here always matches the row's `damping_class`.
+pub(super) fn classify(m: f64, k: f64, c: f64, tol: f64) -> DampingClass {
+    DampingClass::classify(c, damping_ratio(m, k, c), tol)
+}
+
+/// Parameters of `m y'' + c y' + k y = f0 sin(wf t)`, `y(0) = y0`,
+/// `y'(0) = v0` (SI units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Oscillator {
+    /// Mass `m > 0` (kg).
+    pub m: f64,
+    /// Stiffness `k > 0` (N/m).
+    pub k: f64,
+    /// Viscous damping `c >= 0` (N·s/m).
+    pub c: f64,
+    /// Force amplitude `f0` (N) of `f0 sin(wf t)`.
+    pub f0: f64,
+    /// Forcing angular frequency `wf >= 0` (rad/s).
+    pub wf: f64,
+    /// Initial displacement `y(0)` (m).
+    pub y0: f64,
+    /// Initial velocity `y'(0)` (m/s).
+    pub v0: f64,
+}
+
+impl Oscillator {
+    /// Whether the parameters satisfy `m > 0`, `k > 0`, `c >= 0`, `wf >= 0`
+    /// with every field finite, the domain on which the closed forms hold.
+    #[must_use]
+    pub fn is_valid(&self) -> bool {
+        let finite = [self.m, self.k, self.c, self.f0, self.wf, self.y0, self.v0]
+            .iter()
+            .all(|x| x.is_finite());
+        finite && self.m > 0.0 && self.k > 0.0 && self.c >= 0.0 && self.wf >= 0.0
+    }
+
+    /// Precomputes the closed-form response `y(t)` of
+    /// `m y'' + c y' + k y = f0 sin(wf t)`; `tol` bounds `|zeta - 1|` for the
+    /// critical class. Equivalent to [`Response::new`].
+    #[must_use]
+    pub fn response(&self, tol: f64) -> Response {
+        Response::new(self, tol)
+    }
+}
+
+/// Damping ratio `zeta = c / (2 sqrt(k m))`, evaluated as the `system`
+/// metrics evaluate it.
+#[must_use]
+pub fn damping_ratio(m: f64, k: f64, c: f64) -> f64 {
+    c / (2.0 * (k * m).sqrt())
+}
+
+/// `c² - 4 k m` with the rounding error of `k m` compensated. Near critical
+/// damping this difference is tiny and everything downstream (`wd`, `g`)
+/// inherits its relative error, so a plain evaluation would lose most digits.
+pub(super) fn discriminant(m: f64, k: f64, c: f64) -> f64 {
+    let km = k * m;
+    let km_err = k.mul_add(m, -km);
+    c.mul_add(c, -4.0 * km) - 4.0 * km_err
+}
+
+/// `t · sin(x t) / (x t)`, i.e. `sin(x t) / x`, continuous at `x = 0`.
+pub(super) fn t_sinc(x: f64, t: f64) -> f64 {
+    // `sin` is accurate in relative terms all the way down to subnormals, so
+    // the quotient only needs guarding at exactly zero.
+    if x == 0.0 { t } else { (x * t).sin() / x }
+}
+
+/// Shape of the two homogeneous basis functions `b0`, `b1`.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Form {
+    /// `b0 = e^(-a t) cos(w t)`, `b1 = e^(-a t) sin(w t) / w`.
+    Osc { w: f64 },
+    /// `b0 = e^(-a t)`, `b1 = t e^(-a t)`.
+    Double,
+    /// Mildly overdamped, `b0 = e^(-a t) cosh(g t)`, `b1 = e^(-a t) sinh(g t) / g`,
+    /// evaluated as `e^(-r1 t) (1 + e^(-2 g t)) / 2` and
+    /// `e^(-r1 t) (1 - e^(-2 g t)) / (2 g)`.
+    Hyp { g: f64, r1: f64 },
+    /// Strongly overdamped, modal basis `b0 = e^(-r1 t)`, `b1 = e^(-r2 t)`.
+    Modal { g: f64, r1: f64, r2: f64 },
+}
+
+/// Characteristic data of `y'' + 2 a y' + w2 y = 0`.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Modes {
+    pub(super) a: f64,
+    pub(super) w2: f64,
+    pub(super) form: Form,
+}
+
+impl Modes {
+    pub(super) fn new(m: f64, k: f64, c: f64, class: DampingClass) -> Self {
+        let wn2 = k / m;
+        let a = c / (2.0 * m);
+        match class {
+            DampingClass::Undamped => Self {
+                a: 0.0,
+                w2: wn2,
+                form: Form::Osc { w: wn2.sqrt() },
+            },
+            // The basis `(1, t) e^(-a t)` solves `y'' + 2a y' + a² y = 0`; using
+            // `a²` keeps derivative coefficients consistent with the basis.
+            DampingClass::CriticallyDamped => Self {
+                a,
+                w2: a * a,
+                form: Form::Double,
+            },
+            DampingClass::Underdamped => {
+                // `max` absorbs the sign of a discriminant that rounds to the
+                // wrong side of zero right at the class boundary.
+                let w = (-discriminant(m, k, c)).max(0.0).sqrt() / (2.0 * m);
+                Self {
+                    a,
+                    w2: wn2,
+                    form: Form::Osc { w },
+                }
+            }
+            DampingClass::Overdamped => {
+                let g = discriminant(m, k, c).max(0.0).sqrt() / (2.0 * m);
+                let r2 = a + g;
+                // `a - g` cancels when `g ≈ a`; `(a² - g²) / (a + g)` does not.
+                let r1 = wn2 / r2;
+                // With `2g >= a` the modal coefficients `(…)/(2g)` are well
+                // conditioned; below it the combined hyperbolic form is used,
+                // whose coefficients stay bounded as `g -> 0`.
+                let form = if 2.0 * g >= a {
+                    Form::Modal { g, r1, r2 }
+                } else {
+                    Form::Hyp { g, r1 }
+                };
+                Self { a, w2: wn2, form }
+            }
+        }
+    }
+
+    /// Basis values `[b0(t), b1(t)]`.
+    pub(super) fn basis(&self, t: f64) -> [f64; 2] {
+        match self.form {
+            Form::Osc { w } => {
+                let e = (-self.a * t).exp();
+                [e * (w * t).cos(), e * t_sinc(w, t)]
+            }
+            Form::Double => {
+                let e = (-self.a * t).exp();
+                [e, t * e]
+            }
+            Form::Hyp { g, r1 } => {
+                let e = (-r1 * t).exp();
+                let x = 2.0 * g * t;
+                let em = (-x).exp_m1();
+                let s = if x > 0.0 { -em / (2.0 * g) } else { t };
+                [e * (1.0 + 0.5 * em), e * s]
+            }
+            Form::Modal { r1, r2, .. } => [(-r1 * t).exp(), (-r2 * t).exp()],
+        }
+    }
+
+    /// Upper bounds of `|b0|` and `|b1|` over `[t0, t1]`, `0 <= t0 <= t1`.
+    pub(super) fn basis_sup(&self, t0: f64, t1: f64) -> [f64; 2] {
+        match self.form {
+            // |sin(w t)/w| <= min(t, 1/w); `1/0 = inf` handles `w = 0`.
+            Form::Osc { w } => {
+                let e = (-self.a * t0).exp();
+                [e, e * t1.min(1.0 / w)]
+            }
+            Form::Double => {
+                let e = (-self.a * t0).exp();
+                [e, e * t1]
+            }
+            // (1 + e^(-2gt))/2 <= 1 and (1 - e^(-2gt))/(2g) <= min(t, 1/(2g)).
+            Form::Hyp { g, r1 } => {
+                let e = (-r1 * t0).exp();
+                [e, e * t1.min(0.5 / g)]
+            }
+            Form::Modal { r1, r2, .. } => [(-r1 * t0).exp(), (-r2 * t0).exp()],
+        }
+    }
+}
+
+/// A homogeneous solution, stored as basis coefficients of itself and of its
+/// first three derivatives: `h^(n)(t) = coef[n][0] b0(t) + coef[n][1] b1(t)`.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Homog {
+    pub(super) modes: Modes,
+    pub(super) coef: [[f64; 2]; 4],
+    pub(super) zero: bool,
+}
+
+impl Homog {
+    /// Solution with `h(0) = p`, `h'(0) = s`.
+    pub(super) fn new(modes: Modes, p: f64, s: f64) -> Self {
+        let a = modes.a;
+        // Each derivative is again a homogeneous solution; its initial values
+        // follow from the ODE: h^(n+2)(0) = -2a h^(n+1)(0) - w2 h^(n)(0).
+        let mut d = [0.0; 5];
+        d[0] = p;
+        d[1] = s;
+        for n in 2..5 {
+            d[n] = -2.0 * a * d[n - 1] - modes.w2 * d[n - 2];
+        }
+        let mut coef = [[0.0; 2]; 4];
+        match modes.form {
+            Form::Modal { g, r1, r2 } => {
+                // Powers of the roots directly, rather than the recurrence
+                // above, avoid cancellation in `(r2 - 2a)`-type terms.
+                let mut c1 = (r2 * p + s) / (2.0 * g);
+                let mut c2 = -(r1 * p + s) / (2.0 * g);
+                for row in &mut coef {
+                    *row = [c1, c2];
+                    c1 *= -r1;
+                    c2 *= -r2;
+                }
+            }
+            _ => {
+                for (n, row) in coef.iter_mut().enumerate() {
+                    *row = [d[n], a.mul_add(d[n], d[n + 1])];
+                }
+            }
+        }
+        Self {
+            modes,
+            coef,
+            zero: p == 0.0 && s == 0.0,
+        }
+    }
+
+    pub(super) fn value(&self, n: usize, b: [f64; 2]) -> f64 {
+        self.coef[n][0].mul_add(b[0], self.coef[n][1] * b[1])
+    }
+
+    /// Bound on `|h^(n)|` over an interval whose basis bounds are `s`.
+    pub(super) fn sup(&self, n: usize, s: [f64; 2]) -> f64 {
+        self.coef[n][0].abs() * s[0] + self.coef[n][1].abs() * s[1]
+    }
+
+    /// A time after which `|h(t)| <= level` is guaranteed (`level > 0`), from
+    /// a decreasing envelope of `|h|`. Infinite when there is no decay.
+    pub(super) fn envelope_time(&self, level: f64) -> f64 {
+        let [al, be] = self.coef[0];
+        let (al, be) = (al.abs(), be.abs());
+        // `x e^(-r t) <= level` for all `t >= ln(x/level)/r`.
+        let after = |x: f64, r: f64| {
+            if x > level {
+                (x.ln() - level.ln()) / r
+            } else {
+                0.0
+            }
+        };
+        // `e^(-r t) (al + be t) <= e^(-r t/2) (al + 2 be/(r e))` because
+        // `t e^(-r t/2) <= 2/(r e)`; valid whatever the oscillation.
+        let linear = |r: f64| 2.0 * after(al + 2.0 * be / (r * E), r);
+        let a = self.modes.a;
+        match self.modes.form {
+            Form::Osc { w } => {
+                if a <= 0.0 {
+                    return f64::INFINITY;
+                }
+                // `|al cos + (be/w) sin| <= hypot(al, be/w)`: the exact envelope.
+                let exact = if w > 0.0 {
+                    after(al.hypot(be / w), a)
+                } else {
+                    f64::INFINITY
+                };
+                exact.min(linear(a))
+            }
+            Form::Double => linear(a),
+            Form::Hyp { g, r1 } => {
+                let flat = if g > 0.0 {
+                    after(al + be * (0.5 / g), r1)
+                } else {
+                    f64::INFINITY
+                };
+                flat.min(linear(r1))
+            }
+            Form::Modal { r1, .. } => after(al + be, r1),
+        }
+    }
+
+    /// `sup { t >= 0 : |h(t)| > level }` (0 when the set is empty), for
+    /// `level > 0` and a decaying solution.
+    ///
+    /// Intervals of `[0, T_env]` are examined right to left, so everything to
+    /// the right of the current interval is already known to satisfy
+    /// `|h| <= level`. With `tm` the midpoint, `r` the half-width and `M` a bound
+    /// of `|h''|` on the interval, Taylor's theorem gives
+    /// `|h| <= |h(tm)| + r |h'(tm)| + r² M / 2` there, so the interval is dropped
+    /// when that is `<= level`. When `|h'(tm)| > r M`, `h'` has no zero, `h` is
+    /// monotone and the crossing, if any, is unique and bracketed; otherwise the
+    /// interval is halved.
+    pub(super) fn last_exceedance(&self, level: f64) -> f64 {
+        let t_env = self.envelope_time(level);
+        if !(t_env > 0.0 && t_env.is_finite()) {
+            return 0.0;
+        }
+        let value = |t: f64| self.value(0, self.modes.basis(t));
+        let mut stack = [Node::default(); STACK_LEN];
+        stack[0] = Node {
+            t0: 0.0,
+            y0: value(0.0),
+            v0: 0.0,
+            t1: t_env,
+            y1: value(t_env),
+            v1: 0.0,
+            depth: 0,
+        };
+        let mut len = 1;
+        while len > 0 {
+            len -= 1;
+            let n = stack[len];
+            // Points right of `t1` are settled, so exceeding here is the answer.
+            if n.y1.abs() >= level {
+                return n.t1;
+            }
+            let tm = 0.5 * (n.t0 + n.t1);
+            if n.depth >= MAX_DEPTH || tm <= n.t0 || tm >= n.t1 {
+                if n.y0.abs() > level {
+                    return n.t1;
+                }
+                continue;
+            }
+            let r = 0.5 * (n.t1 - n.t0);
+            let b = self.modes.basis(tm);
+            let (hm, dm) = (self.value(0, b), self.value(1, b));
+            let s = self.modes.basis_sup(n.t0, n.t1);
+            let (m1, m2) = (self.sup(1, s), self.sup(2, s));
+            // Guards termination, as in `Response::peak`; conservative answer.
+            if !(hm.is_finite() && dm.is_finite() && m2.is_finite()) {
+                return n.t1;
+            }
+            if hm.abs() + r * (dm.abs() + 0.5 * r * m2) <= level {
+                continue;
+            }
+            if dm.abs() > r * m2 + SLACK * m1 {
+                if n.y0.abs() > level {
+                    let target = level.copysign(n.y0);
+                    return brent(
+                        |t| value(t) - target,
+                        n.t0,
+                        n.t1,
+                        n.y0 - target,
+                        n.y1 - target,
+                    );
+                }
+                continue;
+            }
+            let left = Node {
+                t1: tm,
+                y1: hm,
+                depth: n.depth + 1,
+                ..n
+            };
+            let right = Node {
+                t0: tm,
+                y0: hm,
+                depth: n.depth + 1,
+                ..n
+            };
+            stack[len] = left;
+            stack[len + 1] = right;
+            len += 2;
+        }
+        0.0
+    }
+}
+
+/// Interval of the subdivision searches, with function data at both ends.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Node {
+    pub(super) t0: f64,
+    pub(super) y0: f64,
+    pub(super) v0: f64,
+    pub(super) t1: f64,
+    pub(super) y1: f64,
+    pub(super) v1: f64,
+    pub(super) depth: u32,
+}

@@ -1,0 +1,418 @@
+//! The closed-form total response y(t), v(t) of a driven oscillator, and
+//! the proven-bound searches for its peak and settling time.
+
+use super::*;
+
+/// Particular solution of the driven equation.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Drive {
+    /// No force (`f0 == 0` or `wf == 0`): `yp = 0`.
+    Off,
+    /// Bounded steady state `yp = p sin(wf t) + q cos(wf t)`.
+    Steady { p: f64, q: f64 },
+    /// Undamped resonance: secular `yp = kr t cos(wn t)`, `kr = -f0/(2 m wn)`.
+    Resonant { kr: f64 },
+}
+
+/// Data of the cancellation-free undamped driven response from rest.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct UndampedDrive {
+    /// `f0 / m`.
+    pub(super) fm: f64,
+    /// `(wf + wn) / 2`.
+    pub(super) s: f64,
+    /// `(wf - wn) / 2`.
+    pub(super) d: f64,
+}
+
+/// Closed-form response of `m y'' + c y' + k y = f0 sin(wf t)`, `y(0) = y0`,
+/// `y'(0) = v0`, with all coefficients precomputed.
+///
+/// `y(t) = yp(t) + h(t)`, with `yp = Y sin(wf t - phi)`,
+/// `Y = f0 / sqrt((k - m wf²)² + (c wf)²)` and
+/// `phi = atan2(c wf, k - m wf²)`, and `h` the homogeneous solution matching
+/// `y(0) = y0`, `y'(0) = v0`.
+#[derive(Clone, Copy, Debug)]
+pub struct Response {
+    pub(super) osc: Oscillator,
+    pub(super) class: DampingClass,
+    pub(super) wn: f64,
+    pub(super) zeta: f64,
+    pub(super) drive: Drive,
+    pub(super) amplitude: f64,
+    pub(super) phase: f64,
+    pub(super) h: Homog,
+    pub(super) undamped: Option<UndampedDrive>,
+}
+
+impl Response {
+    /// Precomputes the response of `m y'' + c y' + k y = f0 sin(wf t)`,
+    /// `y(0) = y0`, `y'(0) = v0`; `tol` is the critical-damping tolerance on
+    /// `|zeta - 1|` (see [`DEFAULT_CRITICAL_TOL`]).
+    ///
+    /// The parameters must satisfy [`Oscillator::is_valid`]; this is not
+    /// checked here (sweeps validate once, upstream), and results are
+    /// unspecified (typically NaN) otherwise.
+    #[must_use]
+    pub fn new(osc: &Oscillator, tol: f64) -> Self {
+        let Oscillator {
+            m, k, c, f0, wf, ..
+        } = *osc;
+        let class = classify(m, k, c, tol);
+        let wn = (k / m).sqrt();
+        let modes = Modes::new(m, k, c, class);
+        let forced = f0 != 0.0 && wf > 0.0;
+        let mut undamped = None;
+        let (drive, amplitude, phase) = if !forced {
+            (Drive::Off, 0.0, 0.0)
+        } else if class == DampingClass::Undamped {
+            undamped = Some(UndampedDrive {
+                fm: f0 / m,
+                s: 0.5 * (wf + wn),
+                d: 0.5 * (wf - wn),
+            });
+            if wf == wn {
+                let kr = -f0 / (2.0 * m * wn);
+                (Drive::Resonant { kr }, f64::INFINITY.copysign(f0), 0.5 * PI)
+            } else {
+                // `k - m wf²` as `m (wn - wf)(wn + wf)` is exact to rounding
+                // of `wn` and vanishes exactly where resonance is detected.
+                let den = m * (wn - wf) * (wn + wf);
+                let phase = if den > 0.0 { 0.0 } else { PI };
+                (
+                    Drive::Steady {
+                        p: f0 / den,
+                        q: 0.0,
+                    },
+                    f0 / den.abs(),
+                    phase,
+                )
+            }
+        } else {
+            let kmw = (-(m * wf)).mul_add(wf, k);
+            let cw = c * wf;
+            // `hypot` and normalised ratios keep extreme parameters finite.
+            let mag = kmw.hypot(cw);
+            let amp = f0 / mag;
+            let drive = Drive::Steady {
+                p: amp * (kmw / mag),
+                q: -amp * (cw / mag),
+            };
+            (drive, amp, cw.atan2(kmw))
+        };
+        let (yp0, vp0) = match drive {
+            Drive::Off => (0.0, 0.0),
+            Drive::Steady { p, q } => (q, wf * p),
+            Drive::Resonant { kr } => (0.0, kr),
+        };
+        Self {
+            osc: *osc,
+            class,
+            wn,
+            zeta: damping_ratio(m, k, c),
+            drive,
+            amplitude,
+            phase,
+            h: Homog::new(modes, osc.y0 - yp0, osc.v0 - vp0),
+            undamped,
+        }
+    }
+
+    /// The oscillator parameters this response was built from.
+    #[must_use]
+    pub fn oscillator(&self) -> &Oscillator {
+        &self.osc
+    }
+
+    /// Damping class of `m y'' + c y' + k y = 0` at the tolerance given to
+    /// [`Response::new`].
+    #[must_use]
+    pub fn class(&self) -> DampingClass {
+        self.class
+    }
+
+    /// Undamped natural angular frequency `wn = sqrt(k / m)`.
+    #[must_use]
+    pub fn natural_frequency(&self) -> f64 {
+        self.wn
+    }
+
+    /// Damping ratio `zeta = c / (2 sqrt(k m))`.
+    #[must_use]
+    pub fn damping_ratio(&self) -> f64 {
+        self.zeta
+    }
+
+    /// Signed steady-state amplitude
+    /// `Y = f0 / sqrt((k - m wf²)² + (c wf)²)`; 0 without force
+    /// (`f0 == 0` or `wf == 0`) and `±inf` at undamped resonance.
+    #[must_use]
+    pub fn steady_state_amplitude(&self) -> f64 {
+        self.amplitude
+    }
+
+    /// Steady-state phase lag `phi = atan2(c wf, k - m wf²)` in `[0, pi]`, so
+    /// that `yp = Y sin(wf t - phi)`; 0 without force and `pi/2` at undamped
+    /// resonance, where `yp = -(f0 / (2 m wn)) t cos(wn t)`.
+    #[must_use]
+    pub fn steady_state_phase(&self) -> f64 {
+        self.phase
+    }
+
+    /// Displacement and velocity `(y(t), y'(t))` from the closed form.
+    ///
+    /// Damped classes evaluate `yp(t) + h(t)`. Undamped driven systems use
+    /// ```text
+    /// y = y0 cos(wn t) + (v0/wn) sin(wn t)
+    ///   + (f0/m) (sin(wf t) - (wf/wn) sin(wn t)) / (wn² - wf²)
+    /// ```
+    /// with the driven term rewritten by product-to-sum identities,
+    /// `s = (wf + wn)/2`, `d = (wf - wn)/2`:
+    /// ```text
+    /// (f0/m) [ sin(wn t)/wn - t cos(s t) sinc(d t) ] / (2 s)
+    /// y' = ... + (f0/m) wf t sin(s t) sinc(d t) / (2 s)
+    /// ```
+    /// which has no `1/(wn - wf)` cancellation and equals the secular resonant
+    /// solution `(f0/m) [sin(wn t)/wn - t cos(wn t)] / (2 wn)` at `wf = wn`.
+    #[must_use]
+    pub fn eval(&self, t: f64) -> (f64, f64) {
+        if let Some(u) = self.undamped {
+            let Oscillator { y0, v0, wf, .. } = self.osc;
+            let wn = self.wn;
+            let (sn, cn) = (wn * t).sin_cos();
+            let (ss, cs) = (u.s * t).sin_cos();
+            let ts = t_sinc(u.d, t);
+            let y = y0.mul_add(cn, v0 * sn / wn) + u.fm * (sn / wn - cs * ts) / (2.0 * u.s);
+            let v = v0.mul_add(cn, -y0 * wn * sn) + u.fm * wf * ss * ts / (2.0 * u.s);
+            return (y, v);
+        }
+        let (yp, vp) = self.particular(t);
+        let b = self.h.modes.basis(t);
+        (yp + self.h.value(0, b), vp + self.h.value(1, b))
+    }
+
+    /// Particular (steady-state) part `(yp(t), yp'(t))`,
+    /// `yp = Y sin(wf t - phi)` (see [`Response::steady_state_amplitude`]).
+    ///
+    /// Zero without force (`f0 == 0` or `wf == 0`, since `f0 sin(0 t) = 0`).
+    /// At undamped resonance (`c == 0`, `wf == wn`) there is no bounded steady
+    /// state and the secular solution `yp = -(f0 / (2 m wn)) t cos(wn t)` is
+    /// used instead.
+    #[must_use]
+    pub fn particular(&self, t: f64) -> (f64, f64) {
+        match self.drive {
+            Drive::Off => (0.0, 0.0),
+            Drive::Steady { p, q } => {
+                let wf = self.osc.wf;
+                let (s, c) = (wf * t).sin_cos();
+                (p.mul_add(s, q * c), wf * p.mul_add(c, -q * s))
+            }
+            Drive::Resonant { kr } => {
+                let wn = self.wn;
+                let (s, c) = (wn * t).sin_cos();
+                (kr * t * c, kr * (wn * t).mul_add(-s, c))
+            }
+        }
+    }
+
+    /// Homogeneous (transient) part `(h(t), h'(t)) = (y - yp, y' - yp')`,
+    /// `h = e^(-a t) [A C(t) + B S(t)]`, evaluated directly from its own
+    /// closed form rather than by subtraction.
+    #[must_use]
+    pub fn homogeneous(&self, t: f64) -> (f64, f64) {
+        let b = self.h.modes.basis(t);
+        (self.h.value(0, b), self.h.value(1, b))
+    }
+
+    /// `(y, y', y'')` at `t`, plus an allowance for rounding in `y''`.
+    pub(super) fn eval3(&self, t: f64) -> (f64, f64, f64, f64) {
+        if let Some(u) = self.undamped {
+            // The ODE itself gives y'' = (f0/m) sin(wf t) - wn² y.
+            let (y, v) = self.eval(t);
+            let wn2 = self.wn * self.wn;
+            let acc = u.fm.mul_add((self.osc.wf * t).sin(), -wn2 * y);
+            return (y, v, acc, SLACK * (u.fm.abs() + wn2 * y.abs()));
+        }
+        let (yp, vp) = self.particular(t);
+        let wf2 = self.osc.wf * self.osc.wf;
+        let b = self.h.modes.basis(t);
+        let y = yp + self.h.value(0, b);
+        let v = vp + self.h.value(1, b);
+        (y, v, self.h.value(2, b) - wf2 * yp, 0.0)
+    }
+
+    /// Bounds on `|y'|`, `|y''|`, `|y'''|` over `[t0, t1]`.
+    pub(super) fn derivative_bounds(&self, t0: f64, t1: f64) -> [f64; 3] {
+        let wf = self.osc.wf;
+        if let Some(u) = self.undamped {
+            // Bounds straight from the cancellation-free form (|sinc| <= 1 and
+            // |t sinc(d t)| <= 1/|d|), then y'' and y''' from the ODE; bounding
+            // yp and h separately would blow up near resonance.
+            let Oscillator { y0, v0, .. } = self.osc;
+            let wn = self.wn;
+            let r0 = y0.hypot(v0 / wn);
+            let tt = t1.min(1.0 / u.d.abs());
+            let fm = u.fm.abs();
+            let ymax = r0 + fm * (1.0 / wn + tt) / (2.0 * u.s);
+            let vmax = wn.mul_add(r0, fm * wf * tt / (2.0 * u.s));
+            let wn2 = wn * wn;
+            return [vmax, wn2.mul_add(ymax, fm), wn2.mul_add(vmax, fm * wf)];
+        }
+        let s = self.h.modes.basis_sup(t0, t1);
+        let amp = self.amplitude.abs();
+        [
+            self.h.sup(1, s) + wf * amp,
+            self.h.sup(2, s) + wf * wf * amp,
+            self.h.sup(3, s) + wf * wf * wf * amp,
+        ]
+    }
+
+    /// `max |y(t)|` over `t in [0, horizon]` and the earliest time attaining
+    /// it; see [`transient_metrics`].
+    #[must_use]
+    pub fn peak(&self, horizon: f64) -> (f64, f64) {
+        let horizon = if horizon > 0.0 { horizon } else { 0.0 };
+        let (y_start, v_start) = self.eval(0.0);
+        let mut best = (y_start.abs(), 0.0);
+        if horizon == 0.0 {
+            return best;
+        }
+        if self.class == DampingClass::Undamped && self.undamped.is_none() {
+            // Free undamped motion is `R cos(wn t - phi)`: every extremum has
+            // `|y| = R`, the first at `t* = (phi mod pi) / wn`, and `|y|` is
+            // monotone before it, so no search is needed.
+            let Oscillator { y0, v0, .. } = self.osc;
+            let first = (v0 / self.wn).atan2(y0).rem_euclid(PI) / self.wn;
+            let t = first.min(horizon);
+            let y = self.eval(t).0.abs();
+            if y > best.0 * (1.0 + TIE) {
+                best = (y, t);
+            }
+            return best;
+        }
+        // Candidates are offered in increasing time order, so accepting only
+        // clearly larger values keeps the earliest of (numerically) tied peaks.
+        let offer = |best: &mut (f64, f64), t: f64, y: f64| {
+            if y.abs() > best.0 * (1.0 + TIE) {
+                *best = (y.abs(), t);
+            }
+        };
+        let (y_end, v_end) = self.eval(horizon);
+        let mut stack = [Node::default(); STACK_LEN];
+        stack[0] = Node {
+            t0: 0.0,
+            y0: y_start,
+            v0: v_start,
+            t1: horizon,
+            y1: y_end,
+            v1: v_end,
+            depth: 0,
+        };
+        // Intervals that stay below |y(horizon)| (outside the tie band) cannot
+        // change the result, which offers the horizon last.
+        let floor = y_end.abs() * (1.0 - TIE);
+        let (mut len, mut nodes) = (1, 0u32);
+        while len > 0 {
+            len -= 1;
+            let n = stack[len];
+            let tm = 0.5 * (n.t0 + n.t1);
+            nodes += 1;
+            if nodes > MAX_NODES {
+                offer(&mut best, n.t0, n.y0);
+                offer(&mut best, tm, self.eval(tm).0);
+                offer(&mut best, n.t1, n.y1);
+                continue;
+            }
+            if n.depth >= MAX_DEPTH || tm <= n.t0 || tm >= n.t1 {
+                offer(&mut best, n.t0, n.y0);
+                offer(&mut best, n.t1, n.y1);
+                continue;
+            }
+            let r = 0.5 * (n.t1 - n.t0);
+            let (ym, vm, am, am_err) = self.eval3(tm);
+            let [m1, m2, m3] = self.derivative_bounds(n.t0, n.t1);
+            // Non-finite data would fail every test below and make the
+            // subdivision exponential; settle for the point value instead.
+            if !(ym.is_finite() && vm.is_finite() && m2.is_finite() && m3.is_finite()) {
+                offer(&mut best, tm, ym);
+                continue;
+            }
+            // |v(t) - v(tm)| <= r m2 on the interval: no stationary point, so
+            // |y| is monotone and its maximum is at a shared endpoint, which is
+            // either 0, the horizon, or covered by a neighbouring interval.
+            if vm.abs() > r * m2 + SLACK * m1 {
+                continue;
+            }
+            // Taylor bound on |y|: nothing here can beat the current peak, or
+            // reach the value at the horizon.
+            let bound = ym.abs() + r * (vm.abs() + 0.5 * r * m2);
+            if bound <= best.0 * (1.0 + TIE) || bound < floor {
+                continue;
+            }
+            // |a(t) - a(tm)| <= r m3: v is strictly monotone, so it has at most
+            // one zero, bracketed by a sign change or sitting at an endpoint.
+            if am.abs() > r * m3 + SLACK * m2 + am_err {
+                if n.v0 == 0.0 {
+                    offer(&mut best, n.t0, n.y0);
+                } else if n.v1 == 0.0 {
+                    offer(&mut best, n.t1, n.y1);
+                } else if (n.v0 < 0.0) != (n.v1 < 0.0) {
+                    let t = brent(|t| self.eval(t).1, n.t0, n.t1, n.v0, n.v1);
+                    offer(&mut best, t, self.eval(t).0);
+                }
+                continue;
+            }
+            // Undecided: halve, pushing the right half first so the left half
+            // (earlier times) is resolved first.
+            stack[len] = Node {
+                t0: tm,
+                y0: ym,
+                v0: vm,
+                depth: n.depth + 1,
+                ..n
+            };
+            stack[len + 1] = Node {
+                t1: tm,
+                y1: ym,
+                v1: vm,
+                depth: n.depth + 1,
+                ..n
+            };
+            len += 2;
+        }
+        offer(&mut best, horizon, y_end);
+        best
+    }
+
+    /// Smallest `T >= 0` with `|y(t) - yp(t)| <= threshold · S` for all
+    /// `t >= T` (not limited to any horizon), where `S = |Y|` when the force
+    /// is on (`f0 != 0`, `wf > 0`) and `S = sqrt(y0² + (v0/wn)²)` otherwise.
+    ///
+    /// * `Some(0.0)` when the homogeneous part is identically zero (the system
+    ///   starts on its particular solution, including `y ≡ 0`): the condition
+    ///   holds from `t = 0` whatever the band.
+    /// * `None` when `threshold` is negative or NaN, or when the transient never
+    ///   enters the band: undamped systems (`c == 0`), whose transient does
+    ///   not decay, and `threshold · S == 0` with a nonzero transient.
+    #[must_use]
+    pub fn settling_time(&self, threshold: f64) -> Option<f64> {
+        if threshold.is_nan() || threshold < 0.0 {
+            return None;
+        }
+        if self.h.zero {
+            return Some(0.0);
+        }
+        if self.class == DampingClass::Undamped {
+            return None;
+        }
+        let scale = match self.drive {
+            Drive::Off => self.osc.y0.hypot(self.osc.v0 / self.wn),
+            _ => self.amplitude.abs(),
+        };
+        let level = threshold * scale;
+        if !(level > 0.0 && level.is_finite()) {
+            return None;
+        }
+        Some(self.h.last_exceedance(level))
+    }
+}

@@ -1,0 +1,846 @@
+//! Tests of the closed forms and metrics against integrations, scans and the seed.
+
+use super::*;
+
+const TOL: f64 = DEFAULT_CRITICAL_TOL;
+
+fn osc(m: f64, k: f64, c: f64, f0: f64, wf: f64, y0: f64, v0: f64) -> Oscillator {
+    Oscillator {
+        m,
+        k,
+        c,
+        f0,
+        wf,
+        y0,
+        v0,
+    }
+}
+
+fn assert_close(got: f64, want: f64, tol: f64, what: &str) {
+    assert!(
+        (got - want).abs() <= tol,
+        "{what}: got {got:e}, want {want:e}, diff {:e} > {tol:e}",
+        (got - want).abs()
+    );
+}
+
+/// SplitMix64: small, seedable, good enough for drawing test systems.
+struct Rng(u64);
+
+impl Rng {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        let u = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * u
+    }
+}
+
+/// Adaptive Dormand–Prince 5(4) integration of the oscillator ODE,
+/// returning `(y, v)` at each requested (increasing) time.
+fn ode(o: &Oscillator, times: &[f64], rtol: f64) -> Vec<(f64, f64)> {
+    let rhs = |t: f64, y: [f64; 2]| {
+        [
+            y[1],
+            (o.f0 * (o.wf * t).sin() - o.c * y[1] - o.k * y[0]) / o.m,
+        ]
+    };
+    const A: [[f64; 6]; 7] = [
+        [0.0; 6],
+        [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+        [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+        [
+            19372.0 / 6561.0,
+            -25360.0 / 2187.0,
+            64448.0 / 6561.0,
+            -212.0 / 729.0,
+            0.0,
+            0.0,
+        ],
+        [
+            9017.0 / 3168.0,
+            -355.0 / 33.0,
+            46732.0 / 5247.0,
+            49.0 / 176.0,
+            -5103.0 / 18656.0,
+            0.0,
+        ],
+        [
+            35.0 / 384.0,
+            0.0,
+            500.0 / 1113.0,
+            125.0 / 192.0,
+            -2187.0 / 6784.0,
+            11.0 / 84.0,
+        ],
+    ];
+    const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
+    const ERR: [f64; 7] = [
+        71.0 / 57600.0,
+        0.0,
+        -71.0 / 16695.0,
+        71.0 / 1920.0,
+        -17253.0 / 339200.0,
+        22.0 / 525.0,
+        -1.0 / 40.0,
+    ];
+    let scale = o.y0.abs() + o.v0.abs() + o.f0.abs() / o.k + 1e-3;
+    let atol = rtol * scale;
+    let mut t = 0.0;
+    let mut y = [o.y0, o.v0];
+    let mut h = 1e-3 / (o.k / o.m).sqrt().max(o.c / o.m).max(o.wf).max(1.0);
+    let mut out = Vec::with_capacity(times.len());
+    for &target in times {
+        while t < target {
+            let step = h.min(target - t);
+            let mut k = [[0.0; 2]; 7];
+            k[0] = rhs(t, y);
+            for s in 1..7 {
+                let mut ys = y;
+                for (j, kj) in k.iter().enumerate().take(s) {
+                    ys[0] += step * A[s][j] * kj[0];
+                    ys[1] += step * A[s][j] * kj[1];
+                }
+                k[s] = rhs(t + C[s] * step, ys);
+                if s == 6 {
+                    // Row 6 of A is the 5th-order solution (FSAL).
+                    let mut err: f64 = 0.0;
+                    for i in 0..2 {
+                        let e: f64 = (0..7).map(|j| ERR[j] * k[j][i]).sum::<f64>() * step;
+                        let sc = atol + rtol * ys[i].abs().max(y[i].abs());
+                        err = err.max((e / sc).abs());
+                    }
+                    if err <= 1.0 {
+                        t += step;
+                        y = ys;
+                    }
+                    let fac = if err > 0.0 { 0.9 * err.powf(-0.2) } else { 5.0 };
+                    h = step * fac.clamp(0.2, 5.0);
+                }
+            }
+        }
+        out.push((y[0], y[1]));
+    }
+    out
+}
+
+fn grid(t_end: f64, n: usize) -> Vec<f64> {
+    (0..=n).map(|i| t_end * i as f64 / n as f64).collect()
+}
+
+#[test]
+fn classification() {
+    assert_eq!(classify(1.0, 1.0, 0.0, TOL), DampingClass::Undamped);
+    assert_eq!(classify(1.0, 1.0, 1.0, TOL), DampingClass::Underdamped);
+    assert_eq!(classify(1.0, 1.0, 2.0, TOL), DampingClass::CriticallyDamped);
+    assert_eq!(classify(1.0, 1.0, 3.0, TOL), DampingClass::Overdamped);
+    let c = |z: f64| 2.0 * z;
+    assert_eq!(
+        classify(1.0, 1.0, c(1.0 + 1e-12), TOL),
+        DampingClass::CriticallyDamped
+    );
+    assert_eq!(
+        classify(1.0, 1.0, c(1.0 - 1e-7), TOL),
+        DampingClass::Underdamped
+    );
+    assert_eq!(
+        classify(1.0, 1.0, c(1.0 + 1e-7), TOL),
+        DampingClass::Overdamped
+    );
+    assert_eq!(
+        classify(1.0, 1.0, c(1.0 + 1e-12), 0.0),
+        DampingClass::Overdamped
+    );
+}
+
+#[test]
+fn worked_case_a_overdamped() {
+    let r = osc(1.0, 1.0, 3.0, 0.0, 0.0, 0.2, 0.0).response(TOL);
+    assert_eq!(r.class(), DampingClass::Overdamped);
+    let s5 = 5f64.sqrt();
+    let (p1, p2) = (-1.5 + s5 / 2.0, -1.5 - s5 / 2.0);
+    for t in grid(20.0, 200) {
+        let y = ((3.0 + s5) * (p1 * t).exp() + (-3.0 + s5) * (p2 * t).exp()) / (10.0 * s5);
+        let v = -((p1 * t).exp() - (p2 * t).exp()) / (5.0 * s5);
+        let (yc, vc) = r.eval(t);
+        assert_close(yc, y, 1e-15, "case A y");
+        assert_close(vc, v, 1e-15, "case A v");
+    }
+}
+
+#[test]
+fn worked_case_b_critical() {
+    let r = osc(1.0, 1.0, 2.0, 0.0, 0.0, 0.2, 0.0).response(TOL);
+    assert_eq!(r.class(), DampingClass::CriticallyDamped);
+    for t in grid(30.0, 300) {
+        let (yc, vc) = r.eval(t);
+        assert_close(yc, 0.2 * (1.0 + t) * (-t).exp(), 1e-15, "case B y");
+        assert_close(vc, -0.2 * t * (-t).exp(), 1e-15, "case B v");
+    }
+}
+
+#[test]
+fn worked_case_c_underdamped() {
+    let r = osc(1.0, 1.0, 1.0, 0.0, 0.0, 0.2, 0.0).response(TOL);
+    assert_eq!(r.class(), DampingClass::Underdamped);
+    let s3 = 3f64.sqrt();
+    for t in grid(30.0, 300) {
+        let e = (-t / 2.0).exp();
+        let (s, c) = (s3 / 2.0 * t).sin_cos();
+        let (yc, vc) = r.eval(t);
+        assert_close(yc, 0.2 * e * (c + s / s3), 1e-15, "case C y");
+        assert_close(vc, -(0.4 / s3) * e * s, 1e-15, "case C v");
+    }
+}
+
+#[test]
+fn free_undamped_is_cosine() {
+    for k in [1.0, 4.0, 9.0] {
+        let r = osc(1.0, k, 0.0, 0.0, 0.0, 0.2, 0.0).response(TOL);
+        assert_eq!(r.class(), DampingClass::Undamped);
+        let w = k.sqrt();
+        for t in grid(50.0, 500) {
+            let (y, v) = r.eval(t);
+            assert_close(y, 0.2 * (w * t).cos(), 1e-14, "undamped y");
+            assert_close(v, -0.2 * w * (w * t).sin(), 1e-13, "undamped v");
+        }
+    }
+}
+
+#[test]
+fn undamped_forced_from_rest() {
+    for wf in [0.3, 0.6, 0.9] {
+        let r = osc(1.0, 1.0, 0.0, 0.1, wf, 0.0, 0.0).response(TOL);
+        let g = 0.1 / (1.0 - wf * wf);
+        for t in grid(40.0, 400) {
+            let (y, v) = r.eval(t);
+            assert_close(y, g * ((wf * t).sin() - wf * t.sin()), 1e-14, "y");
+            assert_close(v, g * wf * ((wf * t).cos() - t.cos()), 1e-14, "v");
+            let (yp, vp) = r.particular(t);
+            assert_close(yp, g * (wf * t).sin(), 1e-15, "yp");
+            assert_close(vp, g * wf * (wf * t).cos(), 1e-15, "vp");
+            let (h, dh) = r.homogeneous(t);
+            assert_close(h, -g * wf * t.sin(), 1e-15, "h");
+            assert_close(dh, -g * wf * t.cos(), 1e-15, "h'");
+        }
+        assert_close(r.steady_state_amplitude(), g, 1e-16, "amplitude");
+        assert_eq!(r.steady_state_phase(), 0.0);
+    }
+    // Above resonance the steady state is in antiphase.
+    let r = osc(1.0, 1.0, 0.0, 0.1, 2.0, 0.0, 0.0).response(TOL);
+    assert_close(r.steady_state_amplitude(), 0.1 / 3.0, 1e-16, "amplitude");
+    assert_eq!(r.steady_state_phase(), PI);
+}
+
+#[test]
+fn damped_forced_from_rest_splits_into_parts() {
+    let s3 = 3f64.sqrt();
+    for wf in [0.3, 0.6, 0.9, 1.0, 1.7] {
+        let r = osc(1.0, 1.0, 1.0, 0.1, wf, 0.0, 0.0).response(TOL);
+        let dd = (1.0 - wf * wf).powi(2) + wf * wf;
+        let amp = 0.1 / dd.sqrt();
+        assert_close(r.steady_state_amplitude(), amp, 1e-16, "amplitude");
+        assert_close(
+            r.steady_state_phase(),
+            wf.atan2(1.0 - wf * wf),
+            1e-15,
+            "phase",
+        );
+        for t in grid(30.0, 300) {
+            let (s, c) = (wf * t).sin_cos();
+            let yp = 0.1 / dd * ((1.0 - wf * wf) * s - wf * c);
+            let vp = 0.1 * wf / dd * ((1.0 - wf * wf) * c + wf * s);
+            let (sd, cd) = (s3 / 2.0 * t).sin_cos();
+            let yh = 0.1 * wf * (-t / 2.0).exp() / dd * (cd - (1.0 - 2.0 * wf * wf) / s3 * sd);
+            let (ypc, vpc) = r.particular(t);
+            let (yhc, _) = r.homogeneous(t);
+            assert_close(ypc, yp, 1e-15, "yp");
+            assert_close(vpc, vp, 1e-15, "vp");
+            assert_close(yhc, yh, 1e-15, "yh");
+            assert_close(r.eval(t).0, yp + yh, 2e-15, "y");
+            // Steady state as amplitude and phase.
+            let alt = amp * (wf * t - r.steady_state_phase()).sin();
+            assert_close(ypc, alt, 1e-14, "yp polar");
+        }
+    }
+}
+
+#[test]
+fn unforced_has_zero_particular() {
+    for (f0, wf) in [(0.0, 1.3), (0.7, 0.0)] {
+        let r = osc(2.0, 3.0, 0.4, f0, wf, 0.1, -0.2).response(TOL);
+        assert_eq!(r.particular(1.7), (0.0, 0.0));
+        assert_eq!(r.steady_state_amplitude(), 0.0);
+        assert_eq!(r.eval(1.7), r.homogeneous(1.7));
+    }
+}
+
+#[test]
+fn undamped_resonance_is_secular() {
+    let r = osc(1.0, 1.0, 0.0, 0.1, 1.0, 0.0, 0.0).response(TOL);
+    assert!(r.steady_state_amplitude().is_infinite());
+    for t in grid(100.0, 500) {
+        let (s, c) = t.sin_cos();
+        let (y, v) = r.eval(t);
+        assert_close(y, 0.05 * (s - t * c), 1e-14 * (1.0 + t), "y");
+        assert_close(v, 0.05 * t * s, 1e-14 * (1.0 + t), "v");
+        let (yp, vp) = r.particular(t);
+        assert_close(yp, -0.05 * t * c, 1e-14 * (1.0 + t), "yp");
+        assert_close(vp, -0.05 * (c - t * s), 1e-14 * (1.0 + t), "vp");
+        assert_close(r.homogeneous(t).0, 0.05 * s, 1e-15, "h");
+    }
+}
+
+#[test]
+fn near_resonance_is_continuous() {
+    let (m, k) = (1.5_f64, 6.0_f64);
+    let wn = (k / m).sqrt();
+    let base = osc(m, k, 0.0, 0.8, wn, 0.1, 0.3).response(TOL);
+    // So close to resonance that `1/(wn² - wf²)` would lose ~3 digits per
+    // evaluation; the exact difference from resonance is O(delta t²).
+    for delta in [1e-13, -1e-13] {
+        let r = osc(m, k, 0.0, 0.8, wn * (1.0 + delta), 0.1, 0.3).response(TOL);
+        for t in grid(60.0, 300) {
+            let (y, v) = r.eval(t);
+            let (yb, vb) = base.eval(t);
+            let sc = 1.0 + t * t;
+            assert_close(y, yb, 1e-12 * sc, "near-resonant y");
+            assert_close(v, vb, 1e-12 * sc, "near-resonant v");
+        }
+    }
+    for delta in [1e-9, -1e-9] {
+        let o = osc(m, k, 0.0, 0.8, wn * (1.0 + delta), 0.1, 0.3);
+        let r = o.response(TOL);
+        let times = grid(30.0, 60);
+        let reference = ode(&o, &times, 1e-13);
+        for (&t, &(yo, vo)) in times.iter().zip(&reference) {
+            let (y, v) = r.eval(t);
+            let (yb, _) = base.eval(t);
+            let sc = 1.0 + t;
+            assert_close(y, yo, 1e-9 * sc, "near-resonant y vs ODE");
+            assert_close(v, vo, 2e-9 * sc, "near-resonant v vs ODE");
+            assert_close(y, yb, 1e-7 * sc, "near-resonant y vs resonance");
+        }
+    }
+}
+
+#[test]
+fn critical_boundary_both_sides() {
+    let (m, k) = (1.3_f64, 2.1_f64);
+    let cc = 2.0 * (k * m).sqrt();
+    for eps in [1e-7, -1e-7, 1e-12, -1e-12] {
+        let o = osc(m, k, cc * (1.0 + eps), 0.7, 1.1, 0.3, -0.4);
+        // tol = 0 forces the under/overdamped forms right at the boundary.
+        let exact = o.response(0.0);
+        let want = if eps > 0.0 {
+            DampingClass::Overdamped
+        } else {
+            DampingClass::Underdamped
+        };
+        assert_eq!(exact.class(), want);
+        // The critical formula for the same system (class by a wide tol).
+        let crit = o.response(1e-6);
+        assert_eq!(crit.class(), DampingClass::CriticallyDamped);
+        let times = grid(25.0, 100);
+        let reference = ode(&o, &times, 1e-13);
+        for (&t, &(yo, vo)) in times.iter().zip(&reference) {
+            let (y, v) = exact.eval(t);
+            let (yc, vc) = crit.eval(t);
+            assert_close(y, yo, 1e-11, "boundary y vs ODE");
+            assert_close(v, vo, 1e-11, "boundary v vs ODE");
+            // The critical formula differs by O(|zeta - 1| (wn t)²).
+            let slack = 10.0 * eps.abs() * (1.0 + t * t) + 1e-14;
+            assert_close(y, yc, slack, "boundary y vs critical");
+            assert_close(v, vc, slack, "boundary v vs critical");
+            let (h, _) = exact.homogeneous(t);
+            let (hc, _) = crit.homogeneous(t);
+            assert_close(h, hc, slack, "boundary h vs critical");
+        }
+        // Default tolerance: 1e-12 is critical, 1e-7 is not.
+        let r = o.response(TOL);
+        let want = if eps.abs() < TOL {
+            DampingClass::CriticallyDamped
+        } else {
+            want
+        };
+        assert_eq!(r.class(), want);
+    }
+}
+
+#[test]
+fn overdamped_long_times_do_not_overflow() {
+    let r = osc(1.0, 1.0, 3.0, 0.0, 0.0, 0.2, 0.0).response(TOL);
+    let (y, v) = r.eval(800.0);
+    let rate = 1.5 - 5f64.sqrt() / 2.0;
+    let want = (3.0 + 5f64.sqrt()) / (10.0 * 5f64.sqrt()) * (-rate * 800.0).exp();
+    assert!(y.is_finite() && v.is_finite());
+    assert_close(y / want, 1.0, 1e-12, "tail ratio");
+    // Strongly overdamped (zeta = 1e4): slow mode accurate in y and v.
+    let r = osc(1.0, 1.0, 2e4, 0.0, 0.0, 1.0, 0.0).response(TOL);
+    let a = 1e4;
+    let g = (a * a - 1.0f64).sqrt();
+    let (r1, r2) = (1.0 / (a + g), a + g);
+    for t in [1.0, 1e3, 1e5, 1e6] {
+        let d1 = r2 / (2.0 * g);
+        let d2 = -r1 / (2.0 * g);
+        let y = d1 * (-r1 * t).exp() + d2 * (-r2 * t).exp();
+        let v = -r1 * d1 * (-r1 * t).exp() - r2 * d2 * (-r2 * t).exp();
+        let (yc, vc) = r.eval(t);
+        assert_close(yc / y, 1.0, 1e-12, "strong overdamped y");
+        assert_close(vc / v, 1.0, 1e-10, "strong overdamped v");
+    }
+}
+
+#[test]
+fn mild_overdamping_far_tail() {
+    // Here `e^(-a t)` underflows while `cosh(g t)` is still finite, so
+    // only the combined exponent keeps the ~1e-195 tail.
+    let (m, k, zeta) = (1.0_f64, 1.0_f64, 1.1_f64);
+    let r = osc(m, k, 2.0 * zeta, 0.0, 0.0, 1.0, 0.5).response(TOL);
+    let g = (zeta * zeta - 1.0).sqrt();
+    let (r1, r2) = (1.0 / (zeta + g), zeta + g);
+    let (d1, d2) = ((r2 + 0.5) / (2.0 * g), -(r1 + 0.5) / (2.0 * g));
+    for t in [100.0, 400.0, 700.0] {
+        let y = d1 * (-r1 * t).exp() + d2 * (-r2 * t).exp();
+        let v = -r1 * d1 * (-r1 * t).exp() - r2 * d2 * (-r2 * t).exp();
+        let (yc, vc) = r.eval(t);
+        assert_close(yc / y, 1.0, 1e-12, "far tail y");
+        assert_close(vc / v, 1.0, 1e-12, "far tail v");
+    }
+}
+
+/// `(hi, lo)` with `hi + lo = x y` exactly.
+fn two_prod(x: f64, y: f64) -> (f64, f64) {
+    let p = x * y;
+    (p, x.mul_add(y, -p))
+}
+
+#[test]
+fn damped_frequency_is_accurate_near_critical() {
+    // wd = sqrt(4 k m - c²) / (2 m) loses ~6 digits to cancellation here
+    // unless `c² - 4 k m` is formed with error-free products.
+    let (m, k) = (1.1_f64, 1.3_f64);
+    let c = 2.0 * (1.0 - 1e-10) * (k * m).sqrt();
+    let (p, pe) = two_prod(c, c);
+    let (q, qe) = two_prod(k, m);
+    let gap = (4.0 * q - p) + (4.0 * qe - pe);
+    let wd = gap.sqrt() / (2.0 * m);
+    let st = step_metrics(m, k, c, 1.0, 1e-12, DEFAULT_RISE_LIMITS, 0.02);
+    let tp = st.peak_time.expect("underdamped at tol 1e-12");
+    assert_close(tp, PI / wd, 1e-14 * tp, "near-critical peak time");
+}
+
+/// A random system of class 0 (undamped), 1 (underdamped), 2 (critical)
+/// or 3 (overdamped), forced in 70 % of draws, sometimes near resonance.
+fn random_system(rng: &mut Rng, class: usize) -> Oscillator {
+    let m = rng.uniform(0.5, 2.0);
+    let k = rng.uniform(0.5, 5.0);
+    let zeta = match class {
+        0 => 0.0,
+        1 => rng.uniform(0.02, 0.95),
+        2 => 1.0,
+        _ => rng.uniform(1.05, 12.0),
+    };
+    let c = 2.0 * zeta * (k * m).sqrt();
+    let wn = (k / m).sqrt();
+    let forced = rng.uniform(0.0, 1.0) < 0.7;
+    let (f0, wf) = if forced {
+        let wf = if rng.uniform(0.0, 1.0) < 0.2 {
+            wn * (1.0 + rng.uniform(-1e-3, 1e-3))
+        } else {
+            rng.uniform(0.05, 3.0)
+        };
+        (rng.uniform(-2.0, 2.0), wf)
+    } else {
+        (0.0, 0.0)
+    };
+    osc(
+        m,
+        k,
+        c,
+        f0,
+        wf,
+        rng.uniform(-1.0, 1.0),
+        rng.uniform(-1.0, 1.0),
+    )
+}
+
+#[test]
+fn random_systems_match_ode() {
+    let mut rng = Rng(0x5EED_0001);
+    for i in 0..48 {
+        let o = random_system(&mut rng, i % 4);
+        let r = o.response(TOL);
+        let times = grid(12.0, 48);
+        let reference = ode(&o, &times, 1e-13);
+        let scale = reference
+            .iter()
+            .fold(1e-3_f64, |s, &(y, v)| s.max(y.abs()).max(v.abs()));
+        for (&t, &(yo, vo)) in times.iter().zip(&reference) {
+            let (y, v) = r.eval(t);
+            assert_close(y, yo, 1e-10 * scale, &format!("system {i} {o:?} y({t})"));
+            assert_close(v, vo, 1e-10 * scale, &format!("system {i} {o:?} v({t})"));
+            let (yp, vp) = r.particular(t);
+            let (h, dh) = r.homogeneous(t);
+            assert_close(yp + h, y, 1e-12 * scale, "y = yp + h");
+            assert_close(vp + dh, v, 1e-12 * scale, "v = vp + h'");
+        }
+    }
+}
+
+/// `max |y|` on a dense grid, then refined by golden-section search
+/// around the best sample.
+fn scan_peak(r: &Response, horizon: f64, n: usize) -> (f64, f64) {
+    let dt = horizon / n as f64;
+    let (mut best, mut idx) = (0.0, 0);
+    for i in 0..=n {
+        let y = r.eval(i as f64 * dt).0.abs();
+        if y > best {
+            best = y;
+            idx = i;
+        }
+    }
+    let (mut lo, mut hi) = (
+        (idx as f64 - 1.0).max(0.0) * dt,
+        ((idx + 1) as f64 * dt).min(horizon),
+    );
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..80 {
+        let x1 = hi - phi * (hi - lo);
+        let x2 = lo + phi * (hi - lo);
+        if r.eval(x1).0.abs() >= r.eval(x2).0.abs() {
+            hi = x2;
+        } else {
+            lo = x1;
+        }
+    }
+    let refined = r.eval(0.5 * (lo + hi)).0.abs().max(best);
+    (best, refined)
+}
+
+#[test]
+fn peak_matches_dense_scan() {
+    let mut rng = Rng(0x5EED_0002);
+    for i in 0..40 {
+        let o = random_system(&mut rng, i % 4);
+        let r = o.response(TOL);
+        let horizon = rng.uniform(2.0, 25.0);
+        let tr = transient_metrics(&r, horizon, DEFAULT_SETTLING_THRESHOLD);
+        let (scan, refined) = scan_peak(&r, horizon, 100_000);
+        let what = format!("system {i} {o:?} horizon {horizon}");
+        let sc = refined.max(1e-300);
+        assert!(
+            tr.peak_displacement >= scan - 4.0 * f64::EPSILON * sc,
+            "{what}: below scan"
+        );
+        assert_close(tr.peak_displacement, refined, 1e-12 * sc, &what);
+        assert_eq!(r.eval(tr.peak_time).0.abs(), tr.peak_displacement, "{what}");
+        assert!((0.0..=horizon).contains(&tr.peak_time), "{what}");
+        if tr.peak_time > 0.0 && tr.peak_time < horizon {
+            let [m1, ..] = r.derivative_bounds(0.0, horizon);
+            assert!(
+                r.eval(tr.peak_time).1.abs() <= 1e-12 * m1,
+                "{what}: v != 0 at peak"
+            );
+        }
+    }
+}
+
+#[test]
+fn near_static_drive_peak_ends_at_the_horizon() {
+    // wf = 1e-9 against wn = 1: y ≈ wf (t − sin t) rises to the horizon.
+    // The derivative bounds scale with f0/k, 1e9 times the motion, so no
+    // exclusion test decided and the search did not finish before the
+    // value at the horizon bounded it.
+    for c in [0.0, 1e-12] {
+        let r = osc(1.0, 1.0, c, 1.0, 1e-9, 0.0, 0.0).response(TOL);
+        let tr = transient_metrics(&r, 5.0, 0.02);
+        assert_eq!(tr.peak_time, 5.0, "c = {c}");
+        let want = 1e-9 * (5.0 - 5f64.sin());
+        assert_close(tr.peak_displacement, want, 1e-6, "near-static peak");
+    }
+}
+
+#[test]
+fn peak_special_cases() {
+    // Equal undamped peaks: the earliest one (t = 0) is reported.
+    let r = osc(1.0, 4.0, 0.0, 0.0, 0.0, 0.2, 0.0).response(TOL);
+    let tr = transient_metrics(&r, 100.0, 0.02);
+    assert_eq!((tr.peak_displacement, tr.peak_time), (0.2, 0.0));
+    assert_eq!(tr.settling_time, None);
+    // Free undamped with v0: first maximum at t = (atan2(v0/wn, y0))/wn.
+    let r = osc(1.0, 4.0, 0.0, 0.0, 0.0, 0.2, 0.6).response(TOL);
+    let tr = transient_metrics(&r, 100.0, 0.02);
+    assert_close(
+        tr.peak_displacement,
+        0.2f64.hypot(0.3),
+        1e-15,
+        "undamped peak",
+    );
+    assert_close(
+        tr.peak_time,
+        0.3f64.atan2(0.2) / 2.0,
+        1e-14,
+        "undamped peak time",
+    );
+    // Case C: peak at t = 0 since the free response decays.
+    let r = osc(1.0, 1.0, 1.0, 0.0, 0.0, 0.2, 0.0).response(TOL);
+    let tr = transient_metrics(&r, 50.0, 0.02);
+    assert_eq!((tr.peak_displacement, tr.peak_time), (0.2, 0.0));
+    // Identically zero response.
+    let r = osc(1.0, 1.0, 0.5, 0.0, 0.0, 0.0, 0.0).response(TOL);
+    let tr = transient_metrics(&r, 10.0, 0.02);
+    assert_eq!(
+        tr,
+        Transient {
+            peak_displacement: 0.0,
+            peak_time: 0.0,
+            settling_time: Some(0.0)
+        }
+    );
+    // Resonance grows without bound: the peak is the last maximum.
+    let r = osc(1.0, 1.0, 0.0, 0.1, 1.0, 0.0, 0.0).response(TOL);
+    let tr = transient_metrics(&r, 20.0, 0.02);
+    let (_, refined) = scan_peak(&r, 20.0, 100_000);
+    assert_close(tr.peak_displacement, refined, 1e-13, "resonant peak");
+    assert!(tr.peak_time > 6.0 * PI - 0.5 && tr.peak_time < 20.0);
+    assert_eq!(tr.settling_time, None);
+    // Zero horizon.
+    let r = osc(1.0, 1.0, 0.5, 1.0, 1.0, -0.3, 2.0).response(TOL);
+    let (p, t) = r.peak(0.0);
+    assert_close(p, 0.3, 1e-16, "zero-horizon peak");
+    assert_eq!(t, 0.0);
+    assert_eq!(r.peak(f64::NAN), (p, 0.0));
+}
+
+/// Reference settling time from a dense scan of `|h|`, refined by
+/// bisection on the last crossing.
+fn scan_settling(r: &Response, level: f64, t_end: f64, n: usize) -> f64 {
+    let h = |t: f64| r.homogeneous(t).0.abs();
+    let dt = t_end / n as f64;
+    let last = (0..=n).rev().find(|&i| h(i as f64 * dt) > level);
+    let Some(i) = last else { return 0.0 };
+    let (mut lo, mut hi) = (i as f64 * dt, (i + 1) as f64 * dt);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if h(mid) > level {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+#[test]
+fn settling_matches_scan() {
+    let mut rng = Rng(0x5EED_0003);
+    let mut checked = 0;
+    for i in 0..60 {
+        let o = random_system(&mut rng, 1 + i % 3);
+        let r = o.response(TOL);
+        let thr = [0.02, 0.05, 0.005][i % 3];
+        let t = r.settling_time(thr).expect("damped systems settle");
+        let forced = o.f0 != 0.0 && o.wf > 0.0;
+        let scale = if forced {
+            r.steady_state_amplitude().abs()
+        } else {
+            o.y0.hypot(o.v0 / r.natural_frequency())
+        };
+        let level = thr * scale;
+        let a = o.c / (2.0 * o.m);
+        // Beyond 40/a every envelope here is far below the band.
+        let t_end = t + 40.0 / a.min(r.natural_frequency() / (2.0 * r.damping_ratio()));
+        let reference = scan_settling(&r, level, t_end, 400_000);
+        let what = format!("system {i} {o:?}");
+        assert_close(t, reference, 1e-12 * (1.0 + t), &what);
+        if t > 0.0 {
+            checked += 1;
+            assert_close(
+                r.homogeneous(t).0.abs(),
+                level,
+                1e-12 * level.max(1e-300),
+                &what,
+            );
+            let before = r.homogeneous(t * (1.0 - 1e-7)).0.abs();
+            assert!(before > level, "{what}: not above band just before T");
+        }
+        // Dense check of the whole tail after T.
+        for j in 0..=20_000 {
+            let s = t + (t_end - t) * j as f64 / 20_000.0;
+            let h = r.homogeneous(s).0.abs();
+            assert!(
+                h <= level * (1.0 + 1e-12),
+                "{what}: |h({s})| = {h} > {level}"
+            );
+        }
+    }
+    assert!(checked > 40);
+}
+
+#[test]
+fn settling_closed_forms() {
+    // Case B: |h| = 0.2 (1 + t) e^{-t} is monotone, S = 0.2, so T solves
+    // (1 + T) e^{-T} = thr.
+    let r = osc(1.0, 1.0, 2.0, 0.0, 0.0, 0.2, 0.0).response(TOL);
+    let t = r.settling_time(0.02).unwrap();
+    assert_close((1.0 + t) * (-t).exp(), 0.02, 1e-16, "case B settling");
+    // Case A: monotone too, h(T) = 0.2 * thr.
+    let r = osc(1.0, 1.0, 3.0, 0.0, 0.0, 0.2, 0.0).response(TOL);
+    let t = r.settling_time(0.02).unwrap();
+    assert_close(r.eval(t).0, 0.004, 1e-17, "case A settling");
+    // Transient zero from the start: settled at once.
+    let probe = osc(1.0, 2.0, 0.3, 0.5, 1.2, 0.0, 0.0).response(TOL);
+    let (yp0, vp0) = probe.particular(0.0);
+    let r = osc(1.0, 2.0, 0.3, 0.5, 1.2, yp0, vp0).response(TOL);
+    assert_eq!(r.settling_time(0.02), Some(0.0));
+    // Start inside the band: settled at once.
+    let r = osc(1.0, 1.0, 0.5, 0.0, 0.0, 0.2, 0.0).response(TOL);
+    assert_eq!(r.settling_time(1.5), Some(0.0));
+    // Never settles.
+    let r = osc(1.0, 1.0, 0.0, 0.3, 0.5, 0.2, 0.0).response(TOL);
+    assert_eq!(r.settling_time(0.02), None);
+    let r = osc(1.0, 1.0, 0.5, 0.0, 0.0, 0.2, 0.0).response(TOL);
+    assert_eq!(r.settling_time(0.0), None);
+    assert_eq!(r.settling_time(-1.0), None);
+}
+
+/// First time the normalised step response reaches `level`, by scan plus
+/// bisection on an independent closed form.
+fn first_reach(y: &dyn Fn(f64) -> f64, level: f64, t_end: f64, n: usize) -> f64 {
+    let dt = t_end / n as f64;
+    let i = (0..=n)
+        .find(|&i| y(i as f64 * dt) >= level)
+        .expect("level reached");
+    let (mut lo, mut hi) = ((i as f64 - 1.0).max(0.0) * dt, i as f64 * dt);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if y(mid) >= level {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi
+}
+
+fn last_outside(y: &dyn Fn(f64) -> f64, thr: f64, t_end: f64, n: usize) -> f64 {
+    let dt = t_end / n as f64;
+    let out = |t: f64| (y(t) - 1.0).abs() > thr;
+    let i = (0..=n)
+        .rev()
+        .find(|&i| out(i as f64 * dt))
+        .expect("starts outside");
+    let (mut lo, mut hi) = (i as f64 * dt, (i + 1) as f64 * dt);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if out(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+fn check_rise_settle(st: &Step, y: &dyn Fn(f64) -> f64, t_end: f64) {
+    let n = 200_000;
+    let rise = first_reach(y, 0.9, t_end, n) - first_reach(y, 0.1, t_end, n);
+    assert_close(st.rise_time.unwrap(), rise, 1e-12 * rise, "rise time");
+    let settle = last_outside(y, 0.02, t_end, n);
+    assert_close(
+        st.settling_time.unwrap(),
+        settle,
+        1e-12 * settle,
+        "settling time",
+    );
+}
+
+#[test]
+fn step_underdamped() {
+    for (zeta, f0) in [(0.2, 2.0), (0.05, -1.0), (0.7, 3.0), (1.0 - 1e-7, 1.0)] {
+        let (m, k) = (1.0_f64, 4.0_f64);
+        let c = 2.0 * zeta * (k * m).sqrt();
+        let st = step_metrics(m, k, c, f0, TOL, DEFAULT_RISE_LIMITS, 0.02);
+        let yf = (f0 / k).abs();
+        let wn = 2.0;
+        let wd = wn * (1.0 - zeta * zeta).sqrt();
+        let os = (-zeta * PI / (1.0 - zeta * zeta).sqrt()).exp();
+        assert_close(st.peak.unwrap(), yf * (1.0 + os), 1e-15, "peak");
+        // The reference wd itself is only as accurate as 1 - zeta² allows.
+        let cond = 1e-15 / (1.0 - zeta * zeta) + 1e-13;
+        assert_close(st.peak_time.unwrap(), PI / wd, cond * PI / wd, "peak time");
+        assert_close(st.overshoot.unwrap(), 100.0 * os, 1e-12, "overshoot");
+        let a = zeta * wn;
+        let y = move |t: f64| 1.0 - (-a * t).exp() * ((wd * t).cos() + a / wd * (wd * t).sin());
+        check_rise_settle(&st, &y, 60.0 / a.max(0.5));
+    }
+}
+
+#[test]
+fn step_critical_and_overdamped_are_monotone() {
+    let (m, k) = (2.0_f64, 8.0_f64);
+    let wn = 2.0;
+    for zeta in [1.0, 1.0 + 1e-12, 1.0 + 1e-7, 3.0, 40.0] {
+        let c = 2.0 * zeta * (k * m).sqrt();
+        let f0 = -1.5;
+        let st = step_metrics(m, k, c, f0, TOL, DEFAULT_RISE_LIMITS, 0.02);
+        let yf = 1.5 / k;
+        assert_eq!(st.peak, Some(yf));
+        assert_eq!(st.peak_time, None);
+        assert_eq!(st.overshoot, Some(0.0));
+        let y: Box<dyn Fn(f64) -> f64> = if zeta - 1.0 < 1e-9 {
+            // Critical by tolerance: double root at -c/(2m).
+            let a = zeta * wn;
+            Box::new(move |t: f64| 1.0 - (1.0 + a * t) * (-a * t).exp())
+        } else if zeta < 2.0 {
+            // cosh/sinh form (well conditioned near critical for moderate t).
+            let a = zeta * wn;
+            let g = wn * (zeta * zeta - 1.0).sqrt();
+            Box::new(move |t: f64| {
+                1.0 - (-a * t).exp()
+                    * ((g * t).cosh() + a * t * (g * t).sinh() / (g * t).max(1e-300))
+            })
+        } else {
+            let a = zeta * wn;
+            let g = wn * (zeta * zeta - 1.0).sqrt();
+            let (r1, r2) = (wn * wn / (a + g), a + g);
+            Box::new(move |t: f64| 1.0 - (r2 * (-r1 * t).exp() - r1 * (-r2 * t).exp()) / (r2 - r1))
+        };
+        let t_end = 60.0 * zeta / wn;
+        check_rise_settle(&st, &*y, t_end);
+    }
+}
+
+#[test]
+fn step_undamped_and_degenerate() {
+    let st = step_metrics(1.0, 9.0, 0.0, 0.9, TOL, DEFAULT_RISE_LIMITS, 0.02);
+    assert_close(st.peak.unwrap(), 0.2, 1e-16, "undamped peak");
+    assert_close(st.peak_time.unwrap(), PI / 3.0, 1e-15, "undamped peak time");
+    assert_eq!(st.overshoot, Some(100.0));
+    assert_eq!(st.settling_time, None);
+    let rise = (0.1f64.acos() - 0.9f64.acos()) / 3.0;
+    assert_close(st.rise_time.unwrap(), rise, 1e-14, "undamped rise");
+    assert_eq!(
+        step_metrics(1.0, 1.0, 0.5, 0.0, TOL, DEFAULT_RISE_LIMITS, 0.02),
+        Step::default()
+    );
+    // Levels beyond the peak are never reached; inverted limits are invalid.
+    let st = step_metrics(1.0, 1.0, 3.0, 1.0, TOL, (0.1, 1.0), 0.02);
+    assert_eq!(st.rise_time, None);
+    let st = step_metrics(1.0, 1.0, 0.5, 1.0, TOL, (0.9, 0.1), 0.02);
+    assert_eq!(st.rise_time, None);
+    let st = step_metrics(1.0, 1.0, 0.5, 1.0, TOL, (0.0, 1.0), 0.0);
+    assert_eq!(st.settling_time, None);
+    assert!(st.rise_time.unwrap() > 0.0);
+}
