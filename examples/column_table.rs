@@ -8,5 +8,5 @@ fn main() {
         Some("electrical") => Model::Electrical,
         _ => Model::Mechanical,
     };
-    print!("{}", msd_sweep::columns::markdown_table(model));
+    print!("{}", model.def().markdown_table());
 }

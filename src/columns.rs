@@ -1,11 +1,14 @@
 //! The column registry: every output column declared once.
 //!
-//! The Arrow schema, the README's column table, `--dry-run` and the kernel's
-//! buffers all derive from [`METRICS`] and [`PARAMETERS`]. Adding a metric means
-//! one entry here plus its physics in [`crate::physics`] and one line in the
-//! kernel that fills it.
-
-use crate::grid::Model;
+//! [`METRICS`] lists each physical quantity once (group, nullability,
+//! storage); a [`ModelDef`] (one per model, in [`crate::models`]) lists its
+//! parameters in row order and the name, unit and meaning of each metric it
+//! shows. The Arrow schema, the README's column tables, `--dry-run`, the grid's
+//! validation and the kernel's buffers all derive from them. Adding a metric
+//! means one entry here, its view in each model that shows it, its physics in
+//! [`crate::physics`] and the line in the kernel that fills it.
+//!
+//! A leaf: this module imports nothing of the crate.
 
 /// A metric group, as named in the grid file's `[metrics] groups`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -109,8 +112,7 @@ pub struct View {
     pub doc: &'static str,
 }
 
-/// One metric in the registry: one physical quantity with a view per model
-/// (`None` where the quantity means nothing in that model).
+/// One metric in the registry: one physical quantity, whatever the model.
 #[derive(Clone, Copy, Debug)]
 pub struct MetricDef {
     /// Which metric this is (its index in [`METRICS`]).
@@ -121,24 +123,12 @@ pub struct MetricDef {
     pub nullable: bool,
     /// Storage kind.
     pub kind: Kind,
-    /// Name, unit and meaning in mechanical grids.
-    pub mechanical: Option<View>,
-    /// Name, unit and meaning in electrical grids.
-    pub electrical: Option<View>,
 }
 
 impl MetricDef {
     /// See [`Group::constant_along_wf`].
     pub fn constant_along_wf(&self) -> bool {
         self.group.constant_along_wf()
-    }
-
-    /// The view of this metric in `model`, if it has one there.
-    pub fn view(&self, model: Model) -> Option<View> {
-        match model {
-            Model::Mechanical => self.mechanical,
-            Model::Electrical => self.electrical,
-        }
     }
 }
 
@@ -169,455 +159,264 @@ impl MetricSpec {
     }
 }
 
-/// Every metric in output order. Each physical quantity is one entry, seen
-/// through the mechanical ↔ electrical map L ↔ m, R ↔ c, 1/C ↔ k, V0 ↔ f0,
-/// q ↔ y, i ↔ v.
+/// Every metric in output order, each physical quantity once; the models
+/// give them their names.
 pub const METRICS: &[MetricDef] = &[
     MetricDef {
         metric: Metric::Wn,
         group: Group::System,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "wn",
-            unit: "rad/s",
-            doc: "natural circular frequency sqrt(k/m)",
-        }),
-        electrical: Some(View {
-            name: "wn",
-            unit: "rad/s",
-            doc: "natural circular frequency 1/sqrt(L·C)",
-        }),
     },
     MetricDef {
         metric: Metric::FnHz,
         group: Group::System,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "fn_hz",
-            unit: "Hz",
-            doc: "natural frequency wn/(2π)",
-        }),
-        electrical: Some(View {
-            name: "fn_hz",
-            unit: "Hz",
-            doc: "natural frequency wn/(2π)",
-        }),
     },
     MetricDef {
         metric: Metric::Period,
         group: Group::System,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "period",
-            unit: "s",
-            doc: "natural period 2π/wn",
-        }),
-        electrical: Some(View {
-            name: "period",
-            unit: "s",
-            doc: "natural period 2π/wn",
-        }),
     },
     MetricDef {
         metric: Metric::StaticDeflection,
         group: Group::System,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "static_deflection",
-            unit: "m",
-            doc: "sag under the mass's own weight, m·g/k (g = 9.80665 m/s²)",
-        }),
-        electrical: None,
     },
     MetricDef {
         metric: Metric::Zeta,
         group: Group::System,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "zeta",
-            unit: "",
-            doc: "damping ratio c/(2·sqrt(k·m))",
-        }),
-        electrical: Some(View {
-            name: "zeta",
-            unit: "",
-            doc: "damping ratio (R/2)·sqrt(C/L)",
-        }),
     },
     MetricDef {
         metric: Metric::DampingClass,
         group: Group::System,
         nullable: false,
         kind: Kind::Category,
-        mechanical: Some(View {
-            name: "damping_class",
-            unit: "",
-            doc: "undamped, underdamped, critically_damped or overdamped",
-        }),
-        electrical: Some(View {
-            name: "damping_class",
-            unit: "",
-            doc: "undamped, underdamped, critically_damped or overdamped",
-        }),
     },
     MetricDef {
         metric: Metric::Wd,
         group: Group::System,
         nullable: true,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "wd",
-            unit: "rad/s",
-            doc: "damped natural frequency wn·sqrt(1−ζ²); null unless underdamped or undamped",
-        }),
-        electrical: Some(View {
-            name: "wd",
-            unit: "rad/s",
-            doc: "damped natural frequency wn·sqrt(1−ζ²); null unless underdamped or undamped",
-        }),
     },
     MetricDef {
         metric: Metric::ResonanceFrequency,
         group: Group::System,
         nullable: true,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "resonance_frequency",
-            unit: "rad/s",
-            doc: "frequency of peak steady-state amplitude wn·sqrt(1−2ζ²); null when ζ² ≥ 1/2",
-        }),
-        electrical: Some(View {
-            name: "resonance_frequency",
-            unit: "rad/s",
-            doc: "frequency of peak charge amplitude wn·sqrt(1−2ζ²); null when ζ² ≥ 1/2",
-        }),
     },
     MetricDef {
         metric: Metric::PeakAmplitude,
         group: Group::System,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "peak_amplitude",
-            unit: "m",
-            doc: "maximum steady-state amplitude over all forcing frequencies",
-        }),
-        electrical: Some(View {
-            name: "peak_charge_amplitude",
-            unit: "C",
-            doc: "maximum steady-state charge amplitude over all forcing frequencies",
-        }),
     },
     MetricDef {
         metric: Metric::CurrentResonanceFrequency,
         group: Group::System,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: None,
-        electrical: Some(View {
-            name: "current_resonance_frequency",
-            unit: "rad/s",
-            doc: "where the current amplitude peaks: wn = 1/sqrt(L·C), whatever R",
-        }),
     },
     MetricDef {
         metric: Metric::PeakCurrentAmplitude,
         group: Group::System,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: None,
-        electrical: Some(View {
-            name: "peak_current_amplitude",
-            unit: "A",
-            doc: "maximum current amplitude abs(V0)/R (at wn); +inf when R = 0",
-        }),
     },
     MetricDef {
         metric: Metric::QFactor,
         group: Group::System,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "q_factor",
-            unit: "",
-            doc: "quality factor 1/(2ζ); +inf when undamped",
-        }),
-        electrical: Some(View {
-            name: "q_factor",
-            unit: "",
-            doc: "quality factor 1/(2ζ) = sqrt(L/C)/R; +inf when R = 0",
-        }),
     },
     MetricDef {
         metric: Metric::Bandwidth,
         group: Group::System,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "bandwidth",
-            unit: "rad/s",
-            doc: "half-power bandwidth c/m",
-        }),
-        electrical: Some(View {
-            name: "bandwidth",
-            unit: "rad/s",
-            doc: "half-power bandwidth of the current, R/L",
-        }),
     },
     MetricDef {
         metric: Metric::Amplitude,
         group: Group::Response,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "amplitude",
-            unit: "m",
-            doc: "steady-state amplitude at wf, abs(f0)/sqrt((k−m·wf²)² + (c·wf)²)",
-        }),
-        electrical: Some(View {
-            name: "charge_amplitude",
-            unit: "C",
-            doc: "steady-state charge amplitude at wf, abs(V0)/sqrt((1/C−L·wf²)² + (R·wf)²)",
-        }),
     },
     MetricDef {
         metric: Metric::Phase,
         group: Group::Response,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "phase",
-            unit: "rad",
-            doc: "lag of y behind the force, atan2(c·wf, k−m·wf²) in [0, π]",
-        }),
-        electrical: Some(View {
-            name: "phase",
-            unit: "rad",
-            doc: "lag of q behind the source, atan2(R·wf, 1/C−L·wf²) in [0, π]",
-        }),
     },
     MetricDef {
         metric: Metric::VelocityAmplitude,
         group: Group::Response,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "velocity_amplitude",
-            unit: "m/s",
-            doc: "steady-state velocity amplitude wf·amplitude",
-        }),
-        electrical: Some(View {
-            name: "current_amplitude",
-            unit: "A",
-            doc: "steady-state current amplitude wf·charge_amplitude",
-        }),
     },
     MetricDef {
         metric: Metric::AccelerationAmplitude,
         group: Group::Response,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "acceleration_amplitude",
-            unit: "m/s²",
-            doc: "steady-state acceleration amplitude wf²·amplitude",
-        }),
-        electrical: None,
     },
     MetricDef {
         metric: Metric::VoutAmplitude,
         group: Group::Response,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: None,
-        electrical: Some(View {
-            name: "vout_amplitude",
-            unit: "V",
-            doc: "voltage across the resistor, R·current_amplitude (0 when R = 0)",
-        }),
     },
     MetricDef {
         metric: Metric::VcAmplitude,
         group: Group::Response,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: None,
-        electrical: Some(View {
-            name: "vc_amplitude",
-            unit: "V",
-            doc: "voltage across the capacitor, charge_amplitude/C",
-        }),
     },
     MetricDef {
         metric: Metric::VlAmplitude,
         group: Group::Response,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: None,
-        electrical: Some(View {
-            name: "vl_amplitude",
-            unit: "V",
-            doc: "voltage across the inductor, L·wf·current_amplitude",
-        }),
     },
     MetricDef {
         metric: Metric::Amplification,
         group: Group::Response,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "amplification",
-            unit: "",
-            doc: "dynamic amplification 1/sqrt((1−r²)² + (2ζr)²), r = wf/wn",
-        }),
-        electrical: None,
     },
     MetricDef {
         metric: Metric::Transmissibility,
         group: Group::Response,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "transmissibility",
-            unit: "",
-            doc: "force transmissibility sqrt(1 + (2ζr)²)·amplification",
-        }),
-        electrical: None,
     },
     MetricDef {
         metric: Metric::PeakDisplacement,
         group: Group::Transient,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "peak_displacement",
-            unit: "m",
-            doc: "max abs(y(t)) of the total response over [0, horizon]",
-        }),
-        electrical: Some(View {
-            name: "peak_charge",
-            unit: "C",
-            doc: "max abs(q(t)) of the total response over [0, horizon]",
-        }),
     },
     MetricDef {
         metric: Metric::PeakTime,
         group: Group::Transient,
         nullable: false,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "peak_time",
-            unit: "s",
-            doc: "earliest time of peak_displacement",
-        }),
-        electrical: Some(View {
-            name: "peak_time",
-            unit: "s",
-            doc: "earliest time of peak_charge",
-        }),
     },
     MetricDef {
         metric: Metric::SettlingTime,
         group: Group::Transient,
         nullable: true,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "settling_time",
-            unit: "s",
-            doc: "last time abs(y − yp) leaves settling_threshold·S; null when undamped",
-        }),
-        electrical: Some(View {
-            name: "settling_time",
-            unit: "s",
-            doc: "last time abs(q − qp) leaves settling_threshold·S; null when R = 0",
-        }),
     },
     MetricDef {
         metric: Metric::StepRiseTime,
         group: Group::Step,
         nullable: true,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "step_rise_time",
-            unit: "s",
-            doc: "force step from rest: first reaching 10 % to first reaching 90 % of f0/k",
-        }),
-        electrical: Some(View {
-            name: "step_rise_time",
-            unit: "s",
-            doc: "voltage step from rest: first reaching 10 % to first reaching 90 % of V0·C",
-        }),
     },
     MetricDef {
         metric: Metric::StepPeak,
         group: Group::Step,
         nullable: true,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "step_peak",
-            unit: "m",
-            doc: "force step: max abs(y) over t ≥ 0 (abs(f0)/k when monotone)",
-        }),
-        electrical: Some(View {
-            name: "step_peak",
-            unit: "C",
-            doc: "voltage step: max abs(q) over t ≥ 0 (abs(V0)·C when monotone)",
-        }),
     },
     MetricDef {
         metric: Metric::StepPeakTime,
         group: Group::Step,
         nullable: true,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "step_peak_time",
-            unit: "s",
-            doc: "force step: time of step_peak; null when the response is monotone",
-        }),
-        electrical: Some(View {
-            name: "step_peak_time",
-            unit: "s",
-            doc: "voltage step: time of step_peak; null when the response is monotone",
-        }),
     },
     MetricDef {
         metric: Metric::StepOvershoot,
         group: Group::Step,
         nullable: true,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "step_overshoot",
-            unit: "%",
-            doc: "force step: (step_peak − abs(f0)/k)/(abs(f0)/k)·100, 0 when monotone",
-        }),
-        electrical: Some(View {
-            name: "step_overshoot",
-            unit: "%",
-            doc: "voltage step: (step_peak − abs(V0)·C)/(abs(V0)·C)·100, 0 when monotone",
-        }),
     },
     MetricDef {
         metric: Metric::StepSettlingTime,
         group: Group::Step,
         nullable: true,
         kind: Kind::Float64,
-        mechanical: Some(View {
-            name: "step_settling_time",
-            unit: "s",
-            doc: "force step: last time abs(y − f0/k) leaves settling_threshold·abs(f0)/k; null when undamped",
-        }),
-        electrical: Some(View {
-            name: "step_settling_time",
-            unit: "s",
-            doc: "voltage step: last time abs(q − V0·C) leaves settling_threshold·abs(V0)·C; null when R = 0",
-        }),
     },
 ];
+
+/// The registry entry of `metric`.
+pub fn metric_def(metric: Metric) -> &'static MetricDef {
+    &METRICS[metric as usize]
+}
+
+/// A metric shown by a model, under that model's name, unit and meaning.
+#[derive(Clone, Copy, Debug)]
+pub struct MetricView {
+    /// The quantity.
+    pub metric: Metric,
+    /// Its column in this model.
+    pub view: View,
+}
+
+/// A [`MetricView`], for the models' tables.
+pub const fn view(
+    metric: Metric,
+    name: &'static str,
+    unit: &'static str,
+    doc: &'static str,
+) -> MetricView {
+    MetricView {
+        metric,
+        view: View { name, unit, doc },
+    }
+}
+
+/// What values a parameter may take.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rule {
+    /// Finite and `> 0`.
+    Positive,
+    /// Finite and `>= 0`.
+    NonNegative,
+    /// Any finite number.
+    Finite,
+}
+
+impl Rule {
+    /// Whether `x` obeys the rule.
+    pub fn holds(self, x: f64) -> bool {
+        x.is_finite()
+            && match self {
+                Rule::Positive => x > 0.0,
+                Rule::NonNegative => x >= 0.0,
+                Rule::Finite => true,
+            }
+    }
+
+    /// The rule as the grid's messages state it.
+    pub fn text(self) -> &'static str {
+        match self {
+            Rule::Positive => "> 0",
+            Rule::NonNegative => ">= 0",
+            Rule::Finite => "finite",
+        }
+    }
+}
+
+/// Another key, in another unit, under which a parameter may be given
+/// instead (`f_hz` in Hz for `wf` in rad/s). A grid names the parameter or
+/// its alias, never both; the output then has the alias's column too.
+#[derive(Clone, Copy, Debug)]
+pub struct Alias {
+    /// Key in `[parameters]`, and column name.
+    pub name: &'static str,
+    /// Its unit.
+    pub unit: &'static str,
+    /// Parameter value per alias value: `wf = f_hz · 2π`.
+    pub factor: f64,
+    /// Meaning, for the README and `--dry-run`.
+    pub doc: &'static str,
+}
 
 /// One input parameter of a model: a column of its own in the output.
 #[derive(Clone, Copy, Debug)]
@@ -628,85 +427,222 @@ pub struct ParameterSpec {
     pub unit: &'static str,
     /// Value used when the grid file omits the key (`None`: required).
     pub default: Option<f64>,
+    /// The values allowed.
+    pub rule: Rule,
     /// Meaning, for the README.
     pub doc: &'static str,
+    /// Another key this parameter may be given under, in another unit.
+    pub alias: Option<Alias>,
 }
 
-/// The parameters of each model in row order, slowest to fastest axis.
-pub const PARAMETERS: [(Model, [ParameterSpec; 7]); 2] = [
-    (
-        Model::Mechanical,
-        [
-            param("m", "kg", None, "mass"),
-            param("k", "N/m", None, "spring stiffness"),
-            param("c", "N·s/m", None, "viscous damping"),
-            param("f0", "N", Some(1.0), "forcing amplitude"),
-            param("y0", "m", Some(0.0), "initial displacement"),
-            param("v0", "m/s", Some(0.0), "initial velocity"),
-            param("wf", "rad/s", Some(0.0), "forcing circular frequency"),
-        ],
-    ),
-    (
-        Model::Electrical,
-        [
-            param("L", "H", None, "inductance (the mass m)"),
-            param("C", "F", None, "capacitance (1/C is the stiffness k)"),
-            param("R", "Ω", None, "resistance (the damping c)"),
-            param(
-                "V0",
-                "V",
-                Some(1.0),
-                "source voltage amplitude (the force f0)",
-            ),
-            param("q0", "C", Some(0.0), "initial charge (y0)"),
-            param("i0", "A", Some(0.0), "initial current (v0)"),
-            param("wf", "rad/s", Some(0.0), "source circular frequency"),
-        ],
-    ),
-];
+impl ParameterSpec {
+    /// A parameter without an alias.
+    pub const fn new(
+        name: &'static str,
+        unit: &'static str,
+        default: Option<f64>,
+        rule: Rule,
+        doc: &'static str,
+    ) -> ParameterSpec {
+        ParameterSpec {
+            name,
+            unit,
+            default,
+            rule,
+            doc,
+            alias: None,
+        }
+    }
 
-const fn param(
-    name: &'static str,
-    unit: &'static str,
-    default: Option<f64>,
-    doc: &'static str,
-) -> ParameterSpec {
-    ParameterSpec {
-        name,
-        unit,
-        default,
-        doc,
+    /// The same parameter, also accepted as `alias`.
+    pub const fn with_alias(self, alias: Alias) -> ParameterSpec {
+        ParameterSpec {
+            alias: Some(alias),
+            ..self
+        }
     }
 }
 
-/// The parameters of `model`, slowest to fastest axis.
-pub fn parameters(model: Model) -> &'static [ParameterSpec; 7] {
-    &PARAMETERS
-        .iter()
-        .find(|(m, _)| *m == model)
-        .expect("every model has parameters")
-        .1
+/// The single-oscillator twin of a row: `m y'' + c y' + k y = f0 sin(wf t)`,
+/// `y(0) = y0`, `y'(0) = v0`, as `[m, k, c, f0, y0, v0]`.
+pub type Twin = [f64; 6];
+
+/// A time-domain column of the trajectory table, after `t`: a function of
+/// the row's slow parameters (row order, without the fast axis) and the
+/// twin's y(t), v(t).
+#[derive(Clone, Copy, Debug)]
+pub struct TrajectoryColumn {
+    /// Column name.
+    pub name: &'static str,
+    /// Unit.
+    pub unit: &'static str,
+    /// The value from the slow parameters and (y, v).
+    pub value: fn(&[f64], f64, f64) -> f64,
 }
 
-/// The metric columns of `model` selected by `groups`, in output order.
-pub fn selected_metrics(model: Model, groups: &[Group]) -> Vec<MetricSpec> {
-    METRICS
-        .iter()
-        .filter(|d| groups.contains(&d.group))
-        .filter_map(|d| {
-            let v = d.view(model)?;
-            Some(MetricSpec {
-                metric: d.metric,
-                name: v.name,
-                unit: v.unit,
-                group: d.group,
-                nullable: d.nullable,
-                kind: d.kind,
-                doc: v.doc,
-            })
-        })
-        .collect()
+/// Values that are valid one by one but not together, as found by a model's
+/// [`ModelDef::check_axes`]: the parameter to blame, what is wrong, the fix.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct AxesProblem {
+    /// Index of the parameter to name.
+    pub parameter: usize,
+    /// What is wrong, naming the values.
+    pub message: String,
+    /// How to fix it.
+    pub hint: String,
 }
+
+/// Everything the rest of the program knows of a model: its parameters, in
+/// row order, and its columns. The last parameter is the fastest axis (the
+/// forcing frequency), along which the `system` and `step` metrics are
+/// constant.
+#[derive(Clone, Copy, Debug)]
+pub struct ModelDef {
+    /// The name used in grid files (`model = "..."`).
+    pub name: &'static str,
+    /// What it is, in a few words (for messages).
+    pub summary: &'static str,
+    /// Parameters in row order, slowest to fastest axis.
+    pub parameters: &'static [ParameterSpec],
+    /// The metrics this model shows, in [`METRICS`] order.
+    pub metrics: &'static [MetricView],
+    /// The trajectory table's columns after `t`.
+    pub trajectory: &'static [TrajectoryColumn],
+    /// The twin oscillator of a row's slow parameters (row order).
+    pub twin: fn(&[f64]) -> Twin,
+    /// Checks that the axes, valid one by one, stay valid together
+    /// (axes in parameter order).
+    pub check_axes: fn(&[Vec<f64>]) -> Result<(), AxesProblem>,
+}
+
+impl ModelDef {
+    /// The parameter `name`, if the model has it.
+    pub fn parameter(&self, name: &str) -> Option<usize> {
+        self.parameters.iter().position(|p| p.name == name)
+    }
+
+    /// The fastest axis's parameter (the forcing frequency).
+    pub fn fast(&self) -> &'static ParameterSpec {
+        self.parameters.last().expect("a model has parameters")
+    }
+
+    /// Number of slow parameters (all but the fastest axis).
+    pub fn slow_len(&self) -> usize {
+        self.parameters.len() - 1
+    }
+
+    /// Whether the model shows `metric`.
+    pub fn shows(&self, metric: Metric) -> bool {
+        self.metrics.iter().any(|v| v.metric == metric)
+    }
+
+    /// The metric columns selected by `groups`, in output order.
+    pub fn selected_metrics(&self, groups: &[Group]) -> Vec<MetricSpec> {
+        self.metrics
+            .iter()
+            .filter_map(|v| {
+                let d = metric_def(v.metric);
+                groups.contains(&d.group).then_some(MetricSpec {
+                    metric: d.metric,
+                    name: v.view.name,
+                    unit: v.view.unit,
+                    group: d.group,
+                    nullable: d.nullable,
+                    kind: d.kind,
+                    doc: v.view.doc,
+                })
+            })
+            .collect()
+    }
+
+    /// The parameter columns, in file order: each parameter, followed by its
+    /// alias's column when `aliased` (the grid gave it under the alias).
+    pub fn parameter_columns(&self, aliased: impl Fn(usize) -> bool) -> Vec<ColumnInfo> {
+        let mut cols = Vec::new();
+        for (i, p) in self.parameters.iter().enumerate() {
+            cols.push(ColumnInfo {
+                name: p.name,
+                type_name: "float64",
+                unit: p.unit,
+                doc: p.doc,
+            });
+            if let Some(a) = p.alias.filter(|_| aliased(i)) {
+                cols.push(ColumnInfo {
+                    name: a.name,
+                    type_name: "float64",
+                    unit: a.unit,
+                    doc: a.doc,
+                });
+            }
+        }
+        cols
+    }
+
+    /// Every output column of a sweep with `groups`, in file order.
+    pub fn output_columns(
+        &self,
+        groups: &[Group],
+        aliased: impl Fn(usize) -> bool,
+    ) -> Vec<ColumnInfo> {
+        let mut cols = vec![POINT];
+        cols.extend(self.parameter_columns(aliased));
+        cols.extend(
+            self.selected_metrics(groups)
+                .into_iter()
+                .map(|s| ColumnInfo {
+                    name: s.name,
+                    type_name: s.kind.type_name(),
+                    unit: s.unit,
+                    doc: s.doc,
+                }),
+        );
+        cols
+    }
+
+    /// The README's column table (Markdown), generated from the registry.
+    pub fn markdown_table(&self) -> String {
+        let mut out =
+            String::from("| column | type | unit | group | meaning |\n|---|---|---|---|---|\n");
+        let metrics = self.selected_metrics(&Group::ALL);
+        let group_of = |name: &str| {
+            metrics
+                .iter()
+                .find(|s| s.name == name)
+                .map_or("always", |s| s.group.name())
+        };
+        for c in self.output_columns(&Group::ALL, |_| false) {
+            let unit = if c.unit.is_empty() { "–" } else { c.unit };
+            out.push_str(&format!(
+                "| `{}` | {} | {} | {} | {} |\n",
+                c.name,
+                c.type_name,
+                unit,
+                group_of(c.name),
+                c.doc.replace('|', "\\|")
+            ));
+        }
+        out
+    }
+}
+
+impl Kind {
+    /// The Arrow type, as a reader sees it.
+    pub fn type_name(self) -> &'static str {
+        match self {
+            Kind::UInt64 => "uint64",
+            Kind::Float64 => "float64",
+            Kind::Category => "dictionary<int8, utf8>",
+        }
+    }
+}
+
+/// The `point` column, first in every table.
+pub const POINT: ColumnInfo = ColumnInfo {
+    name: "point",
+    type_name: "uint64",
+    unit: "",
+    doc: "row index in the mixed-radix expansion of the axes",
+};
 
 /// Name, unit and meaning of an output column, as listed by `--dry-run` and the README.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -721,106 +657,25 @@ pub struct ColumnInfo {
     pub doc: &'static str,
 }
 
-/// Every output column of a sweep of `model` with `groups`, in file order.
-pub fn output_columns(model: Model, groups: &[Group]) -> Vec<ColumnInfo> {
-    let mut cols = vec![ColumnInfo {
-        name: "point",
-        type_name: "uint64",
-        unit: "",
-        doc: "row index in the mixed-radix expansion of the axes",
-    }];
-    cols.extend(parameters(model).iter().map(|p| ColumnInfo {
-        name: p.name,
-        type_name: "float64",
-        unit: p.unit,
-        doc: p.doc,
-    }));
-    cols.extend(
-        selected_metrics(model, groups)
-            .into_iter()
-            .map(|s| ColumnInfo {
-                name: s.name,
-                type_name: match s.kind {
-                    Kind::UInt64 => "uint64",
-                    Kind::Float64 => "float64",
-                    Kind::Category => "dictionary<int8, utf8>",
-                },
-                unit: s.unit,
-                doc: s.doc,
-            }),
-    );
-    cols
-}
-
-/// The README's column table (Markdown) for `model`, generated from the registry.
-pub fn markdown_table(model: Model) -> String {
-    let mut out =
-        String::from("| column | type | unit | group | meaning |\n|---|---|---|---|---|\n");
-    let groups: Vec<Group> = Group::ALL.to_vec();
-    let metrics = selected_metrics(model, &groups);
-    let group_of = |name: &str| {
-        metrics
-            .iter()
-            .find(|s| s.name == name)
-            .map_or("always", |s| s.group.name())
-    };
-    for c in output_columns(model, &groups) {
-        let unit = if c.unit.is_empty() { "–" } else { c.unit };
-        out.push_str(&format!(
-            "| `{}` | {} | {} | {} | {} |\n",
-            c.name,
-            c.type_name,
-            unit,
-            group_of(c.name),
-            c.doc.replace('|', "\\|")
-        ));
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn names_are_unique_and_groups_ordered() {
-        let cols = output_columns(Model::Mechanical, &Group::ALL);
-        let mut names: Vec<_> = cols.iter().map(|c| c.name).collect();
-        assert_eq!(names.len(), 1 + 7 + 17 + 8);
-        names.sort_unstable();
-        names.dedup();
-        assert_eq!(names.len(), 33);
+    fn metric_discriminants_index_the_registry() {
+        for (i, s) in METRICS.iter().enumerate() {
+            assert_eq!(s.metric as usize, i, "{:?}", s.metric);
+        }
         // Groups appear contiguously in output order.
         let groups: Vec<Group> = METRICS.iter().map(|s| s.group).collect();
         assert!(groups.windows(2).all(|w| w[0] <= w[1]));
     }
 
     #[test]
-    fn selection_follows_groups() {
-        let sys = selected_metrics(Model::Mechanical, &[Group::System]);
-        assert_eq!(sys.len(), 11);
-        assert_eq!(sys[0].name, "wn");
-        let resp = selected_metrics(Model::Mechanical, &[Group::Response]);
-        assert_eq!(resp.len(), 6);
-        assert_eq!(resp[0].name, "amplitude");
-        let names = |m, g| {
-            selected_metrics(m, &[g])
-                .iter()
-                .map(|s| s.name)
-                .collect::<Vec<_>>()
-        };
-        assert_eq!(
-            names(Model::Electrical, Group::Response),
-            [
-                "charge_amplitude",
-                "phase",
-                "current_amplitude",
-                "vout_amplitude",
-                "vc_amplitude",
-                "vl_amplitude"
-            ]
-        );
-        assert!(names(Model::Electrical, Group::System).contains(&"peak_current_amplitude"));
-        assert!(!names(Model::Electrical, Group::System).contains(&"static_deflection"));
+    fn rules_refuse_what_they_say() {
+        assert!(Rule::Positive.holds(1e-300) && !Rule::Positive.holds(0.0));
+        assert!(Rule::NonNegative.holds(0.0) && !Rule::NonNegative.holds(-1e-300));
+        assert!(Rule::Finite.holds(-5.0) && !Rule::Finite.holds(f64::INFINITY));
+        assert!(!Rule::NonNegative.holds(f64::NAN));
     }
 }

@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+pub use crate::grid::{GridError, LoadError};
+
 /// Exit codes of the command (SPEC §4, after BSD `sysexits.h`).
 pub mod exit {
     /// Success.
@@ -16,38 +18,6 @@ pub mod exit {
     pub const CANT_CREATE: i32 = 73;
     /// An I/O error while writing.
     pub const IO_ERR: i32 = 74;
-}
-
-/// A problem in a grid file, located at a key.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{}", self.render())]
-pub struct GridError {
-    /// Dotted key path, such as `parameters.m` (empty when the file does not parse).
-    pub key: String,
-    /// 1-based line of the offending value.
-    pub line: usize,
-    /// 1-based column of the offending value.
-    pub column: usize,
-    /// What is wrong, naming the value.
-    pub message: String,
-    /// How to fix it.
-    pub hint: String,
-}
-
-impl GridError {
-    fn render(&self) -> String {
-        let at = format!("line {}, column {}", self.line, self.column);
-        let mut s = if self.key.is_empty() {
-            format!("{at}: {}", self.message)
-        } else {
-            format!("{at}: key `{}`: {}", self.key, self.message)
-        };
-        if !self.hint.is_empty() {
-            s.push_str("\n  help: ");
-            s.push_str(&self.hint);
-        }
-        s
-    }
 }
 
 /// Every failure of a sweep, each mapping to one exit code.
@@ -97,6 +67,15 @@ pub enum Error {
         /// What failed.
         message: String,
     },
+}
+
+impl From<LoadError> for Error {
+    fn from(e: LoadError) -> Self {
+        match e {
+            LoadError::NotFound { path, source } => Error::GridNotFound { path, source },
+            LoadError::Invalid { path, error } => Error::Grid { path, error },
+        }
+    }
 }
 
 fn prefix_newline(e: &GridError) -> String {

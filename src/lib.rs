@@ -21,6 +21,7 @@ pub mod columns;
 pub mod engine;
 pub mod error;
 pub mod grid;
+pub mod models;
 pub mod output;
 pub mod physics;
 
@@ -90,7 +91,8 @@ pub fn run(
             return Err(Error::OutputExists(p.clone()));
         }
     }
-    let mut sink = output::sink::ParquetSink::create(&path, grid, !options.buffered_io)
+    let layout = engine::layout::metrics(grid);
+    let mut sink = output::sink::ParquetSink::create(&path, &layout, !options.buffered_io)
         .map_err(|e| sink_error(&path, e))?;
     let mut done = 0;
     let pages = sink.page_encoder();
@@ -108,8 +110,7 @@ pub fn run(
     let path = sink.finish().map_err(|e| sink_error(&path, e))?;
     let trajectory = match (&grid.trajectory, traj_path) {
         (Some(t), Some(tp)) => {
-            let written =
-                output::trajectory::write(grid, t, &tp).map_err(|e| sink_error(&tp, e))?;
+            let written = write_trajectory(grid, t, &tp).map_err(|e| sink_error(&tp, e))?;
             Some((written, t.rows))
         }
         _ => None,
@@ -119,6 +120,20 @@ pub fn run(
         rows: grid.rows,
         trajectory,
     })
+}
+
+/// Computes the trajectory table of `grid` batch by batch and writes it to `path`.
+fn write_trajectory(
+    grid: &Grid,
+    traj: &grid::Trajectory,
+    path: &Path,
+) -> Result<PathBuf, output::SinkError> {
+    let layout = engine::layout::trajectory(grid);
+    let mut writer = output::trajectory::TrajectoryWriter::create(path, &layout)?;
+    for points in engine::trajectory::batches(grid, traj) {
+        writer.write(engine::trajectory::evaluate(grid, traj, points))?;
+    }
+    writer.finish()
 }
 
 /// Whether two output paths name the same file (compared after resolving
@@ -137,13 +152,13 @@ fn same_file_name(a: &Path, b: &Path) -> bool {
     resolve(a) == resolve(b)
 }
 
-fn sink_error(path: &Path, e: output::sink::SinkError) -> Error {
+fn sink_error(path: &Path, e: output::SinkError) -> Error {
     match e {
-        output::sink::SinkError::Create(source) => Error::CannotCreate {
+        output::SinkError::Create(source) => Error::CannotCreate {
             path: path.to_owned(),
             source,
         },
-        output::sink::SinkError::Write(message) => Error::Write {
+        output::SinkError::Write(message) => Error::Write {
             path: path.to_owned(),
             message,
         },
@@ -156,12 +171,14 @@ fn sink_error(path: &Path, e: output::sink::SinkError) -> Error {
 pub fn estimated_size(grid: &Grid) -> u64 {
     let rows = grid.rows as f64;
     let inner = grid.inner_len() as f64;
-    let constant = 6.0
-        + columns::selected_metrics(grid.model, &grid.groups)
+    let constant = grid.slow_len() as f64
+        + grid
+            .selected_metrics()
             .iter()
             .filter(|s| s.constant_along_wf())
             .count() as f64;
-    let per_row = columns::selected_metrics(grid.model, &grid.groups)
+    let per_row = grid
+        .selected_metrics()
         .iter()
         .filter(|s| !s.constant_along_wf())
         .count() as f64

@@ -10,7 +10,7 @@ use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use msd_sweep::error::exit;
 use msd_sweep::grid::{self, Limits};
-use msd_sweep::{Grid, RunOptions, columns};
+use msd_sweep::{Grid, RunOptions};
 
 /// Sweep damped oscillators over a parameter grid into Parquet.
 #[derive(Parser, Debug)]
@@ -119,7 +119,8 @@ fn print_dry_run(grid: &Grid, options: &RunOptions) {
     let path = msd_sweep::output_path(grid, options);
     println!("grid: valid ({} model)", grid.model.name());
     println!("rows: {}", grid.rows);
-    let sizes: Vec<String> = columns::parameters(grid.model)
+    let sizes: Vec<String> = grid
+        .parameters()
         .iter()
         .zip(&grid.axes)
         .map(|(p, a)| format!("{}={}", p.name, a.len()))
@@ -139,7 +140,7 @@ fn print_dry_run(grid: &Grid, options: &RunOptions) {
         msd_sweep::estimated_size(grid) as f64 / 1e6
     );
     println!("columns:");
-    for c in columns::output_columns(grid.model, &grid.groups) {
+    for c in grid.output_columns() {
         let unit = if c.unit.is_empty() { "-" } else { c.unit };
         println!("  {:<24} {:<24} {unit}", c.name, c.type_name);
     }

@@ -6,17 +6,17 @@
 use arrow_array::RecordBatch;
 use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
-use msd_sweep::columns::{self, Metric};
+use msd_sweep::columns::Metric;
 use msd_sweep::engine::kernel::{Kernel, Rows};
-use msd_sweep::grid::{Grid, Limits, Model, parse};
-use msd_sweep::output::trajectory;
+use msd_sweep::engine::{layout, trajectory};
+use msd_sweep::grid::{Grid, Limits, parse};
 
 fn grid(text: &str) -> Grid {
     parse(text, "t", Limits::default()).unwrap()
 }
 
 fn rows(g: &Grid) -> Rows {
-    Kernel::new(g).evaluate(0, g.rows).expand(g)
+    Kernel::new(g).rows(0, g.rows)
 }
 
 /// An electrical grid and its mechanical twin, with k = 1/C exactly as the kernel maps it.
@@ -119,7 +119,8 @@ fn every_electrical_column_equals_its_mechanical_twin() {
         }
     }
     // Column names and units are electrical.
-    let names: Vec<_> = columns::output_columns(Model::Electrical, &e.groups)
+    let names: Vec<_> = e
+        .output_columns()
         .iter()
         .map(|c| (c.name, c.unit))
         .collect();
@@ -155,8 +156,9 @@ fn seed_rlc_trajectory_equals_the_mechanical_one() {
         m.trajectory.as_ref().unwrap(),
     );
     // wf = 0.5 is point 50 of the RLC sweep and point 0 of the mechanical one.
-    let eb = trajectory::batch(&e, et, &trajectory::schema(&e), 50..51);
-    let mb = trajectory::batch(&m, mt, &trajectory::schema(&m), 0..1);
+    let eb =
+        trajectory::evaluate(&e, et, 50..51).into_record_batch(&layout::trajectory(&e).schema());
+    let mb = trajectory::evaluate(&m, mt, 0..1).into_record_batch(&layout::trajectory(&m).schema());
     assert_eq!(col(&eb, "wf")[0], 0.5);
     assert_eq!(col(&mb, "wf")[0], 0.5);
     let (eq, ei, ev, te) = (
@@ -192,12 +194,8 @@ fn seed_rlc_trajectory_equals_the_mechanical_one() {
 #[test]
 fn seed_lc_circuit_oscillates_as_the_cosine() {
     let e = grid(&std::fs::read_to_string("sweeps/seed-lc-circuit.toml").unwrap());
-    let b = trajectory::batch(
-        &e,
-        e.trajectory.as_ref().unwrap(),
-        &trajectory::schema(&e),
-        0..1,
-    );
+    let b = trajectory::evaluate(&e, e.trajectory.as_ref().unwrap(), 0..1)
+        .into_record_batch(&layout::trajectory(&e).schema());
     for (k, &t) in col(&b, "t").iter().enumerate() {
         assert!((col(&b, "q")[k] - 0.2 * t.cos()).abs() < 1e-15);
         assert!((col(&b, "i")[k] + 0.2 * t.sin()).abs() < 1e-15);

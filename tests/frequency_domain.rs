@@ -13,7 +13,7 @@ use proptest::test_runner::{Config, RngSeed};
 
 fn sweep(text: &str) -> Rows {
     let g = parse(text, "t", Limits::default()).unwrap();
-    Kernel::new(&g).evaluate(0, g.rows).expand(&g)
+    Kernel::new(&g).rows(0, g.rows)
 }
 
 fn rel(a: f64, b: f64) -> f64 {

@@ -8,11 +8,10 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int8Type, UInt64Type};
 use arrow_schema::DataType;
 use bytes::Bytes;
-use msd_sweep::columns::{self, Metric};
+use msd_sweep::columns::Metric;
 use msd_sweep::engine::kernel::Kernel;
-use msd_sweep::engine::sweep;
 use msd_sweep::grid::{Limits, parse};
-use msd_sweep::output::sink::{self, META_GRID, META_VERSION};
+use msd_sweep::output::layout::{META_GRID, META_VERSION};
 use msd_sweep::{Grid, RunOptions};
 use parquet::arrow::arrow_reader::{
     ArrowReaderOptions, ParquetRecordBatchReaderBuilder, RowSelection, RowSelector,
@@ -52,14 +51,7 @@ fn f64s(batches: &[RecordBatch], name: &str) -> Vec<Option<f64>> {
 
 /// The whole sweep written in memory by the stock Arrow writer alone.
 fn stock_file(g: &Grid) -> Vec<u8> {
-    let schema = sink::schema(g);
-    let mut batches = Vec::new();
-    sweep::run_sequential(g, |chunk| {
-        batches.push(sink::record_batch(&schema, g, chunk.expand(g)));
-        Ok::<_, ()>(())
-    })
-    .unwrap();
-    sink::write_to_vec(g, batches)
+    common::stock_file(g)
 }
 
 #[test]
@@ -67,7 +59,7 @@ fn in_memory_round_trip_keeps_values_units_and_metadata() {
     let g = grid();
     let (read, meta) = read_all(stock_file(&g));
 
-    let expected = Kernel::new(&g).evaluate(0, g.rows).expand(&g);
+    let expected = Kernel::new(&g).rows(0, g.rows);
     let n: usize = read.iter().map(|b| b.num_rows()).sum();
     assert_eq!(n as u64, g.rows);
     assert_eq!(n, 2 * 4 * 37);
@@ -75,10 +67,7 @@ fn in_memory_round_trip_keeps_values_units_and_metadata() {
     // Schema: every registry column, units in the field metadata.
     let rs = read[0].schema();
     let names: Vec<_> = rs.fields().iter().map(|f| f.name().as_str()).collect();
-    let want: Vec<_> = columns::output_columns(g.model, &g.groups)
-        .iter()
-        .map(|c| c.name)
-        .collect();
+    let want: Vec<_> = g.output_columns().iter().map(|c| c.name).collect();
     assert_eq!(names, want);
     assert_eq!(
         rs.field_with_name("wn").unwrap().metadata()["unit"],
@@ -100,7 +89,7 @@ fn in_memory_round_trip_keeps_values_units_and_metadata() {
     );
 
     // Values are bit-identical; NaN in the kernel is null in the file.
-    for spec in columns::selected_metrics(g.model, &g.groups) {
+    for spec in g.selected_metrics() {
         if spec.metric == Metric::DampingClass {
             continue;
         }

@@ -1,6 +1,5 @@
 //! The README's column tables are the registry's.
 
-use msd_sweep::columns::markdown_table;
 use msd_sweep::grid::Model;
 
 #[test]
@@ -11,7 +10,7 @@ fn readme_column_tables_match_the_registry() {
         (Model::Electrical, "electrical"),
     ] {
         assert!(
-            readme.contains(&markdown_table(model)),
+            readme.contains(&model.def().markdown_table()),
             "README.md's {arg} column table is stale: regenerate it with `cargo run --example column_table -- {arg}`"
         );
     }

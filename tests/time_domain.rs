@@ -10,8 +10,8 @@ use arrow_array::types::Float64Type;
 use msd_sweep::RunOptions;
 use msd_sweep::columns::Metric;
 use msd_sweep::engine::kernel::{Kernel, Rows};
+use msd_sweep::engine::{layout, trajectory};
 use msd_sweep::grid::{Grid, Limits, parse};
-use msd_sweep::output::trajectory;
 
 fn load(path: &str) -> Grid {
     parse(
@@ -23,12 +23,12 @@ fn load(path: &str) -> Grid {
 }
 
 fn rows(g: &Grid) -> Rows {
-    Kernel::new(g).evaluate(0, g.rows).expand(g)
+    Kernel::new(g).rows(0, g.rows)
 }
 
 fn traj(g: &Grid) -> RecordBatch {
     let t = g.trajectory.as_ref().unwrap();
-    trajectory::batch(g, t, &trajectory::schema(g), 0..g.rows)
+    trajectory::evaluate(g, t, 0..g.rows).into_record_batch(&layout::trajectory(g).schema())
 }
 
 fn col<'a>(b: &'a RecordBatch, name: &str) -> &'a [f64] {

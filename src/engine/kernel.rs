@@ -1,135 +1,27 @@
 //! The kernel: a range of points → a [`Chunk`] of column buffers.
 //!
 //! Rows come in runs that share every axis but the fastest (wf). What is
-//! constant along wf (the six slow parameters and the `system` metrics) is
-//! computed and stored once per run; only what depends on wf (the `response`
-//! metrics) is computed and stored per row. `point` and `wf` are implied by the
-//! chunk's first point. [`Chunk::expand`] gives the plain one-value-per-row
-//! form when it is wanted.
+//! constant along wf (the slow parameters and the `system` and `step`
+//! metrics) is computed and stored once per run; only what depends on wf
+//! (the `response` and `transient` metrics) is computed and stored per row.
+//! `point` and `wf` are implied by the chunk's first point. [`Rows::of`]
+//! gives the plain one-value-per-row form when it is wanted.
 
 use std::ops::Range;
 
 use crate::columns::{Group, METRICS, Metric, MetricDef};
 use crate::grid::Grid;
-use crate::grid::Model;
+pub use crate::output::chunk::Chunk;
 use crate::physics::sdof::System;
 use crate::physics::time;
 
-/// Rows `start..start + len` of a sweep, in run form.
-///
-/// Nullable metrics hold NaN where the value does not exist; sinks turn NaN
-/// into null for exactly those columns (no non-null metric is ever NaN).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Chunk {
-    /// First point index.
-    pub start: u64,
-    /// Number of rows.
-    pub len: usize,
-    /// Run index (the point divided by the wf axis length) of each run.
-    pub run_index: Vec<u64>,
-    /// Rows in each run.
-    pub run_len: Vec<u64>,
-    /// The six slow parameters (all but wf), one value per run, in row order.
-    pub run_params: [Vec<f64>; 6],
-    /// Metric buffers indexed by `Metric as usize`: one value per run for
-    /// metrics constant along wf, one per row for the others, empty when the
-    /// metric's group is not selected.
-    pub metrics: Vec<Vec<f64>>,
-    /// `damping_class` codes per run (index into [`crate::physics::sdof::DampingClass::ALL`]).
-    pub class: Vec<i8>,
-}
-
-impl Chunk {
-    /// Number of rows.
-    pub fn len(&self) -> usize {
-        self.len
-    }
-
-    /// Whether the chunk has no rows.
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-
-    /// The buffer of `metric` (per run or per row, see [`Chunk::metrics`]).
-    pub fn metric(&self, metric: Metric) -> &[f64] {
-        &self.metrics[metric as usize]
-    }
-
-    /// Points of the chunk.
-    pub fn points(&self) -> Range<u64> {
-        self.start..self.start + self.len as u64
-    }
-
-    /// Prepares the buffers for `len` rows from `start`, keeping allocations:
-    /// per-run buffers are emptied, per-row buffers of the selected metrics
-    /// sized to `len` (a no-op when the previous chunk had as many rows, so
-    /// nothing is zeroed that the kernel is about to overwrite).
-    fn reset(&mut self, start: u64, len: usize, per_row: impl Fn(&MetricDef) -> bool) {
-        self.start = start;
-        self.len = len;
-        self.run_index.clear();
-        self.run_len.clear();
-        self.run_params.iter_mut().for_each(Vec::clear);
-        self.class.clear();
-        self.metrics.resize_with(METRICS.len(), Vec::new);
-        for (spec, buf) in METRICS.iter().zip(&mut self.metrics) {
-            if spec.constant_along_wf() || !per_row(spec) {
-                buf.clear();
-            } else {
-                buf.resize(len, 0.0);
-            }
-        }
-    }
-
-    /// The chunk with every column at one value per row.
-    pub fn expand(&self, grid: &Grid) -> Rows {
-        let repeat = |per_run: &[f64]| -> Vec<f64> {
-            per_run
-                .iter()
-                .zip(&self.run_len)
-                .flat_map(|(&v, &n)| std::iter::repeat_n(v, n as usize))
-                .collect()
-        };
-        let wf_axis = &grid.axes[6];
-        let nw = wf_axis.len() as u64;
-        let mut params: [Vec<f64>; 7] = Default::default();
-        for (i, p) in self.run_params.iter().enumerate() {
-            params[i] = repeat(p);
-        }
-        params[6] = self.points().map(|p| wf_axis[(p % nw) as usize]).collect();
-        let metrics = METRICS
-            .iter()
-            .map(|s| {
-                let buf = &self.metrics[s.metric as usize];
-                if s.constant_along_wf() {
-                    repeat(buf)
-                } else {
-                    buf.clone()
-                }
-            })
-            .collect();
-        let class = self
-            .class
-            .iter()
-            .zip(&self.run_len)
-            .flat_map(|(&c, &n)| std::iter::repeat_n(c, n as usize))
-            .collect();
-        Rows {
-            point: self.points().collect(),
-            params,
-            metrics,
-            class,
-        }
-    }
-}
-
-/// A chunk with every column at one value per row (see [`Chunk::expand`]).
+/// A chunk with every column at one value per row (see [`Rows::of`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Rows {
     /// `point` column.
     pub point: Vec<u64>,
     /// Parameter columns, in row order (slowest to fastest axis).
-    pub params: [Vec<f64>; 7],
+    pub params: Vec<Vec<f64>>,
     /// Float metric columns indexed by `Metric as usize`; empty when not selected.
     pub metrics: Vec<Vec<f64>>,
     /// `damping_class` codes.
@@ -137,6 +29,44 @@ pub struct Rows {
 }
 
 impl Rows {
+    /// `chunk`'s rows with every column at one value per row.
+    pub fn of(chunk: &Chunk, grid: &Grid) -> Rows {
+        let repeat = |per_run: &[f64]| -> Vec<f64> {
+            per_run
+                .iter()
+                .zip(&chunk.run_len)
+                .flat_map(|(&v, &n)| std::iter::repeat_n(v, n as usize))
+                .collect()
+        };
+        let wf_axis = grid.fast_axis();
+        let nw = wf_axis.len() as u64;
+        let mut params: Vec<Vec<f64>> = chunk.run_params.iter().map(|p| repeat(p)).collect();
+        params.push(chunk.points().map(|p| wf_axis[(p % nw) as usize]).collect());
+        let metrics = METRICS
+            .iter()
+            .map(|s| {
+                let buf = &chunk.metrics[s.metric as usize];
+                if s.constant_along_wf() {
+                    repeat(buf)
+                } else {
+                    buf.clone()
+                }
+            })
+            .collect();
+        let class = chunk
+            .class
+            .iter()
+            .zip(&chunk.run_len)
+            .flat_map(|(&c, &n)| std::iter::repeat_n(c, n as usize))
+            .collect();
+        Rows {
+            point: chunk.points().collect(),
+            params,
+            metrics,
+            class,
+        }
+    }
+
     /// Number of rows.
     pub fn len(&self) -> usize {
         self.point.len()
@@ -153,6 +83,9 @@ impl Rows {
     }
 }
 
+/// The most parameters a model may have (a row's values live on the stack).
+pub const MAX_PARAMETERS: usize = 64;
+
 /// Evaluates ranges of points of one grid.
 #[derive(Clone, Debug)]
 pub struct Kernel<'g> {
@@ -161,6 +94,9 @@ pub struct Kernel<'g> {
     response: bool,
     transient: bool,
     step: bool,
+    /// Whether the model shows the circuit voltages (computed from the
+    /// response columns).
+    circuit: bool,
 }
 
 impl<'g> Kernel<'g> {
@@ -172,7 +108,13 @@ impl<'g> Kernel<'g> {
             response: grid.groups.contains(&Group::Response),
             transient: grid.groups.contains(&Group::Transient),
             step: grid.groups.contains(&Group::Step),
+            circuit: grid.def().shows(Metric::VoutAmplitude),
         }
+    }
+
+    /// Points `start..end` with every column at one value per row.
+    pub fn rows(&self, start: u64, end: u64) -> Rows {
+        Rows::of(&self.evaluate(start, end), self.grid)
     }
 
     /// Evaluates points `start..end` into fresh buffers.
@@ -185,8 +127,13 @@ impl<'g> Kernel<'g> {
     /// Evaluates points `start..end` into `out`, reusing its allocations.
     pub fn evaluate_into(&self, start: u64, end: u64, out: &mut Chunk) {
         let selected = |s: &MetricDef| self.grid.groups.contains(&s.group);
-        out.reset(start, (end - start) as usize, selected);
-        let nw = self.grid.axes[6].len() as u64;
+        out.reset(
+            start,
+            (end - start) as usize,
+            self.grid.slow_len(),
+            selected,
+        );
+        let nw = self.grid.inner_len() as u64;
         let mut point = start;
         while point < end {
             let run = point / nw;
@@ -199,16 +146,19 @@ impl<'g> Kernel<'g> {
 
     /// Appends run `run` over wf indices `wf`, at row `at` of `out`.
     fn push_run(&self, out: &mut Chunk, run: u64, wf: Range<usize>, at: usize) {
-        let axes = &self.grid.axes;
-        // The run's first point gives the six slow parameters.
-        let first = self.grid.parameters_at(run * axes[6].len() as u64);
-        let v: [f64; 6] = first[..6].try_into().expect("six slow axes");
+        let grid = self.grid;
+        let wf_axis = grid.fast_axis();
+        // The run's first point gives the slow parameters.
+        let mut values = [0.0; MAX_PARAMETERS];
+        let values = &mut values[..grid.axes.len()];
+        grid.parameters_into(run * wf_axis.len() as u64, values);
+        let slow = &values[..grid.slow_len()];
         out.run_index.push(run);
         out.run_len.push(wf.len() as u64);
-        for (buf, x) in out.run_params.iter_mut().zip(v) {
+        for (buf, &x) in out.run_params.iter_mut().zip(slow) {
             buf.push(x);
         }
-        let [m, k, c, f0, y0, v0] = self.grid.model.mechanical(v);
+        let [m, k, c, f0, y0, v0] = (grid.def().twin)(slow);
         let tol = self.grid.critical_tolerance;
         let sys = System::new(m, k, c, f0, tol);
         if self.system {
@@ -220,9 +170,9 @@ impl<'g> Kernel<'g> {
             push_step(out, &step);
         }
         if self.response {
-            push_response(out, &sys, &axes[6][wf.clone()], at);
-            if self.grid.model == Model::Electrical {
-                push_circuit_voltages(out, &sys, &axes[6][wf.clone()], at);
+            push_response(out, &sys, &wf_axis[wf.clone()], at);
+            if self.circuit {
+                push_circuit_voltages(out, &sys, &wf_axis[wf.clone()], at);
             }
         }
         if self.transient {
@@ -235,7 +185,7 @@ impl<'g> Kernel<'g> {
                 y0,
                 v0,
             };
-            self.fill_transient(out, osc, &axes[6][wf], at);
+            self.fill_transient(out, osc, &wf_axis[wf], at);
         }
     }
 
@@ -390,13 +340,6 @@ mod tests {
     use crate::grid::{Limits, parse};
 
     #[test]
-    fn metric_discriminants_index_the_registry() {
-        for (i, s) in METRICS.iter().enumerate() {
-            assert_eq!(s.metric as usize, i, "{:?}", s.metric);
-        }
-    }
-
-    #[test]
     fn rows_follow_the_mixed_radix_order() {
         let g = parse(
             "[parameters]\nm = [1.0, 2.0]\nk = [3.0, 4.0, 5.0]\nc = 0.5\nwf = [0.1, 0.2, 0.3, 0.4]\n",
@@ -405,7 +348,7 @@ mod tests {
         )
         .unwrap();
         let kern = Kernel::new(&g);
-        let all = kern.evaluate(0, g.rows).expand(&g);
+        let all = kern.rows(0, g.rows);
         assert_eq!(all.len(), 24);
         // Row 17 = m index 1, k index 1, wf index 1.
         assert_eq!(all.params[0][17], 2.0);
@@ -416,7 +359,7 @@ mod tests {
         kern.evaluate_into(5, 19, &mut reused);
         assert_eq!(reused.run_len, [3, 4, 4, 3]);
         assert_eq!(reused.run_index, [1, 2, 3, 4]);
-        let part = reused.expand(&g);
+        let part = Rows::of(&reused, &g);
         assert_eq!(part.point, all.point[5..19]);
         for (a, b) in part.metrics.iter().zip(&all.metrics) {
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();

@@ -3,4 +3,6 @@
 //! buffers by the model's closed forms ([`kernel`]).
 
 pub mod kernel;
+pub mod layout;
 pub mod sweep;
+pub mod trajectory;

@@ -33,14 +33,14 @@ impl DampingClass {
         DampingClass::Overdamped,
     ];
 
+    /// The names of [`DampingClass::ALL`], in order: a class's code in the
+    /// output is its index here.
+    pub const NAMES: [&'static str; 4] =
+        ["undamped", "underdamped", "critically_damped", "overdamped"];
+
     /// The class's name in the output.
     pub fn name(self) -> &'static str {
-        match self {
-            DampingClass::Undamped => "undamped",
-            DampingClass::Underdamped => "underdamped",
-            DampingClass::CriticallyDamped => "critically_damped",
-            DampingClass::Overdamped => "overdamped",
-        }
+        Self::NAMES[self as usize]
     }
 
     /// Classifies by c and ζ: undamped when c == 0, critical when |ζ − 1| ≤ `tol`.

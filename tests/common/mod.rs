@@ -42,3 +42,78 @@ pub fn assert_same_statistics(
         }
     }
 }
+
+/// The whole sweep of `g`, written in memory by the stock Arrow writer alone
+/// from the kernel's rows, with the schema and properties of the streamed
+/// file: the reference its direct encodings are tested against.
+#[allow(dead_code)] // not every test uses every helper
+pub fn stock_file(g: &msd_sweep::Grid) -> Vec<u8> {
+    use parquet::arrow::ArrowWriter;
+    use parquet::arrow::arrow_writer::ArrowWriterOptions;
+    let layout = msd_sweep::engine::layout::metrics(g);
+    let schema = layout.schema();
+    let options = ArrowWriterOptions::new().with_properties(layout.writer_properties());
+    let mut out = Vec::new();
+    let mut w = ArrowWriter::try_new_with_options(&mut out, schema.clone(), options).unwrap();
+    msd_sweep::engine::sweep::run_sequential(g, |chunk| {
+        let rows = msd_sweep::engine::kernel::Rows::of(chunk, g);
+        w.write(&record_batch(&schema, g, rows)).unwrap();
+        Ok::<_, ()>(())
+    })
+    .unwrap();
+    w.close().unwrap();
+    out
+}
+
+/// Rows as a record batch of `schema`, column by column by name; NaN in a
+/// nullable metric is null.
+#[allow(dead_code)]
+pub fn record_batch(
+    schema: &arrow_schema::SchemaRef,
+    g: &msd_sweep::Grid,
+    rows: msd_sweep::engine::kernel::Rows,
+) -> arrow_array::RecordBatch {
+    use std::sync::Arc;
+
+    use arrow_array::types::Int8Type;
+    use arrow_array::{
+        ArrayRef, DictionaryArray, Float64Array, Int8Array, StringArray, UInt64Array,
+    };
+    use msd_sweep::physics::sdof::DampingClass;
+    let metrics = g.selected_metrics();
+    let arrays: Vec<ArrayRef> = schema
+        .fields()
+        .iter()
+        .map(|f| -> ArrayRef {
+            let name = f.name().as_str();
+            if name == "point" {
+                return Arc::new(UInt64Array::from(rows.point.clone()));
+            }
+            if let Some(i) = g.def().parameter(name) {
+                return Arc::new(Float64Array::from(rows.params[i].clone()));
+            }
+            if let Some(alias) = &g.fast_alias
+                && g.def().fast().alias.is_some_and(|a| a.name == name)
+            {
+                let n = alias.len() as u64;
+                let col: Vec<f64> = rows.point.iter().map(|p| alias[(p % n) as usize]).collect();
+                return Arc::new(Float64Array::from(col));
+            }
+            let spec = metrics.iter().find(|s| s.name == name).expect("a metric");
+            if spec.metric == msd_sweep::columns::Metric::DampingClass {
+                let keys = Int8Array::from(rows.class.clone());
+                let names: StringArray = DampingClass::NAMES.iter().map(|c| Some(*c)).collect();
+                return Arc::new(
+                    DictionaryArray::<Int8Type>::try_new(keys, Arc::new(names)).unwrap(),
+                );
+            }
+            let values = rows.metric(spec.metric);
+            Arc::new(Float64Array::from_iter(
+                values
+                    .iter()
+                    .map(|&x| (!(spec.nullable && x.is_nan())).then_some(x)),
+            ))
+        })
+        .collect();
+    arrow_array::RecordBatch::try_new(schema.clone(), arrays).unwrap()
+}

@@ -1,0 +1,163 @@
+//! The model registry: which physical systems a grid can sweep.
+//!
+//! Each model is a module with its [`ModelDef`]: its parameters in row order
+//! (names, units, defaults, rules), the columns it shows and how a row maps
+//! onto the oscillator the physics solves. Adding a model means a module
+//! here, its variant in [`Model`] and its line in [`Model::def`]; the grid,
+//! the kernel, the schema and the trajectory table learn the rest from the
+//! definition.
+
+pub mod electrical;
+pub mod mechanical;
+
+use crate::columns::{AxesProblem, ModelDef};
+
+/// Which physical system a grid sweeps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Model {
+    /// `m y'' + c y' + k y = f0 sin(wf t)`.
+    Mechanical,
+    /// Series RLC: `L q'' + R q' + q / C = V0 sin(wf t)`.
+    Electrical,
+}
+
+impl Model {
+    /// Every model, in the order the messages list them.
+    pub const ALL: [Model; 2] = [Model::Mechanical, Model::Electrical];
+
+    /// The model's definition in the registry.
+    pub fn def(self) -> &'static ModelDef {
+        match self {
+            Model::Mechanical => &mechanical::MODEL,
+            Model::Electrical => &electrical::MODEL,
+        }
+    }
+
+    /// The name used in grid files.
+    pub fn name(self) -> &'static str {
+        self.def().name
+    }
+
+    /// Looks a model up by its grid-file name.
+    pub fn from_name(name: &str) -> Option<Model> {
+        Model::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+/// Whether every combination of a mass axis `m` and the stiffness bounds
+/// `(k_lo, k_hi)` gives finite, non-zero k/m and k·m, so wn, ζ and everything
+/// after them exist as numbers: each value may be valid alone and the pair
+/// overflow. The extremes are the corners, since both are monotone.
+/// `names` says how the message names the two axes; `stiffness` is the
+/// parameter to blame.
+pub(crate) fn check_mass_stiffness(
+    m: &[f64],
+    (k_lo, k_hi): (f64, f64),
+    names: &str,
+    stiffness: usize,
+) -> Result<(), AxesProblem> {
+    let (m_lo, m_hi) = bounds(m);
+    let checks = [
+        (k_hi / m_lo, "k/m"),
+        (k_lo / m_hi, "k/m"),
+        (k_hi * m_hi, "k·m"),
+        (k_lo * m_lo, "k·m"),
+    ];
+    for (x, what) in checks {
+        if !(x.is_finite() && x > 0.0) {
+            return Err(AxesProblem {
+                parameter: stiffness,
+                message: format!(
+                    "the axes of {names} reach {what} = {x:e}, which cannot be represented \
+                     (m from {m_lo:e} to {m_hi:e}, k from {k_lo:e} to {k_hi:e})"
+                ),
+                hint: "rescale the units or narrow the ranges so that k/m and k·m stay within 1e-300..1e300".into(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The smallest and largest of `v`.
+pub(crate) fn bounds(v: &[f64]) -> (f64, f64) {
+    v.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &x| {
+        (lo.min(x), hi.max(x))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::columns::{Group, METRICS};
+
+    #[test]
+    fn every_model_is_consistent() {
+        for model in Model::ALL {
+            let def = model.def();
+            assert_eq!(Model::from_name(def.name), Some(model));
+            // Names are unique, also with every alias column.
+            let mut names: Vec<_> = def
+                .output_columns(&Group::ALL, |_| true)
+                .iter()
+                .map(|c| c.name)
+                .collect();
+            let n = names.len();
+            names.sort_unstable();
+            names.dedup();
+            assert_eq!(names.len(), n, "{}", def.name);
+            // Metrics follow the registry's order.
+            let order: Vec<usize> = def.metrics.iter().map(|v| v.metric as usize).collect();
+            assert!(order.windows(2).all(|w| w[0] < w[1]), "{}", def.name);
+            assert!(order.iter().all(|&i| i < METRICS.len()));
+            // Only the fastest axis has an alias (its column is cyclic).
+            let slow = &def.parameters[..def.slow_len()];
+            assert!(slow.iter().all(|p| p.alias.is_none()), "{}", def.name);
+        }
+    }
+
+    #[test]
+    fn selection_follows_groups() {
+        let names = |m: Model, g| {
+            m.def()
+                .selected_metrics(&[g])
+                .iter()
+                .map(|s| s.name)
+                .collect::<Vec<_>>()
+        };
+        let sys = names(Model::Mechanical, Group::System);
+        assert_eq!(sys.len(), 11);
+        assert_eq!(sys[0], "wn");
+        let resp = names(Model::Mechanical, Group::Response);
+        assert_eq!(resp.len(), 6);
+        assert_eq!(resp[0], "amplitude");
+        assert_eq!(
+            names(Model::Electrical, Group::Response),
+            [
+                "charge_amplitude",
+                "phase",
+                "current_amplitude",
+                "vout_amplitude",
+                "vc_amplitude",
+                "vl_amplitude"
+            ]
+        );
+        assert!(names(Model::Electrical, Group::System).contains(&"peak_current_amplitude"));
+        assert!(!names(Model::Electrical, Group::System).contains(&"static_deflection"));
+        let all = Model::Mechanical
+            .def()
+            .output_columns(&Group::ALL, |_| false);
+        assert_eq!(all.len(), 1 + 7 + 17 + 8);
+        let hz = Model::Mechanical
+            .def()
+            .output_columns(&Group::ALL, |i| i == 6);
+        assert_eq!((hz[7].name, hz[8].name, hz[8].unit), ("wf", "f_hz", "Hz"));
+    }
+
+    #[test]
+    fn the_corner_check_blames_the_stiffness() {
+        let e = check_mass_stiffness(&[1e-200], (1e200, 1e200), "m and k", 1).unwrap_err();
+        assert_eq!(e.parameter, 1);
+        assert!(e.message.contains("k/m"), "{}", e.message);
+        assert!(check_mass_stiffness(&[1e-3, 1.0], (1e-2, 1e9), "m and k", 1).is_ok());
+    }
+}

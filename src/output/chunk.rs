@@ -1,0 +1,85 @@
+//! The column buffers of a range of rows, in run form: what the engine fills
+//! and the writer writes.
+//!
+//! Rows come in runs that share every axis but the fastest (wf). What is
+//! constant along wf (the slow parameters and the `system` and `step`
+//! metrics) is stored once per run; what depends on wf once per row. `point`
+//! and `wf` are implied by the chunk's first point.
+
+use std::ops::Range;
+
+use crate::columns::{METRICS, Metric, MetricDef};
+
+/// Rows `start..start + len` of a sweep, in run form.
+///
+/// Nullable metrics hold NaN where the value does not exist; sinks turn NaN
+/// into null for exactly those columns (no non-null metric is ever NaN).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Chunk {
+    /// First point index.
+    pub start: u64,
+    /// Number of rows.
+    pub len: usize,
+    /// Run index (the point divided by the wf axis length) of each run.
+    pub run_index: Vec<u64>,
+    /// Rows in each run.
+    pub run_len: Vec<u64>,
+    /// The slow parameters (all but wf), one value per run each, in row order.
+    pub run_params: Vec<Vec<f64>>,
+    /// Metric buffers indexed by `Metric as usize`: one value per run for
+    /// metrics constant along wf, one per row for the others, empty when the
+    /// metric's group is not selected.
+    pub metrics: Vec<Vec<f64>>,
+    /// `damping_class` codes per run (indices into the category's names).
+    pub class: Vec<i8>,
+}
+
+impl Chunk {
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether the chunk has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The buffer of `metric` (per run or per row, see [`Chunk::metrics`]).
+    pub fn metric(&self, metric: Metric) -> &[f64] {
+        &self.metrics[metric as usize]
+    }
+
+    /// Points of the chunk.
+    pub fn points(&self) -> Range<u64> {
+        self.start..self.start + self.len as u64
+    }
+
+    /// Prepares the buffers for `len` rows from `start`, keeping allocations:
+    /// per-run buffers are emptied, per-row buffers of the selected metrics
+    /// sized to `len` (a no-op when the previous chunk had as many rows, so
+    /// nothing is zeroed that the kernel is about to overwrite).
+    pub fn reset(
+        &mut self,
+        start: u64,
+        len: usize,
+        slow: usize,
+        per_row: impl Fn(&MetricDef) -> bool,
+    ) {
+        self.start = start;
+        self.run_params.resize_with(slow, Vec::new);
+        self.len = len;
+        self.run_index.clear();
+        self.run_len.clear();
+        self.run_params.iter_mut().for_each(Vec::clear);
+        self.class.clear();
+        self.metrics.resize_with(METRICS.len(), Vec::new);
+        for (spec, buf) in METRICS.iter().zip(&mut self.metrics) {
+            if spec.constant_along_wf() || !per_row(spec) {
+                buf.clear();
+            } else {
+                buf.resize(len, 0.0);
+            }
+        }
+    }
+}

@@ -1,0 +1,147 @@
+//! What a table looks like to the writer: its columns in file order, where
+//! each column's values come from in a [`Chunk`](super::chunk::Chunk), and
+//! the file's settings. The engine builds a [`Layout`] from a grid; the
+//! writer derives the Arrow schema and the Parquet writer properties from it
+//! and knows nothing of grids or models.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use arrow_schema::{DataType, Field, Schema, SchemaRef};
+use parquet::basic::Encoding;
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::{WriterProperties, WriterVersion};
+use parquet::schema::types::ColumnPath;
+
+use super::Compression;
+use super::parquet::encode;
+
+/// Key of the grid file's text in the file's key-value metadata.
+pub const META_GRID: &str = "msd-sweep.grid";
+/// Key of the msd-sweep version in the file's key-value metadata.
+pub const META_VERSION: &str = "msd-sweep.version";
+
+/// Where a column's values come from.
+#[derive(Clone, Debug)]
+pub enum Source {
+    /// `point` (uint64): the row's index, consecutive from the row group's first.
+    Point,
+    /// Slow parameter `i` (float64): one value per run, `Chunk::run_params[i]`.
+    RunParam(usize),
+    /// A float64 cyclic in the point: `values[point % values.len()]` (the
+    /// fastest axis, and its alias).
+    Cyclic(Arc<[f64]>),
+    /// A float64 metric constant along a run: `Chunk::metrics[i]`, one value per run.
+    RunMetric(usize),
+    /// A category (`dictionary<int8, utf8>`) per run: `Chunk::class` codes
+    /// into these names.
+    Category(&'static [&'static str]),
+    /// A float64 metric per row: `Chunk::metrics[i]`, encoded into pages on
+    /// the workers.
+    RowMetric(usize),
+    /// A float64 per row handed over whole, with repeats (dictionary
+    /// encoded: the trajectory table's parameters).
+    Repeated,
+    /// A float64 per row handed over whole, unique (the trajectory table's
+    /// time-domain columns).
+    RowValues,
+}
+
+/// One column of a table.
+#[derive(Clone, Debug)]
+pub struct Column {
+    /// Column name.
+    pub name: &'static str,
+    /// Unit, stored in the field's metadata (`""` for dimensionless).
+    pub unit: &'static str,
+    /// Whether the column may hold nulls (NaN in the buffers becomes null).
+    pub nullable: bool,
+    /// Where the values come from.
+    pub source: Source,
+}
+
+impl Column {
+    /// The column's Arrow type.
+    pub fn data_type(&self) -> DataType {
+        match self.source {
+            Source::Point => DataType::UInt64,
+            Source::Category(_) => {
+                DataType::Dictionary(Box::new(DataType::Int8), Box::new(DataType::Utf8))
+            }
+            _ => DataType::Float64,
+        }
+    }
+
+    /// Whether the column holds unique per-row floats, written without a
+    /// dictionary as `BYTE_STREAM_SPLIT`.
+    fn unique_floats(&self) -> bool {
+        matches!(self.source, Source::RowMetric(_) | Source::RowValues)
+    }
+}
+
+/// A table: its columns and the file's settings.
+#[derive(Clone, Debug)]
+pub struct Layout {
+    /// Columns in file order.
+    pub columns: Vec<Column>,
+    /// The codec of every page.
+    pub compression: Compression,
+    /// Rows per row group.
+    pub row_group_rows: usize,
+    /// The file's key-value metadata (grid text, version).
+    pub metadata: Vec<(String, String)>,
+}
+
+impl Layout {
+    /// The Arrow schema: each field with its `unit`.
+    pub fn schema(&self) -> SchemaRef {
+        let fields: Vec<Field> = self
+            .columns
+            .iter()
+            .map(|c| {
+                let unit = HashMap::from([("unit".to_owned(), c.unit.to_owned())]);
+                Field::new(c.name, c.data_type(), c.nullable).with_metadata(unit)
+            })
+            .collect();
+        Arc::new(Schema::new(fields))
+    }
+
+    /// Writer properties: the codec (zstd level 1 by default), the key-value
+    /// metadata, and for unique per-row floats no dictionary and
+    /// `BYTE_STREAM_SPLIT`, which lets zstd find the shared exponent bytes.
+    /// Repeating columns get dictionaries; `point` is delta-encoded.
+    pub fn writer_properties(&self) -> WriterProperties {
+        let metadata = self
+            .metadata
+            .iter()
+            .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
+            .collect();
+        let mut b = WriterProperties::builder()
+            .set_writer_version(WriterVersion::PARQUET_1_0)
+            .set_compression(encode::parquet_codec(self.compression))
+            .set_max_row_group_row_count(Some(self.row_group_rows))
+            .set_key_value_metadata(Some(metadata));
+        for c in &self.columns {
+            let path = ColumnPath::from(c.name);
+            if matches!(c.source, Source::Point) {
+                b = b.set_column_dictionary_enabled(path, false);
+            } else if c.unique_floats() {
+                b = b
+                    .set_column_dictionary_enabled(path.clone(), false)
+                    .set_column_encoding(path, Encoding::BYTE_STREAM_SPLIT);
+            }
+        }
+        b.build()
+    }
+
+    /// The per-row metric columns, in file order: (buffer index, nullable).
+    pub fn row_metrics(&self) -> Vec<(usize, bool)> {
+        self.columns
+            .iter()
+            .filter_map(|c| match c.source {
+                Source::RowMetric(i) => Some((i, c.nullable)),
+                _ => None,
+            })
+            .collect()
+    }
+}
