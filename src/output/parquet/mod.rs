@@ -1,7 +1,7 @@
 //! A Parquet writer for the sweep's column chunks, on the parquet crate.
 //!
 //! [`encode`] encodes the run-structured columns directly, [`pages`] the
-//! per-row float columns as `BYTE_STREAM_SPLIT` pages, and [`file`] writes
+//! per-row float columns as `BYTE_STREAM_SPLIT` pages, and [`file`](mod@file) writes
 //! them into a file with the parquet crate's footer.
 
 pub mod encode;
