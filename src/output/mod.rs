@@ -21,18 +21,7 @@ pub mod row_groups;
 pub mod sink;
 pub mod trajectory;
 
-/// Parquet compression codec of the output.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Compression {
-    /// zstd level 1 (the default): fast, and small on repetitive columns.
-    Zstd,
-    /// Snappy.
-    Snappy,
-    /// LZ4 (raw).
-    Lz4,
-    /// No compression.
-    None,
-}
+pub use parquet::Compression;
 
 /// Why writing a table failed: creating the file, or writing it.
 #[derive(Debug)]

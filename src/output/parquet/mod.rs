@@ -7,3 +7,16 @@
 pub mod encode;
 pub mod file;
 pub mod pages;
+
+/// Parquet compression codec of the output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Compression {
+    /// zstd level 1 (the default): fast, and small on repetitive columns.
+    Zstd,
+    /// Snappy.
+    Snappy,
+    /// LZ4 (raw).
+    Lz4,
+    /// No compression.
+    None,
+}

@@ -22,7 +22,7 @@ use parquet::file::metadata::{ColumnChunkMetaData, ColumnIndexBuilder, OffsetInd
 use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
 use parquet::schema::types::ColumnDescPtr;
 
-use crate::output::Compression;
+use super::Compression;
 use crate::output::parquet::encode::{self, EncodedChunk, Hybrid, Pieces};
 
 /// One encoded data page of a per-row float column.
