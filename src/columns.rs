@@ -492,6 +492,10 @@ pub struct AxesProblem {
     pub hint: String,
 }
 
+/// The most parameters a model may have (the kernel keeps a row's values on
+/// the stack).
+pub const MAX_PARAMETERS: usize = 64;
+
 /// Everything the rest of the program knows of a model: its parameters, in
 /// row order, and its columns. The last parameter is the fastest axis (the
 /// forcing frequency), along which the `system` and `step` metrics are

@@ -9,7 +9,7 @@
 
 use std::ops::Range;
 
-use crate::columns::{Group, METRICS, Metric, MetricDef};
+use crate::columns::{Group, MAX_PARAMETERS, METRICS, Metric, MetricDef};
 use crate::grid::Grid;
 pub use crate::output::chunk::Chunk;
 use crate::physics::sdof::System;
@@ -82,9 +82,6 @@ impl Rows {
         &self.metrics[metric as usize]
     }
 }
-
-/// The most parameters a model may have (a row's values live on the stack).
-pub const MAX_PARAMETERS: usize = 64;
 
 /// Evaluates ranges of points of one grid.
 #[derive(Clone, Debug)]

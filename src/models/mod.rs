@@ -88,7 +88,7 @@ pub(crate) fn bounds(v: &[f64]) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::columns::{Group, METRICS};
+    use crate::columns::{Group, MAX_PARAMETERS, METRICS};
 
     #[test]
     fn every_model_is_consistent() {
@@ -109,6 +109,7 @@ mod tests {
             let order: Vec<usize> = def.metrics.iter().map(|v| v.metric as usize).collect();
             assert!(order.windows(2).all(|w| w[0] < w[1]), "{}", def.name);
             assert!(order.iter().all(|&i| i < METRICS.len()));
+            assert!(def.parameters.len() <= MAX_PARAMETERS, "{}", def.name);
             // Only the fastest axis has an alias (its column is cyclic).
             let slow = &def.parameters[..def.slow_len()];
             assert!(slow.iter().all(|p| p.alias.is_none()), "{}", def.name);
