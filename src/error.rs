@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-pub use crate::grid::{GridError, LoadError};
+pub use crate::grid::{GridError, GridErrors, LoadError};
 
 /// Exit codes of the command (SPEC §4, after BSD `sysexits.h`).
 pub mod exit {
@@ -32,12 +32,12 @@ pub enum Error {
         source: std::io::Error,
     },
     /// The grid file is invalid.
-    #[error("invalid grid file {path}:{error}", path = .path.display(), error = prefix_newline(.error))]
+    #[error("invalid grid file {}:\n{errors}", .path.display())]
     Grid {
         /// The grid file.
         path: PathBuf,
-        /// Where and what.
-        error: Box<GridError>,
+        /// Where and what, every problem found.
+        errors: GridErrors,
     },
     /// The output file exists and `--overwrite` was not given.
     #[error(
@@ -73,13 +73,9 @@ impl From<LoadError> for Error {
     fn from(e: LoadError) -> Self {
         match e {
             LoadError::NotFound { path, source } => Error::GridNotFound { path, source },
-            LoadError::Invalid { path, error } => Error::Grid { path, error },
+            LoadError::Invalid { path, errors } => Error::Grid { path, errors },
         }
     }
-}
-
-fn prefix_newline(e: &GridError) -> String {
-    format!("\n  {e}")
 }
 
 impl Error {

@@ -27,7 +27,7 @@ pub mod physics;
 
 use std::path::{Path, PathBuf};
 
-pub use error::{Error, GridError};
+pub use error::{Error, GridError, GridErrors};
 pub use grid::Grid;
 
 /// How to run a sweep, beyond what the grid file says.

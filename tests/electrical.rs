@@ -246,7 +246,13 @@ fn current_peaks_at_one_over_sqrt_lc_for_every_r() {
 
 #[test]
 fn electrical_validation_names_electrical_keys() {
-    let bad = |text: &str| parse(text, "t", Limits::default()).unwrap_err();
+    let errors = |text: &str| parse(text, "t", Limits::default()).unwrap_err();
+    // Each of these grids has exactly one problem.
+    let bad = |text: &str| {
+        let e = errors(text);
+        assert_eq!(e.errors().len(), 1, "{e}");
+        e.first().clone()
+    };
     let e = bad("model = \"electrical\"\n[parameters]\nL = 1.0\nC = 1.0\nR = -5.0\n");
     assert_eq!((e.key.as_str(), e.line), ("parameters.R", 5));
     assert!(
@@ -259,13 +265,25 @@ fn electrical_validation_names_electrical_keys() {
     let e = bad("model = \"electrical\"\n[parameters]\nL = [1.0, -1.0]\nC = 1.0\nR = 1.0\n");
     assert_eq!((e.key.as_str(), e.line, e.column), ("parameters.L", 3, 11));
     // Mechanical keys, and wrong case, are not electrical parameters.
-    let e = bad("model = \"electrical\"\n[parameters]\nm = 1.0\nC = 1.0\nR = 1.0\n");
+    // `m` is no electrical key, and not close to one: L is missing too.
+    let e = errors("model = \"electrical\"\n[parameters]\nm = 1.0\nC = 1.0\nR = 1.0\n");
+    let [missing, m] = e.errors() else {
+        panic!("{e}")
+    };
     assert!(
-        e.message.contains("unknown parameter `m`") && e.hint.contains("L, C, R"),
+        m.message.contains("unknown parameter `m`") && m.hint.contains("L, C, R"),
         "{e}"
     );
+    assert_eq!(m.key, "parameters.m");
+    assert!(!m.hint.contains("did you mean"), "{e}");
+    assert!(
+        missing.message.contains("missing required parameter `L`"),
+        "{e}"
+    );
+    // `l` is taken for `L`, which is then not reported missing as well.
     let e = bad("model = \"electrical\"\n[parameters]\nl = 1.0\nC = 1.0\nR = 1.0\n");
     assert_eq!(e.key, "parameters.l");
+    assert!(e.hint.starts_with("did you mean `L`?"), "{e}");
     let e = bad("model = \"electrical\"\n[parameters]\nC = 1.0\nR = 1.0\n");
     assert!(e.message.contains("missing required parameter `L`"), "{e}");
 }

@@ -71,17 +71,22 @@ fn check(text: &str) -> Result<(), TestCaseError> {
                 g.axes.iter().map(|a| a.len() as u64).product::<u64>()
             );
         }
-        Err(e) => {
+        Err(errors) => {
             let lines = text.split('\n').count();
-            prop_assert!(
-                e.line >= 1 && e.line <= lines,
-                "line {} of {}: {}",
-                e.line,
-                lines,
-                e
-            );
-            prop_assert!(e.column >= 1);
-            prop_assert!(!e.message.is_empty());
+            for e in &errors {
+                prop_assert!(
+                    e.line >= 1 && e.line <= lines,
+                    "line {} of {}: {}",
+                    e.line,
+                    lines,
+                    e
+                );
+                prop_assert!(e.column >= 1);
+                prop_assert!(!e.message.is_empty());
+            }
+            // In file order.
+            let at: Vec<_> = errors.errors().iter().map(|e| (e.line, e.column)).collect();
+            prop_assert!(at.is_sorted(), "{}", errors);
         }
     }
     Ok(())

@@ -1,6 +1,8 @@
 //! Where an error points: byte spans of the grid text turned into lines,
-//! columns and dotted keys.
+//! columns and dotted keys; the errors of one file, gathered; and the
+//! "did you mean" of a misspelt name.
 
+use std::fmt;
 use std::ops::Range;
 
 use std::path::PathBuf;
@@ -27,6 +29,103 @@ impl Source<'_> {
             hint: hint.to_owned(),
         }
     }
+
+    /// The text at `span`, as a message quotes it: its first line, cut to a
+    /// few dozen characters.
+    pub(super) fn snippet(&self, span: Range<usize>) -> String {
+        let text = self.text.get(span).unwrap_or("");
+        let line = text.lines().next().unwrap_or("");
+        const MAX: usize = 40;
+        if line.chars().count() > MAX || line.len() < text.trim_end().len() {
+            let cut: String = line.chars().take(MAX).collect();
+            format!("{}…", cut.trim_end())
+        } else {
+            line.to_owned()
+        }
+    }
+}
+
+/// The errors found so far in one grid file. Validation goes on past an
+/// error wherever the next check does not depend on it, so that one run
+/// reports every independent problem.
+#[derive(Default)]
+pub(super) struct Errors(Vec<GridError>);
+
+impl Errors {
+    pub(super) fn push(&mut self, e: GridError) {
+        self.0.push(e);
+    }
+
+    /// The value of `r`, or `None` with its error kept.
+    pub(super) fn keep<T>(&mut self, r: Result<T, GridError>) -> Option<T> {
+        r.map_err(|e| self.push(e)).ok()
+    }
+
+    pub(super) fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    pub(super) fn into_vec(self) -> Vec<GridError> {
+        self.0
+    }
+}
+
+/// The one name of `known` close to `word`, if exactly one is closest: for
+/// the "did you mean" of an unknown key. Close means that the case-blind
+/// edit distance (with transpositions) is at most 2 and at most a third of
+/// the longer name's length (at least 1): `M` → `m`, `horizn` → `horizon`,
+/// `nm` → `num`, but not `x` → `m`, nor `mass` → `m`.
+pub(super) fn closest<'a>(word: &str, known: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let w: Vec<char> = word.to_lowercase().chars().collect();
+    let mut best: Option<(usize, &str)> = None;
+    let mut tie = false;
+    for name in known {
+        let n: Vec<char> = name.to_lowercase().chars().collect();
+        let d = edit_distance(&w, &n);
+        let allowed = (w.len().max(n.len()) / 3).clamp(1, 2);
+        if d > allowed {
+            continue;
+        }
+        match best {
+            Some((b, _)) if d > b => {}
+            Some((b, _)) if d == b => tie = true,
+            _ => {
+                best = Some((d, name));
+                tie = false;
+            }
+        }
+    }
+    best.filter(|_| !tie).map(|(_, name)| name)
+}
+
+/// `did you mean `x`? ` for a hint, or nothing.
+pub(super) fn did_you_mean(guess: Option<&str>) -> String {
+    guess.map_or_else(String::new, |g| format!("did you mean `{g}`? "))
+}
+
+/// Optimal-string-alignment distance: insertions, deletions, substitutions
+/// and swaps of two neighbours each count 1.
+fn edit_distance(a: &[char], b: &[char]) -> usize {
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for j in 0..=b.len() {
+        d[0][j] = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut v = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                v = v.min(d[i - 2][j - 2] + 1);
+            }
+            d[i][j] = v;
+        }
+    }
+    d[a.len()][b.len()]
 }
 
 /// 1-based line and column (in characters) of byte offset `at` in `text`.
@@ -94,6 +193,79 @@ impl GridError {
     }
 }
 
+/// At most this many errors of one grid file are shown; the rest are counted.
+pub const MAX_SHOWN_ERRORS: usize = 20;
+
+/// Every problem found in a grid file (at least one), in the order of the
+/// file. A TOML syntax error comes alone: nothing else can be known.
+///
+/// Displayed one error after the other, each indented under the heading the
+/// caller writes, at most [`MAX_SHOWN_ERRORS`] of them and then how many more
+/// there are.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridErrors(Vec<GridError>);
+
+impl std::error::Error for GridErrors {}
+
+impl GridErrors {
+    /// The errors, sorted by line and column.
+    ///
+    /// # Panics
+    ///
+    /// If `errors` is empty: a grid that failed has a reason.
+    pub fn new(mut errors: Vec<GridError>) -> GridErrors {
+        assert!(!errors.is_empty(), "an invalid grid has at least one error");
+        errors.sort_by_key(|e| (e.line, e.column));
+        GridErrors(errors)
+    }
+
+    /// The first error in the file.
+    pub fn first(&self) -> &GridError {
+        &self.0[0]
+    }
+
+    /// Every error, in file order.
+    pub fn errors(&self) -> &[GridError] {
+        &self.0
+    }
+}
+
+impl From<GridError> for GridErrors {
+    fn from(e: GridError) -> Self {
+        GridErrors(vec![e])
+    }
+}
+
+impl<'a> IntoIterator for &'a GridErrors {
+    type Item = &'a GridError;
+    type IntoIter = std::slice::Iter<'a, GridError>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.0.iter()
+    }
+}
+
+impl fmt::Display for GridErrors {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, e) in self.0.iter().take(MAX_SHOWN_ERRORS).enumerate() {
+            if i > 0 {
+                f.write_str("\n")?;
+            }
+            for (j, line) in e.to_string().lines().enumerate() {
+                if j > 0 {
+                    f.write_str("\n")?;
+                }
+                write!(f, "  {line}")?;
+            }
+        }
+        let more = self.0.len().saturating_sub(MAX_SHOWN_ERRORS);
+        if more > 0 {
+            let s = if more == 1 { "" } else { "s" };
+            write!(f, "\n  … and {more} more error{s}, not shown")?;
+        }
+        Ok(())
+    }
+}
+
 /// Why a grid file could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
@@ -106,11 +278,11 @@ pub enum LoadError {
         source: std::io::Error,
     },
     /// The file is not a valid grid.
-    #[error("invalid grid file {}:\n  {error}", .path.display())]
+    #[error("invalid grid file {}:\n{errors}", .path.display())]
     Invalid {
         /// The grid file.
         path: PathBuf,
-        /// Where and what.
-        error: Box<GridError>,
+        /// Where and what, every problem found.
+        errors: GridErrors,
     },
 }

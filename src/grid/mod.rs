@@ -1,9 +1,11 @@
 //! Grid files: TOML text → validated [`Grid`].
 //!
-//! Parsing happens in two stages. First serde deserializes the text into raw
-//! structs that refuse unknown keys and keep the span of every value. Then
+//! Parsing happens in two stages. First `raw` reads the TOML tree into raw
+//! structs that keep the span of every value, checking each key's type and
+//! reporting unknown keys (with the known key they are closest to). Then
 //! `validate` checks each value against the model's rules and expands the axes.
-//! Every error names the key, the value, its line and column, and the fix.
+//! Every error names the key, the value, its line and column, and the fix;
+//! every independent error of a file is reported, not only the first.
 //!
 //! The number of combinations is computed from the axis lengths, with overflow
 //! checks and a row limit, before any axis is materialized.
@@ -13,7 +15,7 @@ use std::path::{Path, PathBuf};
 use crate::columns::{ColumnInfo, Group, MetricSpec, ModelDef, ParameterSpec};
 pub use crate::models::Model;
 pub use crate::output::Compression;
-pub use diagnostics::{GridError, LoadError};
+pub use diagnostics::{GridError, GridErrors, LoadError, MAX_SHOWN_ERRORS};
 
 /// Default row limit: refuse sweeps beyond ten billion rows unless overridden.
 pub const DEFAULT_MAX_ROWS: u64 = 10_000_000_000;
@@ -166,35 +168,38 @@ impl Default for Limits {
 }
 
 /// Parses and validates grid-file text. `stem` names the default output file.
-pub fn parse(text: &str, stem: &str, limits: Limits) -> Result<Grid, GridError> {
+///
+/// Every problem found is returned, in file order: validation goes on past
+/// an error wherever the next check does not depend on it. A TOML syntax
+/// error comes alone.
+pub fn parse(text: &str, stem: &str, limits: Limits) -> Result<Grid, GridErrors> {
     let src = Source { text };
-    let raw: RawGrid = toml::from_str(text).map_err(|e| {
-        let span = e.span().unwrap_or(0..0);
-        src.error(
-            &key_at(text, span.start),
-            span,
-            e.message().trim_end().to_owned(),
-            "see the grid format in the README",
-        )
-    })?;
-    validate(raw, &src, stem, limits)
+    let mut errors = Errors::default();
+    let raw = raw::read(&src, &mut errors)?;
+    match validate(raw, &src, stem, limits, &mut errors) {
+        Some(grid) if errors.is_empty() => Ok(grid),
+        _ => Err(GridErrors::new(errors.into_vec())),
+    }
 }
 
 /// Reads, parses and validates the grid file at `path`.
 pub fn load(path: &Path, limits: Limits) -> Result<Grid, LoadError> {
-    let invalid = |error: GridError| LoadError::Invalid {
+    let invalid = |errors: GridErrors| LoadError::Invalid {
         path: path.to_owned(),
-        error: Box::new(error),
+        errors,
     };
     let text = std::fs::read_to_string(path).map_err(|source| match source.kind() {
         // The file exists but is not text: an invalid grid, not a missing one.
-        std::io::ErrorKind::InvalidData => invalid(GridError {
-            key: String::new(),
-            line: 1,
-            column: 1,
-            message: format!("the file is not UTF-8 text ({source})"),
-            hint: "save the grid file as UTF-8".into(),
-        }),
+        std::io::ErrorKind::InvalidData => invalid(
+            GridError {
+                key: String::new(),
+                line: 1,
+                column: 1,
+                message: format!("the file is not UTF-8 text ({source})"),
+                hint: "save the grid file as UTF-8".into(),
+            }
+            .into(),
+        ),
         _ => LoadError::NotFound {
             path: path.to_owned(),
             source,
@@ -214,7 +219,6 @@ mod tests;
 mod validate;
 
 pub use axes::{MAX_AXIS_VALUES, linspace};
-use diagnostics::Source;
+use diagnostics::{Errors, Source};
 pub use diagnostics::{key_at, line_col};
-use raw::RawGrid;
 use validate::validate;

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use toml::Spanned;
 
 use super::axes::*;
-use super::diagnostics::Source;
+use super::diagnostics::{Errors, Source, closest, did_you_mean};
 use super::raw::*;
 use super::*;
 
@@ -15,84 +15,130 @@ pub(super) fn validate(
     src: &Source,
     stem: &str,
     limits: Limits,
-) -> Result<Grid, GridError> {
-    let model = match &raw.model {
-        None => Model::Mechanical,
-        Some(m) => Model::from_name(m.get_ref()).ok_or_else(|| {
-            let known: Vec<String> = Model::ALL
-                .iter()
-                .map(|m| format!("\"{}\" ({})", m.name(), m.def().summary))
-                .collect();
-            src.error(
-                "model",
-                m.span(),
-                format!("unknown model \"{}\"", m.get_ref()),
-                &format!("use model = {}", known.join(" or ")),
-            )
-        })?,
+    errors: &mut Errors,
+) -> Option<Grid> {
+    // Each table is checked even when another is wrong, so that one run
+    // reports them all; only what depends on a failed part is skipped.
+    let model = validate_model(&raw.model, src, errors);
+    let swept = model.and_then(|m| validate_parameters(m, raw.parameters, src, limits, errors));
+    let metrics = validate_metrics(raw.metrics, src, errors);
+    let output = validate_output(raw.output, src, stem, errors);
+    let trajectory = raw
+        .trajectory
+        .map(|t| validate_trajectory(t, swept.as_ref().map(|s| s.rows), limits, src, errors));
+    let (model, swept, metrics, (output, compression, row_group_rows)) =
+        (model?, swept?, metrics?, output?);
+    let trajectory = match trajectory {
+        None => None,
+        Some(t) => Some(t?),
     };
-    let def = model.def();
-    let specs = def.parameters;
-    let params = raw.parameters.ok_or_else(|| {
-        // "m, k and c (L, C and R for model = "electrical")".
-        let required = |m: Model| {
-            let names: Vec<&str> = m
-                .def()
-                .parameters
-                .iter()
-                .filter(|p| p.default.is_none())
-                .map(|p| p.name)
-                .collect();
-            match names.split_last() {
-                Some((last, [])) => last.to_string(),
-                Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
-                None => String::new(),
+    if !errors.is_empty() {
+        return None;
+    }
+    Some(Grid {
+        model,
+        axes: swept.axes,
+        fast_alias: swept.fast_alias,
+        groups: metrics.groups,
+        critical_tolerance: metrics.critical_tolerance,
+        horizon: metrics.horizon,
+        settling_threshold: metrics.settling_threshold,
+        rise_limits: metrics.rise_limits,
+        trajectory,
+        output,
+        compression,
+        row_group_rows,
+        rows: swept.rows,
+        source: src.text.to_owned(),
+    })
+}
+
+fn validate_model(raw: &Field<String>, src: &Source, errors: &mut Errors) -> Option<Model> {
+    match raw {
+        Field::Absent => Some(Model::Mechanical),
+        Field::Invalid => None,
+        Field::Given(m) => {
+            let model = Model::from_name(m.get_ref());
+            if model.is_none() {
+                let known: Vec<String> = Model::ALL
+                    .iter()
+                    .map(|m| format!("\"{}\" ({})", m.name(), m.def().summary))
+                    .collect();
+                let guess = closest(m.get_ref(), Model::ALL.iter().map(|m| m.name()));
+                errors.push(src.error(
+                    "model",
+                    m.span(),
+                    format!("unknown model \"{}\"", m.get_ref()),
+                    &format!(
+                        "{}use model = {}",
+                        did_you_mean(guess).replace('`', "\""),
+                        known.join(" or ")
+                    ),
+                ));
             }
-        };
-        let others: Vec<String> = Model::ALL[1..]
-            .iter()
-            .map(|&m| format!("{} for model = \"{}\"", required(m), m.name()))
-            .collect();
-        src.error(
-            "parameters",
-            0..0,
-            "the grid file has no [parameters] table".into(),
-            &format!(
-                "add [parameters] with {} ({}), as numbers, lists or ranges",
-                required(Model::ALL[0]),
-                others.join("; ")
-            ),
-        )
-    })?;
-    let params_span = params.span();
-    let params = params.into_inner();
-    for key in params.keys() {
-        let known = specs
-            .iter()
-            .any(|p| p.name == key.get_ref() || p.alias.is_some_and(|a| a.name == key.get_ref()));
-        if !known {
-            let names: Vec<_> = specs.iter().map(|p| p.name).collect();
-            return Err(src.error(
-                &format!("parameters.{}", key.get_ref()),
-                key.span(),
-                format!(
-                    "unknown parameter `{}` for the {} model",
-                    key.get_ref(),
-                    model.name()
-                ),
-                &format!(
-                    "the parameters are {} (keys are case-sensitive)",
-                    names.join(", ")
-                ),
-            ));
+            model
         }
     }
-    let find = |name: &str| {
-        params
-            .iter()
-            .find(|(k, _)| k.get_ref() == name)
-            .map(|(_, v)| v)
+}
+
+/// The validated parameters: every axis, in the model's row order.
+struct Swept {
+    axes: Vec<Vec<f64>>,
+    fast_alias: Option<Vec<f64>>,
+    rows: u64,
+}
+
+fn validate_parameters(
+    model: Model,
+    raw: Field<Vec<RawParameter>>,
+    src: &Source,
+    limits: Limits,
+    errors: &mut Errors,
+) -> Option<Swept> {
+    let def = model.def();
+    let specs = def.parameters;
+    let params = match raw {
+        Field::Given(p) => p,
+        Field::Invalid => return None,
+        Field::Absent => {
+            errors.push(no_parameters(src));
+            return None;
+        }
     };
+    let params_span = params.span();
+    let mut params = params.into_inner();
+    // Every key the model takes, aliases too, for the "did you mean" of an
+    // unknown one; a parameter an unknown key was taken for is not reported
+    // missing as well.
+    let known: Vec<&str> = specs
+        .iter()
+        .flat_map(|p| std::iter::once(p.name).chain(p.alias.map(|a| a.name)))
+        .collect();
+    let mut guessed = Vec::new();
+    for p in &mut params {
+        let key = p.key.get_ref();
+        if known.contains(&key.as_str()) {
+            // A value of the wrong type, reported here as its key is known.
+            if let Err(e) = &mut p.axis {
+                std::mem::take(e).into_iter().for_each(|e| errors.push(e));
+            }
+            continue;
+        }
+        let guess = closest(key, known.iter().copied());
+        guessed.extend(guess);
+        let names: Vec<_> = specs.iter().map(|p| p.name).collect();
+        errors.push(src.error(
+            &format!("parameters.{key}"),
+            p.key.span(),
+            format!("unknown parameter `{key}` for the {} model", model.name()),
+            &format!(
+                "{}the parameters are {} (keys are case-sensitive)",
+                did_you_mean(guess),
+                names.join(", ")
+            ),
+        ));
+    }
+    let find = |name: &str| params.iter().find(|p| p.key.get_ref() == name);
 
     // Which key gives each parameter: its own, or its alias (never both).
     let mut given = Vec::with_capacity(specs.len());
@@ -100,17 +146,23 @@ pub(super) fn validate(
         let own = find(spec.name);
         let alias = spec.alias.and_then(|a| find(a.name).map(|v| (a, v)));
         if let (Some(_), Some((a, v))) = (own, alias) {
-            return Err(src.error(
+            let span = match &v.axis {
+                Ok(axis) => axis.span(),
+                Err(_) => v.key.span(),
+            };
+            errors.push(src.error(
                 &format!("parameters.{}", a.name),
-                v.span(),
+                span,
                 format!(
                     "both `{}` ({}) and `{}` ({}) are given; they are the same parameter",
                     spec.name, spec.unit, a.name, a.unit
                 ),
                 &format!("keep one of `{}` and `{}`", spec.name, a.name),
             ));
+            given.push(None);
+            continue;
         }
-        given.push(match alias {
+        given.push(Some(match alias {
             Some((a, v)) => Given {
                 key: format!("parameters.{}", a.name),
                 name: a.name,
@@ -125,38 +177,70 @@ pub(super) fn validate(
                 raw: own,
                 alias: None,
             },
-        });
+        }));
     }
 
     // Lengths first, so the row count is checked before anything is allocated.
     let mut plans = Vec::with_capacity(specs.len());
     for (spec, g) in specs.iter().zip(&given) {
-        let plan = match g.raw {
-            Some(axis) => plan_axis(&g.key, axis, src)?,
+        let Some(g) = g else {
+            plans.push(None);
+            continue;
+        };
+        let plan = match g.raw.map(|p| &p.axis) {
+            Some(Ok(axis)) => errors.keep(plan_axis(&g.key, axis, src)),
+            // Its error is reported already.
+            Some(Err(_)) => None,
             None => match spec.default {
-                Some(v) => AxisPlan::Values(vec![v]),
+                Some(v) => Some(AxisPlan::Values(vec![v])),
                 None => {
-                    return Err(src.error(
-                        &g.key,
-                        params_span.clone(),
-                        format!("missing required parameter `{}` ({})", spec.name, spec.doc),
-                        &format!(
-                            "add `{} = <value in {}>` under [parameters]",
-                            spec.name, spec.unit
-                        ),
-                    ));
+                    let taken = |name| guessed.contains(&name);
+                    if !taken(spec.name) && !spec.alias.is_some_and(|a| taken(a.name)) {
+                        errors.push(src.error(
+                            &g.key,
+                            params_span.clone(),
+                            format!("missing required parameter `{}` ({})", spec.name, spec.doc),
+                            &format!(
+                                "add `{} = <value in {}>` under [parameters]",
+                                spec.name, spec.unit
+                            ),
+                        ));
+                    }
+                    None
                 }
             },
         };
-        plans.push((g.key.clone(), plan));
+        plans.push(plan.map(|p| (g.key.clone(), p)));
     }
-    let rows = count_rows(&plans, limits, src, &params_span)?;
+
+    if plans.iter().any(Option::is_none) {
+        // Some axis is wrong already: the row count cannot be known, but the
+        // values of the others are checked, as long as they are few enough
+        // that a grid with them would be accepted.
+        let partial = plans
+            .iter()
+            .flatten()
+            .try_fold(1u64, |n, (_, p)| n.checked_mul(p.len()));
+        if partial.is_some_and(|n| n <= limits.max_rows) {
+            for ((spec, g), plan) in specs.iter().zip(&given).zip(plans) {
+                if let (Some(g), Some((_, plan))) = (g, plan) {
+                    errors.keep(check_physical(spec, g, &plan.materialize(), src));
+                }
+            }
+        }
+        return None;
+    }
+    let plans: Vec<(String, AxisPlan)> = plans.into_iter().flatten().collect();
+    let given: Vec<Given> = given.into_iter().flatten().collect();
+    // Past the limit nothing is materialized, so nothing more is checked.
+    let rows = errors.keep(count_rows(&plans, limits, src, &params_span))?;
 
     let mut axes = Vec::with_capacity(specs.len());
     let mut fast_alias = None;
+    let mut physical = true;
     for ((spec, g), (_, plan)) in specs.iter().zip(&given).zip(plans) {
         let values = plan.materialize();
-        check_physical(spec, g, &values, src)?;
+        physical &= errors.keep(check_physical(spec, g, &values, src)).is_some();
         match g.alias {
             Some(factor) => {
                 axes.push(values.iter().map(|&x| x * factor).collect());
@@ -165,34 +249,56 @@ pub(super) fn validate(
             None => axes.push(values),
         }
     }
+    if !physical {
+        return None;
+    }
     if let Err(p) = (def.check_axes)(&axes) {
         let g = &given[p.parameter];
-        let span = g.raw.map_or(params_span.clone(), |v| v.span());
-        return Err(src.error(&g.key, span, p.message, &p.hint));
+        let span = match g.raw.map(|p| &p.axis) {
+            Some(Ok(v)) => v.span(),
+            _ => params_span.clone(),
+        };
+        errors.push(src.error(&g.key, span, p.message, &p.hint));
+        return None;
     }
-
-    let metrics = validate_metrics(raw.metrics, src)?;
-    let (output, compression, row_group_rows) = validate_output(raw.output, src, stem)?;
-    let trajectory = raw
-        .trajectory
-        .map(|t| validate_trajectory(t, rows, limits, src))
-        .transpose()?;
-    Ok(Grid {
-        model,
+    Some(Swept {
         axes,
         fast_alias,
-        groups: metrics.groups,
-        critical_tolerance: metrics.critical_tolerance,
-        horizon: metrics.horizon,
-        settling_threshold: metrics.settling_threshold,
-        rise_limits: metrics.rise_limits,
-        trajectory,
-        output,
-        compression,
-        row_group_rows,
         rows,
-        source: src.text.to_owned(),
     })
+}
+
+/// The error of a grid file without `[parameters]`, naming what each model needs.
+fn no_parameters(src: &Source) -> GridError {
+    // "m, k and c (L, C and R for model = "electrical")".
+    let required = |m: Model| {
+        let names: Vec<&str> = m
+            .def()
+            .parameters
+            .iter()
+            .filter(|p| p.default.is_none())
+            .map(|p| p.name)
+            .collect();
+        match names.split_last() {
+            Some((last, [])) => last.to_string(),
+            Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+            None => String::new(),
+        }
+    };
+    let others: Vec<String> = Model::ALL[1..]
+        .iter()
+        .map(|&m| format!("{} for model = \"{}\"", required(m), m.name()))
+        .collect();
+    src.error(
+        "parameters",
+        0..0,
+        "the grid file has no [parameters] table".into(),
+        &format!(
+            "add [parameters] with {} ({}), as numbers, lists or ranges",
+            required(Model::ALL[0]),
+            others.join("; ")
+        ),
+    )
 }
 
 /// How the grid file gives one parameter: under its own key or its alias's.
@@ -202,8 +308,8 @@ struct Given<'a> {
     /// The key's name and unit.
     name: &'static str,
     unit: &'static str,
-    /// The value as written, if any.
-    raw: Option<&'a Spanned<RawAxis>>,
+    /// The key and value as written, if any.
+    raw: Option<&'a RawParameter>,
     /// The alias's factor to the parameter's unit, when given as the alias.
     alias: Option<f64>,
 }
@@ -222,10 +328,12 @@ fn check_physical(
     };
     let x = values[bad];
     // Point at the offending list element when there is one, else at the value.
-    let span = match g.raw.map(|r| (r.get_ref(), r.span())) {
-        Some((RawAxis::List(items), _)) => items[bad].span(),
-        Some((_, s)) => s,
-        None => 0..0,
+    let span = match g.raw.map(|p| &p.axis) {
+        Some(Ok(axis)) => match axis.get_ref() {
+            RawAxis::List(items) => items[bad].span(),
+            _ => axis.span(),
+        },
+        _ => 0..0,
     };
     let rule = rule.text();
     Err(src.error(
@@ -273,38 +381,39 @@ pub(super) fn bounded(
 }
 
 pub(super) fn validate_metrics(
-    raw: Option<Spanned<RawMetrics>>,
+    raw: Option<RawMetrics>,
     src: &Source,
-) -> Result<Metrics, GridError> {
-    let default_groups = vec![Group::System, Group::Response];
-    let Some(raw) = raw.map(Spanned::into_inner) else {
-        return Ok(Metrics {
-            groups: default_groups,
-            critical_tolerance: DEFAULT_CRITICAL_TOLERANCE,
-            horizon: DEFAULT_HORIZON,
-            settling_threshold: DEFAULT_SETTLING_THRESHOLD,
-            rise_limits: DEFAULT_RISE_LIMITS,
-        });
-    };
+    errors: &mut Errors,
+) -> Option<Metrics> {
+    let raw = raw.unwrap_or_default();
     let groups = match raw.groups {
-        None => default_groups,
+        None => Some(vec![Group::System, Group::Response]),
         Some(list) => {
             let list_span = list.span();
             let mut groups = Vec::new();
+            let mut known = true;
             for g in list.into_inner() {
-                let group = Group::from_name(g.get_ref()).ok_or_else(|| {
-                    let names: Vec<_> = Group::ALL.iter().map(|g| g.name()).collect();
-                    src.error(
-                        "metrics.groups",
-                        g.span(),
-                        format!("unknown metric group \"{}\"", g.get_ref()),
-                        &format!("the groups are {}", names.join(", ")),
-                    )
-                })?;
-                groups.push(group);
+                match Group::from_name(g.get_ref()) {
+                    Some(group) => groups.push(group),
+                    None => {
+                        known = false;
+                        let names: Vec<_> = Group::ALL.iter().map(|g| g.name()).collect();
+                        let guess = closest(g.get_ref(), names.iter().copied());
+                        errors.push(src.error(
+                            "metrics.groups",
+                            g.span(),
+                            format!("unknown metric group \"{}\"", g.get_ref()),
+                            &format!(
+                                "{}the groups are {}",
+                                did_you_mean(guess).replace('`', "\""),
+                                names.join(", ")
+                            ),
+                        ));
+                    }
+                }
             }
-            if groups.is_empty() {
-                return Err(src.error(
+            if known && groups.is_empty() {
+                errors.push(src.error(
                     "metrics.groups",
                     list_span,
                     "no metric group selected".into(),
@@ -313,184 +422,204 @@ pub(super) fn validate_metrics(
             }
             groups.sort();
             groups.dedup();
-            groups
+            (known && !groups.is_empty()).then_some(groups)
         }
     };
     let key = "metrics.critical_tolerance";
-    let critical_tolerance = bounded(
+    let critical_tolerance = errors.keep(bounded(
         key,
         raw.critical_tolerance,
         DEFAULT_CRITICAL_TOLERANCE,
         |x| (0.0..1.0).contains(&x),
         "in [0, 1)",
         src,
-    )?;
-    let horizon = bounded(
+    ));
+    let horizon = errors.keep(bounded(
         "metrics.horizon",
         raw.horizon,
         DEFAULT_HORIZON,
         |x| x > 0.0,
         "> 0 (seconds)",
         src,
-    )?;
+    ));
     let key = "metrics.settling_threshold";
-    let settling_threshold = bounded(
+    let settling_threshold = errors.keep(bounded(
         key,
         raw.settling_threshold,
         DEFAULT_SETTLING_THRESHOLD,
         |x| x > 0.0 && x < 1.0,
         "in (0, 1)",
         src,
-    )?;
+    ));
     let rise_limits = match raw.rise_limits {
-        None => DEFAULT_RISE_LIMITS,
+        None => Some(DEFAULT_RISE_LIMITS),
         Some(list) => {
             let span = list.span();
-            let values = list
+            let values: Vec<Option<f64>> = list
                 .get_ref()
                 .iter()
-                .map(|v| finite("metrics.rise_limits", v, "a rise limit", src))
-                .collect::<Result<Vec<_>, _>>()?;
-            match values[..] {
-                [lo, hi] if (0.0..hi).contains(&lo) && hi <= 1.0 => (lo, hi),
-                _ => {
-                    return Err(src.error(
+                .map(|v| errors.keep(finite("metrics.rise_limits", v, "a rise limit", src)))
+                .collect();
+            let values: Option<Vec<f64>> = values.into_iter().collect();
+            match values.as_deref() {
+                None => None,
+                Some(&[lo, hi]) if (0.0..hi).contains(&lo) && hi <= 1.0 => Some((lo, hi)),
+                Some(values) => {
+                    errors.push(src.error(
                         "metrics.rise_limits",
                         span,
                         format!("rise_limits is {values:?}, but it must be two fractions 0 <= low < high <= 1"),
                         "write rise_limits = [0.1, 0.9]",
                     ));
+                    None
                 }
             }
         }
     };
-    Ok(Metrics {
-        groups,
-        critical_tolerance,
-        horizon,
-        settling_threshold,
-        rise_limits,
+    Some(Metrics {
+        groups: groups?,
+        critical_tolerance: critical_tolerance?,
+        horizon: horizon?,
+        settling_threshold: settling_threshold?,
+        rise_limits: rise_limits?,
     })
 }
 
+/// The `[trajectory]` table; `rows`, the metrics table's row count, when
+/// the parameters are valid (else the trajectory's own count is not checked).
 pub(super) fn validate_trajectory(
     raw: Spanned<RawTrajectory>,
-    rows: u64,
+    rows: Option<u64>,
     limits: Limits,
     src: &Source,
-) -> Result<Trajectory, GridError> {
+    errors: &mut Errors,
+) -> Option<Trajectory> {
     let span = raw.span();
     let raw = raw.into_inner();
-    let t = raw.t.ok_or_else(|| {
-        src.error(
-            "trajectory.t",
-            span.clone(),
-            "the [trajectory] table has no sample times `t`".into(),
-            "add t = { start = 0.0, stop = 10.0, num = 1001 }",
-        )
-    })?;
-    let plan = plan_axis("trajectory.t", &t, src)?;
-    let traj_rows = rows.checked_mul(plan.len()).filter(|&n| n <= limits.max_rows).ok_or_else(|| {
-        src.error(
-            "trajectory.t",
-            t.span(),
-            format!(
-                "the trajectory table would have {rows} combinations × {} times, above the limit of {}",
-                plan.len(),
-                limits.max_rows
-            ),
-            "sample fewer times or sweep fewer combinations, or pass --max-rows",
-        )
-    })?;
-    let values = plan.materialize();
-    if let Some(bad) = values.iter().find(|&&x| x < 0.0) {
-        return Err(src.error(
-            "trajectory.t",
-            t.span(),
-            format!("sample time {bad} is negative"),
-            "sample times start at t = 0 (the initial conditions)",
-        ));
-    }
     let output = match raw.output {
         Some(p) if p.get_ref().is_empty() => {
-            return Err(src.error(
+            errors.push(src.error(
                 "trajectory.output",
                 p.span(),
                 "the trajectory output path is empty".into(),
                 "name a file, or remove the key for the default",
             ));
+            None
         }
-        Some(p) => Some(PathBuf::from(p.into_inner())),
-        None => None,
+        Some(p) => Some(Some(PathBuf::from(p.into_inner()))),
+        None => Some(None),
     };
-    Ok(Trajectory {
+    let t = match raw.t {
+        Field::Given(t) => t,
+        Field::Invalid => return None,
+        Field::Absent => {
+            errors.push(src.error(
+                "trajectory.t",
+                span,
+                "the [trajectory] table has no sample times `t`".into(),
+                "add t = { start = 0.0, stop = 10.0, num = 1001 }",
+            ));
+            return None;
+        }
+    };
+    let plan = errors.keep(plan_axis("trajectory.t", &t, src))?;
+    let traj_rows = match rows {
+        None => None,
+        Some(rows) => {
+            let n = rows
+                .checked_mul(plan.len())
+                .filter(|&n| n <= limits.max_rows);
+            if n.is_none() {
+                errors.push(src.error(
+                    "trajectory.t",
+                    t.span(),
+                    format!(
+                        "the trajectory table would have {rows} combinations × {} times, above the limit of {}",
+                        plan.len(),
+                        limits.max_rows
+                    ),
+                    "sample fewer times or sweep fewer combinations, or pass --max-rows",
+                ));
+                return None;
+            }
+            n
+        }
+    };
+    let values = plan.materialize();
+    if let Some(bad) = values.iter().find(|&&x| x < 0.0) {
+        errors.push(src.error(
+            "trajectory.t",
+            t.span(),
+            format!("sample time {bad} is negative"),
+            "sample times start at t = 0 (the initial conditions)",
+        ));
+        return None;
+    }
+    Some(Trajectory {
         t: values,
-        output,
-        rows: traj_rows,
+        output: output?,
+        rows: traj_rows?,
     })
 }
 
 pub(super) fn validate_output(
-    raw: Option<Spanned<RawOutput>>,
+    raw: Option<RawOutput>,
     src: &Source,
     stem: &str,
-) -> Result<(PathBuf, Compression, usize), GridError> {
-    let default_path = PathBuf::from(format!("{stem}.parquet"));
-    let Some(raw) = raw else {
-        return Ok((default_path, Compression::Zstd, DEFAULT_ROW_GROUP_ROWS));
-    };
-    let outer = raw.span();
-    let raw = raw.into_inner().0;
+    errors: &mut Errors,
+) -> Option<(PathBuf, Compression, usize)> {
+    let raw = raw.unwrap_or_default();
     let path = match raw.path {
-        None => default_path,
-        Some(p) => {
-            let span = if p.span().is_empty() {
-                outer.clone()
-            } else {
-                p.span()
-            };
-            if p.get_ref().is_empty() {
-                return Err(src.error(
-                    "output",
-                    span,
-                    "the output path is empty".into(),
-                    "name a file such as \"sweep.parquet\", or remove the key for the default",
-                ));
-            }
-            PathBuf::from(p.into_inner())
+        None => Some(PathBuf::from(format!("{stem}.parquet"))),
+        Some(p) if p.get_ref().is_empty() => {
+            errors.push(src.error(
+                "output",
+                p.span(),
+                "the output path is empty".into(),
+                "name a file such as \"sweep.parquet\", or remove the key for the default",
+            ));
+            None
         }
+        Some(p) => Some(PathBuf::from(p.into_inner())),
     };
     let compression = match raw.compression {
-        None => Compression::Zstd,
+        None => Some(Compression::Zstd),
         Some(c) => match c.get_ref().as_str() {
-            "zstd" => Compression::Zstd,
-            "snappy" => Compression::Snappy,
-            "lz4" => Compression::Lz4,
-            "none" => Compression::None,
+            "zstd" => Some(Compression::Zstd),
+            "snappy" => Some(Compression::Snappy),
+            "lz4" => Some(Compression::Lz4),
+            "none" => Some(Compression::None),
             other => {
-                return Err(src.error(
+                let guess = closest(other, ["zstd", "snappy", "lz4", "none"]);
+                errors.push(src.error(
                     "output.compression",
                     c.span(),
                     format!("unknown compression \"{other}\""),
-                    "use \"zstd\", \"snappy\", \"lz4\" or \"none\"",
+                    &format!(
+                        "{}use \"zstd\", \"snappy\", \"lz4\" or \"none\"",
+                        did_you_mean(guess).replace('`', "\"")
+                    ),
                 ));
+                None
             }
         },
     };
     let row_group_rows = match raw.row_group_rows {
-        None => DEFAULT_ROW_GROUP_ROWS,
+        None => Some(DEFAULT_ROW_GROUP_ROWS),
         Some(r) => {
             let n = *r.get_ref();
-            if !(1..=(1 << 26)).contains(&n) {
-                return Err(src.error(
+            if (1..=(1 << 26)).contains(&n) {
+                Some(n as usize)
+            } else {
+                errors.push(src.error(
                     "output.row_group_rows",
                     r.span(),
                     format!("row_group_rows is {n}, outside 1..=67108864"),
                     "use a power of two near 1048576 (the default)",
                 ));
+                None
             }
-            n as usize
         }
     };
-    Ok((path, compression, row_group_rows))
+    Some((path?, compression?, row_group_rows?))
 }
