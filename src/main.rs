@@ -22,7 +22,7 @@ struct Cli {
     #[arg(short, long)]
     output: Option<PathBuf>,
     /// Worker threads (default: one per core).
-    #[arg(long)]
+    #[arg(long, value_parser = threads)]
     threads: Option<usize>,
     /// Replace an existing output, once the new one is complete.
     #[arg(long)]
@@ -35,7 +35,7 @@ struct Cli {
     #[arg(long)]
     buffered_io: bool,
     /// Refuse grids with more combinations than this.
-    #[arg(long, default_value_t = grid::DEFAULT_MAX_ROWS)]
+    #[arg(long, default_value_t = grid::DEFAULT_MAX_ROWS, value_parser = max_rows)]
     max_rows: u64,
 }
 
@@ -164,5 +164,28 @@ fn keep_freed_memory() {
         if libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20) == 1 {
             libc::mallopt(libc::M_TRIM_THRESHOLD, 512 << 20);
         }
+    }
+}
+
+/// `--threads`: 0 workers could not run the sweep, so it is a usage error
+/// (64) before anything starts.
+fn threads(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => Err("must be 1 or more; leave --threads out for one worker per core".into()),
+        Ok(n) => Ok(n),
+        Err(e) => Err(format!("{e}; give a whole number of threads")),
+    }
+}
+
+/// `--max-rows`: a limit of 0 would refuse every grid, so it is a usage
+/// error (64), not an invalid grid.
+fn max_rows(s: &str) -> Result<u64, String> {
+    match s.parse::<u64>() {
+        Ok(0) => Err(format!(
+            "must be 1 or more (the default is {})",
+            grid::DEFAULT_MAX_ROWS
+        )),
+        Ok(n) => Ok(n),
+        Err(e) => Err(format!("{e}; give a whole number of rows")),
     }
 }

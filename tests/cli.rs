@@ -310,3 +310,127 @@ fn a_grid_file_that_is_not_text_is_65_and_a_directory_66() {
         .stderr(predicate::str::contains("UTF-8"));
     msd().arg(dir.path()).arg("--dry-run").assert().code(66);
 }
+
+/// The stderr of a grid run that must fail with `code`.
+fn failing(text: &str, args: &[&str], code: i32) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = write(dir.path(), "g.toml", text);
+    let out = msd()
+        .current_dir(dir.path())
+        .arg(&grid)
+        .args(args)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(code), "{stderr}");
+    // Nothing was written.
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "{stderr}"
+    );
+    stderr
+}
+
+#[test]
+fn every_error_of_a_grid_is_reported_at_once_in_its_own_words() {
+    let stderr = failing(
+        "[parameters]\nm = 1\nK = 1\nc = [[0.5]]\nwf = { start = 0, stop = 1, num = 5.5 }\n\
+         [metrics]\nhorizon = -1\ngroups = [\"system\", \"modal\"]\n[output]\ncompression = \"gzip\"\n",
+        &["--dry-run"],
+        65,
+    );
+    let expected = [
+        "invalid grid file ",
+        "\n  line 3, column 1: key `parameters.K`: unknown parameter `K` for the mechanical model\n    help: did you mean `k`? ",
+        "\n  line 4, column 6: key `parameters.c`: the list of `c` must hold numbers, but element 1 is the list [0.5]\n",
+        "\n  line 5, column 35: key `parameters.wf.num`: `num` must be a whole number of values, got 5.5\n",
+        "\n  line 7, column 11: key `metrics.horizon`: horizon is -1",
+        "\n  line 8, column 21: key `metrics.groups`: unknown metric group \"modal\"",
+        "\n  line 10, column 15: key `output.compression`: unknown compression \"gzip\"",
+    ];
+    let mut at = 0;
+    for part in expected {
+        let found = stderr[at..].find(part);
+        assert!(found.is_some(), "{part:?} not in order in\n{stderr}");
+        at += found.unwrap() + part.len();
+    }
+    for leak in ["invalid type", "expected", "i64", "f64", "sequence"] {
+        assert!(!stderr.contains(leak), "{leak:?} in\n{stderr}");
+    }
+    // `k` was taken for `K`: it is not reported missing as well.
+    assert!(!stderr.contains("missing"), "{stderr}");
+}
+
+#[test]
+fn more_than_twenty_grid_errors_are_counted_not_shown() {
+    let mut text = String::from("[parameters]\nm = 1\nk = 1\nc = 0\n");
+    for i in 0..23 {
+        text.push_str(&format!("extra{i} = 1\n"));
+    }
+    let stderr = failing(&text, &[], 65);
+    assert_eq!(stderr.matches("unknown parameter").count(), 20, "{stderr}");
+    assert!(
+        stderr
+            .trim_end()
+            .ends_with("… and 3 more errors, not shown"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn an_output_string_with_an_output_table_says_they_clash() {
+    let stderr = failing(
+        "output = \"x.parquet\"\n[parameters]\nm = 1\nk = 1\nc = 0\n[output]\ncompression = \"lz4\"\n",
+        &[],
+        65,
+    );
+    assert!(
+        stderr.contains("line 6, column 1: key `output`: the top-level `output = \"x.parquet\"` (line 1) and the [output] table clash"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("[output] path = \"x.parquet\""), "{stderr}");
+    assert!(!stderr.contains("duplicate key"), "{stderr}");
+}
+
+#[test]
+fn zero_threads_or_zero_max_rows_is_a_usage_error() {
+    for (flag, says) in [
+        ("--threads", "leave --threads out for one worker per core"),
+        (
+            "--max-rows",
+            "must be 1 or more (the default is 10000000000)",
+        ),
+    ] {
+        let stderr = failing(GOOD, &[flag, "0"], 64);
+        assert!(
+            stderr.contains(&format!("invalid value '0' for '{flag}")) && stderr.contains(says),
+            "{stderr}"
+        );
+    }
+    // 1 is the least of each.
+    let dir = tempfile::tempdir().unwrap();
+    let grid = write(dir.path(), "g.toml", GOOD);
+    msd()
+        .current_dir(dir.path())
+        .arg(&grid)
+        .args(["--threads", "1", "--max-rows", "42"])
+        .assert()
+        .success();
+}
+
+#[test]
+fn a_num_range_from_high_to_low_sweeps_descending() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = write(
+        dir.path(),
+        "g.toml",
+        "[parameters]\nm = 1\nk = 1\nc = 0\nwf = { start = 2.0, stop = 0.0, num = 5 }\n",
+    );
+    msd()
+        .arg(&grid)
+        .arg("--dry-run")
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("rows: 5"));
+}

@@ -162,7 +162,7 @@ fn output_clash(src: &Source, at: usize) -> Option<GridError> {
         if l.starts_with('[') {
             top_level = false;
             let name = l.trim_start_matches('[').trim_end_matches(']').trim();
-            if !l.starts_with("[[") && name.trim_matches('"') == "output" {
+            if !l.starts_with("[[") && l.ends_with(']') && name.trim_matches('"') == "output" {
                 header.get_or_insert(offset..offset + line.trim_end().len());
             }
         } else if top_level
