@@ -187,7 +187,7 @@ fn output_clash(src: &Source, at: usize) -> Option<GridError> {
     }
     Some(src.error(
         "output",
-        header.clone(),
+        header,
         format!(
             "the top-level `output = {value}` (line {}) and the [output] table clash: the file may name `output` only once",
             line(&key_span)
@@ -486,7 +486,7 @@ impl<'s> Reader<'s, '_> {
         let list_example = format!("{name} = [0.5, 1.0]");
         let axis = match v.get_ref() {
             DeValue::Integer(_) | DeValue::Float(_) => self
-                .number(key, v, "")
+                .number(key, v, &format!("{name} = 0.5"))
                 .map(|x| RawAxis::Number(x.into_inner())),
             DeValue::Array(_) => {
                 let holds = format!("the list of `{name}`");
