@@ -149,6 +149,8 @@ fn wf_and_f_hz_together_are_refused_naming_both() {
         Limits::default(),
     )
     .unwrap_err();
+    assert_eq!(e.errors().len(), 1, "{e}");
+    let e = e.first();
     assert_eq!(
         (e.key.as_str(), e.line, e.column),
         ("parameters.f_hz", 6, 8)
@@ -165,6 +167,8 @@ fn wf_and_f_hz_together_are_refused_naming_both() {
         Limits::default(),
     )
     .unwrap_err();
+    assert_eq!(e.errors().len(), 1, "{e}");
+    let e = e.first();
     assert_eq!(
         (e.key.as_str(), e.line, e.column),
         ("parameters.f_hz", 5, 14)
