@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 pub use crate::grid::{GridError, LoadError};
+use crate::output::{SinkError, plain_io};
 
 /// Exit codes of the command (SPEC §4, after BSD `sysexits.h`).
 pub mod exit {
@@ -52,7 +53,7 @@ pub enum Error {
     )]
     OutputClash(PathBuf),
     /// The output file cannot be created.
-    #[error("cannot create output in {}: {source}", .path.display())]
+    #[error("cannot create output in {}: {}", .path.display(), plain_io(.source))]
     CannotCreate {
         /// The output path.
         path: PathBuf,
@@ -60,12 +61,13 @@ pub enum Error {
         source: std::io::Error,
     },
     /// Writing failed part-way; nothing was left under the final name.
-    #[error("error while writing {}: {message}", .path.display())]
+    #[error("error while writing {}: {source}", .path.display())]
     Write {
         /// The output path.
         path: PathBuf,
         /// What failed.
-        message: String,
+        #[source]
+        source: SinkError,
     },
 }
 
@@ -91,5 +93,65 @@ impl Error {
             Error::OutputExists(_) | Error::CannotCreate { .. } => exit::CANT_CREATE,
             Error::Write { .. } => exit::IO_ERR,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use arrow_schema::{DataType, Field, Schema};
+    use parquet::file::properties::WriterProperties;
+
+    use super::*;
+    use crate::output::parquet::file::ChunkFileWriter;
+
+    /// The first `io::Error` in `e`'s chain of sources.
+    fn io_source<'a>(e: &'a (dyn std::error::Error + 'static)) -> Option<&'a std::io::Error> {
+        let mut next = e.source();
+        while let Some(s) = next {
+            if let Some(io) = s.downcast_ref::<std::io::Error>() {
+                return Some(io);
+            }
+            next = s.source();
+        }
+        None
+    }
+
+    #[test]
+    fn a_full_disk_says_so_plainly_and_keeps_the_io_error_as_source() {
+        // /dev/full fails every write with ENOSPC; the parquet crate returns
+        // it as `ParquetError::External`.
+        let Ok(mut full) = std::fs::File::options().write(true).open("/dev/full") else {
+            return;
+        };
+        let schema = Arc::new(Schema::new(vec![Field::new("x", DataType::Float64, false)]));
+        let writer = ChunkFileWriter::new(&mut full, &schema, WriterProperties::default()).unwrap();
+        let failed = writer.finish().expect_err("/dev/full is full");
+        let e = Error::Write {
+            path: PathBuf::from("out/sweep.parquet"),
+            source: SinkError::from(failed),
+        };
+        assert_eq!(
+            e.to_string(),
+            "error while writing out/sweep.parquet: no space left on device"
+        );
+        assert_eq!(e.exit_code(), exit::IO_ERR);
+        let io = io_source(&e).expect("an io::Error in the chain of sources");
+        assert_eq!(io.kind(), std::io::ErrorKind::StorageFull);
+        assert_eq!(io.raw_os_error(), Some(libc::ENOSPC));
+    }
+
+    #[test]
+    fn a_read_only_file_system_says_so_plainly() {
+        let e = Error::CannotCreate {
+            path: PathBuf::from("out/sweep.parquet"),
+            source: std::io::Error::from_raw_os_error(libc::EROFS),
+        };
+        assert_eq!(
+            e.to_string(),
+            "cannot create output in out/sweep.parquet: read-only file system"
+        );
+        assert!(io_source(&e).is_some());
     }
 }

@@ -158,9 +158,9 @@ fn sink_error(path: &Path, e: output::SinkError) -> Error {
             path: path.to_owned(),
             source,
         },
-        output::SinkError::Write(message) => Error::Write {
+        source => Error::Write {
             path: path.to_owned(),
-            message,
+            source,
         },
     }
 }

@@ -339,8 +339,22 @@ fn assert_names_path(out: &Output, path: &Path, what: &[&str]) {
     );
 }
 
-const NO_SPACE: [&str; 2] = ["No space left on device", "os error 28"];
-const READ_ONLY: [&str; 2] = ["Read-only file system", "os error 30"];
+/// A full disk's message: the path, then plainly what is wrong (not the
+/// parquet crate's `External: No space left on device (os error 28)`).
+fn no_space(path: &Path) -> String {
+    format!(
+        "msd-sweep: error: error while writing {}: no space left on device\n",
+        path.display()
+    )
+}
+
+/// A read-only file system's message, as plainly.
+fn read_only(path: &Path) -> String {
+    format!(
+        "msd-sweep: error: cannot create output in {}: read-only file system\n",
+        path.display()
+    )
+}
 
 #[test]
 fn full_disk_exits_74_and_removes_the_temp_file() {
@@ -352,7 +366,7 @@ fn full_disk_exits_74_and_removes_the_temp_file() {
     let out = disk.path().join("out.parquet");
     let result = run(&grid, &out, &[]);
     assert_eq!(result.status.code(), Some(74), "{}", stderr(&result));
-    assert_names_path(&result, &out, &NO_SPACE);
+    assert_names_path(&result, &out, &[&no_space(&out)]);
     assert_eq!(
         entries(disk.path()),
         Vec::<String>::new(),
@@ -375,7 +389,7 @@ fn full_disk_during_overwrite_keeps_the_previous_result() {
 
     let result = run(&medium, &out, &["--overwrite"]);
     assert_eq!(result.status.code(), Some(74), "{}", stderr(&result));
-    assert_names_path(&result, &out, &NO_SPACE);
+    assert_names_path(&result, &out, &[&no_space(&out)]);
     assert_eq!(entries(disk.path()), ["out.parquet"]);
     let after = std::fs::read(&out).unwrap();
     assert!(after == before, "the previous result changed");
@@ -393,7 +407,7 @@ fn read_only_directory_exits_73_and_creates_nothing() {
     let out = disk.path().join("out.parquet");
     let result = run(&grid, &out, &[]);
     assert_eq!(result.status.code(), Some(73), "{}", stderr(&result));
-    assert_names_path(&result, &out, &READ_ONLY);
+    assert_names_path(&result, &out, &[&read_only(&out)]);
     assert_eq!(entries(disk.path()), Vec::<String>::new());
 }
 
@@ -412,7 +426,7 @@ fn read_only_directory_with_overwrite_exits_73_and_keeps_the_file() {
 
     let result = run(&grid, &out, &["--overwrite"]);
     assert_eq!(result.status.code(), Some(73), "{}", stderr(&result));
-    assert_names_path(&result, &out, &READ_ONLY);
+    assert_names_path(&result, &out, &[&read_only(&out)]);
     assert_eq!(entries(disk.path()), ["out.parquet"]);
     assert!(std::fs::read(&out).unwrap() == before, "the file changed");
 }

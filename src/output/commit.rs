@@ -8,7 +8,6 @@ use std::path::{Path, PathBuf};
 
 use super::SinkError;
 use super::direct::OutputFile;
-use super::write_err;
 
 /// A hidden temporary file beside its target, removed when dropped unless
 /// [`TempFile::commit`] renamed it into place.
@@ -49,17 +48,15 @@ impl TempFile {
     /// fsyncs the directory, so the target is either the old file or the new
     /// complete one, before and after a crash.
     pub fn commit(mut self, file: File) -> Result<PathBuf, SinkError> {
-        file.sync_all().map_err(write_err)?;
+        file.sync_all()?;
         drop(file);
-        std::fs::rename(&self.path, &self.target).map_err(write_err)?;
+        std::fs::rename(&self.path, &self.target)?;
         self.armed = false;
         let dir = match self.target.parent() {
             Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
             _ => PathBuf::from("."),
         };
-        File::open(&dir)
-            .and_then(|d| d.sync_all())
-            .map_err(write_err)?;
+        File::open(&dir).and_then(|d| d.sync_all())?;
         Ok(self.target.clone())
     }
 }

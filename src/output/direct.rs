@@ -26,6 +26,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, mpsc};
 use std::thread::JoinHandle;
 
+use super::copy_io_error;
+
 /// Alignment of buffer addresses, file offsets and write lengths.
 pub const ALIGN: usize = 4096;
 
@@ -92,8 +94,8 @@ pub struct OutputFile {
     /// Buffers neither being filled nor with the writer thread (all
     /// [`BUFFERS`] are allocated up front).
     spare: Vec<AlignedBuf>,
-    /// The first write error (kind and message), if any.
-    failed: Option<(io::ErrorKind, String)>,
+    /// The first write error, if any.
+    failed: Option<io::Error>,
     /// Buffers with the writer thread.
     in_flight: usize,
     jobs: Option<mpsc::SyncSender<Job>>,
@@ -239,7 +241,7 @@ impl OutputFile {
     /// Records `e` as the file's first error (kept if there already is one),
     /// and returns it.
     fn fail(&mut self, e: io::Error) -> io::Error {
-        self.failed.get_or_insert_with(|| (e.kind(), e.to_string()));
+        self.failed.get_or_insert_with(|| copy_io_error(&e));
         e
     }
 
@@ -256,7 +258,7 @@ impl OutputFile {
     /// failed write is never finished.
     fn check(&self) -> io::Result<()> {
         match &self.failed {
-            Some((kind, message)) => Err(io::Error::new(*kind, message.clone())),
+            Some(e) => Err(copy_io_error(e)),
             None => Ok(()),
         }
     }

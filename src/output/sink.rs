@@ -20,7 +20,6 @@ use super::parquet::encode::EncodedChunk;
 use super::parquet::file::{self, ChunkFileWriter};
 use super::parquet::pages::FloatPage;
 pub use super::row_groups::{PageEncoder, RowGroups};
-use super::write_err;
 
 /// What the consumer sends the file thread.
 enum ToFile {
@@ -44,24 +43,25 @@ impl FileThread {
     fn spawn(mut out: OutputFile, schema: SchemaRef, props: WriterProperties) -> Self {
         let (sender, receiver) = mpsc::sync_channel::<ToFile>(0);
         let handle = std::thread::spawn(move || {
-            let mut writer = ChunkFileWriter::new(&mut out, &schema, props).map_err(write_err)?;
+            let mut writer = ChunkFileWriter::new(&mut out, &schema, props)?;
             for message in receiver {
                 match message {
                     ToFile::Group(group) => {
-                        writer.append_row_group(group).map_err(write_err)?;
+                        writer.append_row_group(group)?;
                         // Write back as we go, so the fsync before the rename
                         // finds little left to do; this thread is the only
                         // one that waits.
-                        writer.flush().map_err(write_err)?;
-                        writer.inner_mut().write_back().map_err(write_err)?;
+                        writer.flush()?;
+                        writer.inner_mut().write_back()?;
                     }
                     ToFile::Finish => {
-                        writer.finish().map_err(write_err)?;
+                        writer.finish()?;
                         return Ok(out);
                     }
                 }
             }
-            Err(write_err("the file was not finished"))
+            // The sink dropped its end unfinished: no footer.
+            Err(SinkError::WriterStopped)
         });
         FileThread {
             sender: Some(sender),
@@ -73,10 +73,7 @@ impl FileThread {
     fn send(&mut self, message: ToFile) -> Result<(), SinkError> {
         let sender = self.sender.as_ref().expect("open until close");
         if sender.send(message).is_err() {
-            return Err(self
-                .join()
-                .err()
-                .unwrap_or_else(|| write_err("the file writer stopped")));
+            return Err(self.join().err().unwrap_or(SinkError::WriterStopped));
         }
         Ok(())
     }
@@ -85,8 +82,8 @@ impl FileThread {
         self.sender = None;
         match self.handle.take().map(|h| h.join()) {
             Some(Ok(result)) => result,
-            Some(Err(_)) => Err(write_err("the file writer thread panicked")),
-            None => Err(write_err("the file writer already stopped")),
+            Some(Err(_)) => Err(SinkError::WriterPanicked),
+            None => Err(SinkError::WriterStopped),
         }
     }
 
@@ -120,7 +117,7 @@ impl<'l> ParquetSink<'l> {
         let schema = layout.schema();
         let (temp, out) = TempFile::create_output(target, direct)?;
         let props = layout.writer_properties();
-        let descr = file::parquet_schema(&schema, &props).map_err(write_err)?;
+        let descr = file::parquet_schema(&schema, &props)?;
         let groups = RowGroups::new(layout, &descr);
         Ok(ParquetSink {
             file: FileThread::spawn(out, schema, props),
@@ -153,6 +150,6 @@ impl<'l> ParquetSink<'l> {
             self.file.send(ToFile::Group(group))?;
         }
         let out = self.file.close()?;
-        self.temp.commit(out.finish().map_err(write_err)?)
+        self.temp.commit(out.finish()?)
     }
 }

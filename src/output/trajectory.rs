@@ -16,7 +16,6 @@ use parquet::arrow::arrow_writer::ArrowWriterOptions;
 use super::SinkError;
 use super::commit::TempFile;
 use super::layout::Layout;
-use super::write_err;
 
 /// The default trajectory path for a metrics table at `metrics`: its name
 /// followed by `-trajectory`, as `sweep.parquet` → `sweep-trajectory.parquet`.
@@ -74,8 +73,7 @@ impl TrajectoryWriter {
             BufWriter::with_capacity(1 << 20, file),
             schema.clone(),
             options,
-        )
-        .map_err(write_err)?;
+        )?;
         Ok(TrajectoryWriter {
             writer,
             schema,
@@ -85,15 +83,13 @@ impl TrajectoryWriter {
 
     /// Appends `batch`'s rows.
     pub fn write(&mut self, batch: TableBatch) -> Result<(), SinkError> {
-        self.writer
-            .write(&batch.into_record_batch(&self.schema))
-            .map_err(write_err)
+        Ok(self.writer.write(&batch.into_record_batch(&self.schema))?)
     }
 
     /// Writes the footer and commits the file under its target name.
     pub fn finish(self) -> Result<PathBuf, SinkError> {
-        let buf = self.writer.into_inner().map_err(write_err)?;
-        let file = buf.into_inner().map_err(|e| write_err(e.into_error()))?;
+        let buf = self.writer.into_inner()?;
+        let file = buf.into_inner().map_err(|e| e.into_error())?;
         self.temp.commit(file)
     }
 }

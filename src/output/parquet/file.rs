@@ -31,6 +31,7 @@ use parquet::file::properties::WriterProperties;
 use parquet::file::writer::TrackedWrite;
 use parquet::schema::types::SchemaDescPtr;
 
+use crate::output::copy_io_error;
 use crate::output::parquet::encode::EncodedChunk;
 
 /// The four bytes at the start and at the end of every Parquet file.
@@ -48,7 +49,7 @@ impl<W: Write> Lent<'_, W> {
     fn keep<T>(&self, result: io::Result<T>) -> io::Result<T> {
         result.inspect_err(|e| {
             let mut slot = self.error.lock().unwrap_or_else(|p| p.into_inner());
-            slot.get_or_insert_with(|| io::Error::new(e.kind(), e.to_string()));
+            slot.get_or_insert_with(|| copy_io_error(e));
         })
     }
 }
