@@ -41,7 +41,11 @@ struct AlignedBuf {
     len: usize,
 }
 
-// The buffer is plain owned memory.
+// SAFETY: an `AlignedBuf` is the only owner of its allocation (no other
+// pointer to it exists, and it is freed only by its own `Drop`), and the
+// bytes are plain data with no thread affinity, so moving it to another
+// thread moves sole ownership. Only the raw pointer keeps the compiler from
+// deriving `Send`; `Sync` is not claimed.
 unsafe impl Send for AlignedBuf {}
 
 impl AlignedBuf {
@@ -350,9 +354,15 @@ fn open_direct(_path: &Path) -> Option<File> {
 fn clear_direct(file: &File) -> io::Result<()> {
     use std::os::fd::AsRawFd;
     let fd = file.as_raw_fd();
-    // SAFETY: fcntl on an open descriptor owned by `file`.
+    // SAFETY: `F_GETFL` takes no argument and only reads the flags of `fd`,
+    // which `file` keeps open for the whole call; no memory of ours is touched.
     let flags = unsafe { libc::fcntl(fd, libc::F_GETFL) };
-    if flags < 0 || unsafe { libc::fcntl(fd, libc::F_SETFL, flags & !libc::O_DIRECT) } < 0 {
+    if flags < 0 {
+        return Err(io::Error::last_os_error());
+    }
+    // SAFETY: `F_SETFL` takes an int (the flags) and only sets the status
+    // flags of `fd`, still open; clearing `O_DIRECT` leaves it valid.
+    if unsafe { libc::fcntl(fd, libc::F_SETFL, flags & !libc::O_DIRECT) } < 0 {
         return Err(io::Error::last_os_error());
     }
     Ok(())

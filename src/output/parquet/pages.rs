@@ -67,7 +67,9 @@ fn split_streams(values: &[f64], out: &mut [u8]) -> (i64, i64) {
         && std::arch::is_x86_feature_detected!("avx512bw")
         && std::arch::is_x86_feature_detected!("avx512vbmi")
     {
-        // SAFETY: the CPU has the features the function is compiled for.
+        // SAFETY: the CPU has the features the function is compiled for (just
+        // detected), and `out` holds 8 bytes per value (asserted above, and
+        // again inside).
         return unsafe { split_streams_avx512(values, out) };
     }
     split_streams_from(values, out, 0)
@@ -99,11 +101,18 @@ fn split_streams_from(values: &[f64], out: &mut [u8], from: usize) -> (i64, i64)
 /// values has its bytes regrouped (`vpermb`) so that qword `j` holds byte `j`
 /// of the 8 values; an 8 × 8 qword transpose of the 8 registers then gives
 /// each stream 64 contiguous bytes. The input is read once.
+///
+/// # Safety
+///
+/// The CPU must have AVX-512 F, BW and VBMI (`is_x86_feature_detected!`).
+/// The raw loads and stores rely on `out.len() == 8 * values.len()`, which
+/// the function asserts (a panic, never an access out of bounds).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512bw,avx512vbmi")]
 unsafe fn split_streams_avx512(values: &[f64], out: &mut [u8]) -> (i64, i64) {
     use std::arch::x86_64::*;
     let n = values.len();
+    assert_eq!(out.len(), 8 * n, "8 output bytes per value");
     let blocks = n / 64;
     // Output byte 8j + i takes input byte 8i + j.
     let regroup = _mm512_set_epi8(
@@ -121,7 +130,8 @@ unsafe fn split_streams_avx512(values: &[f64], out: &mut [u8]) -> (i64, i64) {
     for b in 0..blocks {
         let mut m = [_mm512_setzero_si512(); 8];
         for (r, reg) in m.iter_mut().enumerate() {
-            // SAFETY: value 64b + 8r + 7 < n.
+            // SAFETY: an unaligned 64-byte load of values 64b + 8r ..= 64b +
+            // 8r + 7, all below 64 * blocks <= n, so inside `values`.
             let x = unsafe { _mm512_loadu_si512(src.add(8 * b + r)) };
             let k = _mm512_xor_si512(x, _mm512_srli_epi64::<1>(_mm512_srai_epi64::<63>(x)));
             lo = _mm512_min_epi64(lo, k);
@@ -146,7 +156,9 @@ unsafe fn split_streams_avx512(values: &[f64], out: &mut [u8]) -> (i64, i64) {
             let (x, y) = (bq[c & 3], bq[(c & 3) | 4]);
             let idx = if c < 4 { halves_lo } else { halves_hi };
             let stream = _mm512_permutex2var_epi64(x, idx, y);
-            // SAFETY: stream c spans out[c n .. (c + 1) n] and 64b + 63 < n.
+            // SAFETY: an unaligned 64-byte store to out[c n + 64b ..= c n +
+            // 64b + 63]: stream c spans out[c n .. (c + 1) n] (c < 8 and
+            // `out.len() == 8 n`, asserted) and 64b + 63 < 64 * blocks <= n.
             unsafe { _mm512_storeu_si512(dst.add(c * n + 64 * b) as *mut __m512i, stream) };
         }
     }
