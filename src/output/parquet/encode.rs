@@ -26,6 +26,8 @@ use parquet::basic::{Compression as Codec, Encoding, PageType};
 use parquet::column::page::{CompressedPage, Page, PageWriteSpec, PageWriter};
 use parquet::column::writer::ColumnCloseResult;
 use parquet::file::metadata::{ColumnChunkMetaData, OffsetIndexBuilder};
+use parquet::file::page_index::column_index::ColumnIndexMetaData;
+use parquet::file::page_index::offset_index::OffsetIndexMetaData;
 use parquet::file::statistics::{Statistics, ValueStatistics};
 use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
 use parquet::schema::types::ColumnDescPtr;
@@ -41,6 +43,76 @@ pub struct EncodedChunk {
     pub bytes: Pieces,
     /// Its metadata, with offsets relative to `bytes`.
     pub close: ColumnCloseResult,
+}
+
+/// What a column chunk's metadata records of its pages.
+pub(crate) struct ChunkSummary {
+    /// Rows (levels) in the chunk.
+    pub rows: u64,
+    /// The encodings of its pages and levels, as the metadata lists them.
+    pub encodings: Vec<Encoding>,
+    /// Chunk statistics.
+    pub statistics: Statistics,
+    /// Bytes of all pages, headers included.
+    pub compressed: u64,
+    /// The same with every body uncompressed.
+    pub uncompressed: u64,
+    /// Offset of the first data page, relative to the chunk's first page.
+    pub data_page_offset: u64,
+    /// Offset of the dictionary page, if there is one (it comes first).
+    pub dictionary_page_offset: Option<u64>,
+    /// The page index's column index, when the chunk has one.
+    pub column_index: Option<ColumnIndexMetaData>,
+    /// The page index's offset index (every chunk has one, as from the stock
+    /// writer, so that readers requiring it accept the file).
+    pub offset_index: OffsetIndexMetaData,
+}
+
+impl EncodedChunk {
+    /// The chunk of `bytes` (pages of column `descr`, compressed with `codec`)
+    /// with the metadata the parquet crate's column writer records when it
+    /// closes a chunk (`ColumnCloseResult`), built from `summary`: the one
+    /// place the metadata of both kinds of chunk is assembled. No bloom filter.
+    pub(crate) fn new(
+        descr: ColumnDescPtr,
+        codec: Compression,
+        bytes: Pieces,
+        summary: ChunkSummary,
+    ) -> EncodedChunk {
+        let ChunkSummary {
+            rows,
+            encodings,
+            statistics,
+            compressed,
+            uncompressed,
+            data_page_offset,
+            dictionary_page_offset,
+            column_index,
+            offset_index,
+        } = summary;
+        let metadata = ColumnChunkMetaData::builder(descr)
+            .set_compression(parquet_codec(codec))
+            .set_encodings(encodings)
+            .set_num_values(rows as i64)
+            .set_total_compressed_size(compressed as i64)
+            .set_total_uncompressed_size(uncompressed as i64)
+            .set_data_page_offset(data_page_offset as i64)
+            .set_dictionary_page_offset(dictionary_page_offset.map(|d| d as i64))
+            .set_statistics(statistics)
+            .build()
+            .expect("complete column metadata");
+        EncodedChunk {
+            bytes,
+            close: ColumnCloseResult {
+                bytes_written: compressed,
+                rows_written: rows,
+                metadata,
+                bloom_filter: None,
+                column_index,
+                offset_index: Some(offset_index),
+            },
+        }
+    }
 }
 
 /// A column chunk's bytes as the sequence of buffers it was encoded in (one
@@ -347,29 +419,18 @@ impl ChunkBuilder {
         let mut offsets = OffsetIndexBuilder::new();
         offsets.append_row_count(rows as i64);
         offsets.append_offset_and_size(data.offset as i64, data.bytes_written as i32);
-        let offset_index = offsets.build();
-        let metadata = ColumnChunkMetaData::builder(self.descr)
-            .set_compression(parquet_codec(self.codec))
-            .set_encodings(encodings)
-            .set_num_values(rows as i64)
-            .set_total_compressed_size(compressed as i64)
-            .set_total_uncompressed_size(uncompressed as i64)
-            .set_data_page_offset(data.offset as i64)
-            .set_dictionary_page_offset(dictionary.map(|d| d.offset as i64))
-            .set_statistics(statistics)
-            .build()
-            .expect("complete column metadata");
-        EncodedChunk {
-            bytes: Pieces::new(vec![bytes]),
-            close: ColumnCloseResult {
-                bytes_written: compressed,
-                rows_written: rows,
-                metadata,
-                bloom_filter: None,
-                column_index: None,
-                offset_index: Some(offset_index),
-            },
-        }
+        let summary = ChunkSummary {
+            rows,
+            encodings,
+            statistics,
+            compressed,
+            uncompressed: uncompressed as u64,
+            data_page_offset: data.offset,
+            dictionary_page_offset: dictionary.map(|d| d.offset),
+            column_index: None,
+            offset_index: offsets.build(),
+        };
+        EncodedChunk::new(self.descr, self.codec, Pieces::new(vec![bytes]), summary)
     }
 }
 

@@ -17,13 +17,12 @@ use std::cell::RefCell;
 use bytes::Bytes;
 use parquet::basic::{BoundaryOrder, Encoding, Type};
 use parquet::column::page::{CompressedPage, Page, PageWriter};
-use parquet::column::writer::ColumnCloseResult;
-use parquet::file::metadata::{ColumnChunkMetaData, ColumnIndexBuilder, OffsetIndexBuilder};
+use parquet::file::metadata::{ColumnIndexBuilder, OffsetIndexBuilder};
 use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
 use parquet::schema::types::ColumnDescPtr;
 
 use crate::output::Compression;
-use crate::output::parquet::encode::{self, EncodedChunk, Hybrid, Pieces};
+use crate::output::parquet::encode::{self, ChunkSummary, EncodedChunk, Hybrid, Pieces};
 
 /// One encoded data page of a per-row float column.
 #[derive(Clone, Debug)]
@@ -372,27 +371,19 @@ impl FloatColumn {
             encodings.push(Encoding::RLE);
         }
         let statistics = encode::float_statistics(&descr, unkey(min), unkey(max), nulls);
-        let metadata = ColumnChunkMetaData::builder(descr)
-            .set_compression(encode::parquet_codec(codec))
-            .set_encodings(encodings)
-            .set_num_values(rows as i64)
-            .set_total_compressed_size(offset as i64)
-            .set_total_uncompressed_size(uncompressed as i64)
-            .set_data_page_offset(0)
-            .set_statistics(statistics)
-            .build()
-            .expect("complete column metadata");
-        EncodedChunk {
-            bytes: Pieces::new(pages.into_iter().flat_map(|p| [p.header, p.body]).collect()),
-            close: ColumnCloseResult {
-                bytes_written: offset,
-                rows_written: rows,
-                metadata,
-                bloom_filter: None,
-                column_index: Some(index.build().expect("valid column index")),
-                offset_index: Some(offsets.build()),
-            },
-        }
+        let summary = ChunkSummary {
+            rows,
+            encodings,
+            statistics,
+            compressed: offset,
+            uncompressed: uncompressed as u64,
+            data_page_offset: 0,
+            dictionary_page_offset: None,
+            column_index: Some(index.build().expect("valid column index")),
+            offset_index: offsets.build(),
+        };
+        let bytes = Pieces::new(pages.into_iter().flat_map(|p| [p.header, p.body]).collect());
+        EncodedChunk::new(descr, codec, bytes, summary)
     }
 }
 
