@@ -73,6 +73,11 @@ impl EncodedChunk {
     /// with the metadata the parquet crate's column writer records when it
     /// closes a chunk (`ColumnCloseResult`), built from `summary`: the one
     /// place the metadata of both kinds of chunk is assembled. No bloom filter.
+    ///
+    /// The crate's `GenericColumnWriter` takes values only: the methods that
+    /// would let it take pages encoded elsewhere and close the chunk
+    /// (`write_dictionary_page`, `write_data_page`, `build_column_metadata`)
+    /// are private.
     pub(crate) fn new(
         descr: ColumnDescPtr,
         codec: Compression,
@@ -313,7 +318,9 @@ thread_local! {
     static ZSTD: RefCell<Option<zstd::bulk::Compressor<'static>>> = const { RefCell::new(None) };
 }
 
-/// Compresses page bodies with the output's codec.
+/// Compresses page bodies with the output's codec. (The parquet crate's own
+/// codecs, `parquet::compression::create_codec`, are public only with its
+/// unstable `experimental` feature.)
 pub(crate) fn compress(codec: Compression, raw: &[u8]) -> Vec<u8> {
     match codec {
         Compression::Zstd => ZSTD.with(|z| {

@@ -12,6 +12,11 @@
 //! from the same chunks, byte for byte (tests check it for every kind of chunk
 //! the sweep writes). Bloom filters are not supported (the sweep writes none).
 //!
+//! The whole writer exists because the parquet crate's
+//! `SerializedRowGroupWriter::append_column_from_pages`, which writes page
+//! buffers once, is `pub(crate)` (see [the parquet layer](super)); with it
+//! public, the stock `SerializedFileWriter` replaces this file.
+//!
 //! [`SerializedRowGroupWriter::append_column`]: parquet::file::writer::SerializedRowGroupWriter::append_column
 
 use std::io::{self, Write};
@@ -39,7 +44,8 @@ const MAGIC: &[u8; 4] = b"PAR1";
 
 /// The output, lent to the writer, with the first write error kept: the
 /// footer's last bytes are flushed when the parquet crate's metadata writer
-/// drops its buffer, which ignores errors.
+/// (`ParquetMetaDataWriter`, public; the stock writer's `ThriftMetadataWriter`
+/// is `pub(crate)`) drops its buffer, which ignores errors.
 struct Lent<'a, W> {
     out: &'a mut W,
     error: Arc<Mutex<Option<io::Error>>>,
@@ -119,6 +125,7 @@ impl<'a, W: Write> ChunkFileWriter<'a, W> {
     /// Checks that `chunks` make a row group of this file: one chunk per
     /// column, in schema order, with the same number of rows, whose bytes
     /// start at its first page and match its metadata; no bloom filters.
+    /// (The checks of the parquet crate's private `begin_appended_column`.)
     fn check(&self, chunks: &[EncodedChunk]) -> Result<u64> {
         let fail = |m: String| Err(ParquetError::General(m));
         if chunks.len() != self.descr.num_columns() {
@@ -263,7 +270,8 @@ impl<'a, W: Write> ChunkFileWriter<'a, W> {
 
 /// `meta` of a chunk whose first page is at file offset `at`, with the fields
 /// the stock writer keeps for an appended chunk
-/// (`SerializedRowGroupWriter::append_column`).
+/// (`SerializedRowGroupWriter::append_column`): the parquet crate's private
+/// `finish_appended_column`, without encryption.
 fn at_file_offset(meta: &ColumnChunkMetaData, at: i64) -> Result<ColumnChunkMetaData> {
     let mut b = ColumnChunkMetaData::builder(meta.column_descr_ptr())
         .set_compression_codec(meta.compression_codec())

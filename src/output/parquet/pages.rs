@@ -264,6 +264,12 @@ fn float_page_compressor() -> zstd::bulk::Compressor<'static> {
 /// The header of a `BYTE_STREAM_SPLIT` data page of `num_values` rows whose
 /// compressed body is `body` (`raw_len` bytes before compression), and the
 /// page's uncompressed size with that header.
+///
+/// The parquet crate serializes a header only inside
+/// `SerializedPageWriter::write_page` (`CompressedPage::to_thrift_header` is
+/// `pub(crate)`, the thrift `PageHeader` crate-private), so the whole page is
+/// written into [`HeaderOnly`], which keeps the header; with those public,
+/// this and `HeaderOnly` reduce to serializing the header.
 fn page_header(body: &Bytes, num_values: u32, raw_len: usize) -> (Bytes, usize) {
     let page = Page::DataPage {
         buf: body.clone(),
