@@ -14,6 +14,12 @@
 //! ```
 //!
 //! [`run`] reads top-down as that pipeline.
+//!
+//! The library's API: [`Grid`] and its parsing ([`grid`]), [`run`] with
+//! [`RunOptions`] and [`Summary`], [`Error`], the column registry
+//! ([`columns`], [`models`]), the closed forms ([`physics`]) and the engine's
+//! in-memory evaluation ([`engine`]). The Parquet writer is internal:
+//! [`output`] shows only a table's layout, the codecs and the write error.
 
 #![deny(missing_docs)]
 

@@ -1,5 +1,5 @@
 //! What a table looks like to the writer: its columns in file order, where
-//! each column's values come from in a [`Chunk`](super::chunk::Chunk), and
+//! each column's values come from in a [`Chunk`](super::Chunk), and
 //! the file's settings. The engine builds a [`Layout`] from a grid; the
 //! writer derives the Arrow schema and the Parquet writer properties from it
 //! and knows nothing of grids or models.
@@ -135,7 +135,7 @@ impl Layout {
     }
 
     /// The per-row metric columns, in file order: (buffer index, nullable).
-    pub fn row_metrics(&self) -> Vec<(usize, bool)> {
+    pub(crate) fn row_metrics(&self) -> Vec<(usize, bool)> {
         self.columns
             .iter()
             .filter_map(|c| match c.source {

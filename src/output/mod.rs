@@ -2,24 +2,30 @@
 //!
 //! A table is described by a [`layout::Layout`] (columns, where each one's
 //! values come from, codec, metadata), which the engine builds from a grid;
-//! nothing here knows grids, models or physics.
+//! nothing here knows grids, models or physics. The writer itself is internal
+//! to the crate; its modules are:
 //!
-//! - [`chunk`]: the column buffers of a range of rows, in run form;
-//! - [`row_groups`]: chunks → encoded column chunks of a row group;
-//! - [`sink`]: the metrics table, streamed through a file thread;
-//! - [`trajectory`]: the trajectory table, through the stock Arrow writer;
-//! - [`commit`]: temporary file → fsync → rename;
-//! - [`direct`]: the output file (direct I/O with a writer thread);
-//! - [`parquet`]: the Parquet encoders, float pages and file writer.
+//! - `chunk`: the column buffers of a range of rows, in run form ([`Chunk`]);
+//! - `row_groups`: chunks → encoded column chunks of a row group;
+//! - `sink`: the metrics table, streamed through a file thread;
+//! - `trajectory`: the trajectory table ([`TableBatch`]es), through the stock
+//!   Arrow writer;
+//! - `commit`: temporary file → fsync → rename;
+//! - `direct`: the output file (direct I/O with a writer thread);
+//! - `parquet`: the Parquet encoders, float pages and file writer, with the
+//!   parquet-crate items each of its workarounds stands in for.
 
-pub mod chunk;
-pub mod commit;
-pub mod direct;
+pub(crate) mod chunk;
+pub(crate) mod commit;
+pub(crate) mod direct;
 pub mod layout;
-pub mod parquet;
-pub mod row_groups;
-pub mod sink;
-pub mod trajectory;
+pub(crate) mod parquet;
+pub(crate) mod row_groups;
+pub(crate) mod sink;
+pub(crate) mod trajectory;
+
+pub use chunk::Chunk;
+pub use trajectory::TableBatch;
 
 use std::io;
 
@@ -40,8 +46,8 @@ pub enum Compression {
 
 /// Why writing a table failed. Each variant keeps the error it comes from as
 /// its [`source`](std::error::Error::source); the message says a full disk,
-/// an exceeded quota or a read-only file system in plain words
-/// ([`plain_io`]).
+/// an exceeded quota or a read-only file system in plain words (`no space
+/// left on device`, not `No space left on device (os error 28)`).
 #[derive(Debug, thiserror::Error)]
 pub enum SinkError {
     /// The temporary file could not be created.
@@ -87,7 +93,7 @@ impl From<ParquetError> for SinkError {
 /// `e` as a message: a full disk, an exceeded quota and a read-only file
 /// system in plain words (`no space left on device`, not `No space left on
 /// device (os error 28)`), anything else as the error says it.
-pub fn plain_io(e: &io::Error) -> String {
+pub(crate) fn plain_io(e: &io::Error) -> String {
     match e.kind() {
         io::ErrorKind::StorageFull => "no space left on device".into(),
         io::ErrorKind::QuotaExceeded => "disk quota exceeded".into(),

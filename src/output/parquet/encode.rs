@@ -142,11 +142,6 @@ impl Pieces {
     pub fn len(&self) -> u64 {
         self.parts.iter().map(|p| p.len() as u64).sum()
     }
-
-    /// Whether there are no bytes.
-    pub fn is_empty(&self) -> bool {
-        self.parts.iter().all(|p| p.is_empty())
-    }
 }
 
 /// Appends `v` as an unsigned LEB128 varint.

@@ -118,6 +118,7 @@ impl<'a, W: Write> ChunkFileWriter<'a, W> {
     }
 
     /// The file's Parquet schema.
+    #[cfg(test)]
     pub fn schema_descr(&self) -> &SchemaDescPtr {
         &self.descr
     }

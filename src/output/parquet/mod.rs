@@ -56,3 +56,6 @@
 pub mod encode;
 pub mod file;
 pub mod pages;
+
+#[cfg(test)]
+mod tests;

@@ -1,11 +1,9 @@
 //! Per-row float columns encoded as `BYTE_STREAM_SPLIT` pages by
-//! `msd_sweep::output::parquet::pages`, written into a file by `msd_sweep::output::parquet::file` (byte for
+//! [`super::pages`], written into a file by [`super::file`] (byte for
 //! byte the file the stock writer splices from the same chunks) and read back
 //! by the parquet crate: values, nulls, chunk statistics (equal to the stock
 //! Arrow writer's for the same values) and the page index, over seeded random
 //! pages that include nulls, all-null pages, ±0 and infinities.
-
-mod common;
 
 use std::sync::Arc;
 
@@ -14,10 +12,6 @@ use arrow_array::types::Float64Type;
 use arrow_array::{ArrayRef, Float64Array, RecordBatch};
 use arrow_schema::{DataType, Field, Schema};
 use bytes::Bytes;
-use msd_sweep::grid::Compression;
-use msd_sweep::output::parquet::encode::EncodedChunk;
-use msd_sweep::output::parquet::file::ChunkFileWriter;
-use msd_sweep::output::parquet::pages::{FloatColumn, encode_float_page};
 use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_reader::{ArrowReaderOptions, ParquetRecordBatchReaderBuilder};
 use parquet::basic::{BoundaryOrder, Encoding};
@@ -27,6 +21,11 @@ use parquet::file::properties::{WriterProperties, WriterVersion};
 use parquet::schema::types::{ColumnDescPtr, ColumnPath};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
+
+use super::encode::{self, EncodedChunk};
+use super::file::ChunkFileWriter;
+use super::pages::{FloatColumn, encode_float_page};
+use crate::output::Compression;
 
 /// Columns `a` (required) and `b` (optional: NaN is null).
 fn schema() -> Arc<Schema> {
@@ -39,7 +38,7 @@ fn schema() -> Arc<Schema> {
 fn properties(codec: Compression) -> WriterProperties {
     let mut b = WriterProperties::builder()
         .set_writer_version(WriterVersion::PARQUET_1_0)
-        .set_compression(msd_sweep::output::parquet::encode::parquet_codec(codec));
+        .set_compression(encode::parquet_codec(codec));
     for c in ["a", "b"] {
         b = b
             .set_column_dictionary_enabled(ColumnPath::from(c), false)
@@ -54,7 +53,7 @@ fn array(values: &[f64], nullable: bool) -> ArrayRef {
 }
 
 /// The column chunks of one row group of (a, b) pages, encoded page by page
-/// with `msd_sweep::output::parquet::pages`.
+/// with [`super::pages`].
 fn chunks(
     codec: Compression,
     descrs: &[ColumnDescPtr],
@@ -80,7 +79,7 @@ fn leaves<W: std::io::Write>(file: &ChunkFileWriter<'_, W>) -> Vec<ColumnDescPtr
 }
 
 /// A file of one row group per entry of `groups`, each a list of pages of
-/// (a, b) values, written by `msd_sweep::output::parquet::file::ChunkFileWriter`.
+/// (a, b) values, written by [`ChunkFileWriter`].
 fn direct_file(
     props: WriterProperties,
     codec: Compression,
@@ -174,7 +173,7 @@ fn check(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) {
     }
     // Chunk statistics: the stock writer's.
     assert_eq!(meta.num_row_groups(), groups.len());
-    common::assert_same_statistics(&meta, &ref_meta);
+    assert_same_statistics(&meta, &ref_meta);
     // Page index: one entry per page, with the page's rows, nulls and bounds.
     for (g, pages) in groups.iter().enumerate() {
         let index = meta.page_index_for_row_group(g);
@@ -220,6 +219,23 @@ fn check(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) {
             } else {
                 assert_ne!(cim.get_boundary_order(), Some(BoundaryOrder::ASCENDING));
             }
+        }
+    }
+}
+
+/// Asserts that two files' column chunks carry equal statistics, row group by
+/// row group (the direct file's against the stock writer's).
+fn assert_same_statistics(meta: &ParquetMetaData, reference: &ParquetMetaData) {
+    assert_eq!(meta.num_row_groups(), reference.num_row_groups());
+    for (rg, ref_rg) in meta.row_groups().iter().zip(reference.row_groups()) {
+        for (col, ref_col) in rg.columns().iter().zip(ref_rg.columns()) {
+            assert_eq!(
+                col.statistics(),
+                ref_col.statistics(),
+                "{}",
+                col.column_path()
+            );
+            assert_eq!(col.num_values(), ref_col.num_values());
         }
     }
 }
@@ -340,7 +356,7 @@ fn sorting_columns_metadata_and_a_disabled_offset_index_are_the_stock_writers() 
     let codec = Compression::Zstd;
     let props = || {
         let mut b = WriterProperties::builder()
-            .set_compression(msd_sweep::output::parquet::encode::parquet_codec(codec))
+            .set_compression(encode::parquet_codec(codec))
             .set_sorting_columns(Some(vec![SortingColumn {
                 column_idx: 0,
                 descending: false,
