@@ -278,3 +278,60 @@ fn check_streamed(text: &str, row_group_rows: u64) -> Vec<RecordBatch> {
     assert_eq!(names.len(), 3, "{names:?}");
     read
 }
+
+/// The metadata of the Arrow schema embedded in a Parquet file (its
+/// `ARROW:schema` key alone, without the key-value metadata a reader such as
+/// arrow-rs merges in), and how often each key is in the key-value metadata.
+fn embedded_and_kv(
+    meta: &parquet::file::metadata::ParquetMetaData,
+) -> (
+    std::collections::HashMap<String, String>,
+    std::collections::HashMap<String, usize>,
+) {
+    let file = meta.file_metadata();
+    let kv = file.key_value_metadata().expect("key-value metadata");
+    let mut counts = std::collections::HashMap::new();
+    for e in kv {
+        *counts.entry(e.key.clone()).or_default() += 1;
+    }
+    let arrow: Vec<_> = kv
+        .iter()
+        .filter(|e| e.key == "ARROW:schema")
+        .cloned()
+        .collect();
+    assert_eq!(arrow.len(), 1, "one embedded Arrow schema");
+    let schema =
+        parquet::arrow::parquet_to_arrow_schema(file.schema_descr(), Some(&arrow)).unwrap();
+    (schema.metadata().clone().into(), counts)
+}
+
+#[test]
+fn grid_text_and_version_are_in_the_embedded_arrow_schema_and_once_in_the_key_value_metadata() {
+    // pyarrow (and pandas) return the embedded schema's metadata only;
+    // polars and DuckDB read the key-value metadata. Both tables, both writers
+    // (the sink's file writer and the stock Arrow writer of the trajectory).
+    let text = format!("{GRID}[trajectory]\nt = [0.0, 0.5, 1.0]\n");
+    let g = parse(&text, "t", Limits::default()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let metrics = run_to_file(&g, 2, dir.path(), "meta.parquet");
+    let trajectory = std::fs::read(dir.path().join("meta-trajectory.parquet")).unwrap();
+    for (table, bytes) in [("metrics", metrics), ("trajectory", trajectory)] {
+        let (_, meta) = read_all(bytes);
+        let (embedded, counts) = embedded_and_kv(&meta);
+        assert_eq!(
+            embedded.get(META_GRID).map(String::as_str),
+            Some(text.as_str()),
+            "{table}: the grid text in the embedded schema"
+        );
+        assert_eq!(
+            embedded.get(META_VERSION).map(String::as_str),
+            Some(env!("CARGO_PKG_VERSION")),
+            "{table}: the version in the embedded schema"
+        );
+        assert_eq!(embedded.len(), 2, "{table}: {embedded:?}");
+        for key in [META_GRID, META_VERSION, "ARROW:schema"] {
+            assert_eq!(counts.get(key), Some(&1), "{table}: {key} in {counts:?}");
+        }
+        assert_eq!(counts.len(), 3, "{table}: {counts:?}");
+    }
+}

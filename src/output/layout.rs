@@ -7,7 +7,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use arrow_schema::{DataType, Field, Schema, SchemaRef};
+use arrow_schema::{DataType, Field, Metadata, Schema, SchemaRef};
 use parquet::basic::Encoding;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::{WriterProperties, WriterVersion};
@@ -16,9 +16,10 @@ use parquet::schema::types::ColumnPath;
 use super::Compression;
 use super::parquet::encode;
 
-/// Key of the grid file's text in the file's key-value metadata.
+/// Key of the grid file's text in the file's key-value metadata and in the
+/// embedded Arrow schema's metadata.
 pub const META_GRID: &str = "msd-sweep.grid";
-/// Key of the msd-sweep version in the file's key-value metadata.
+/// Key of the msd-sweep version, in the same two places.
 pub const META_VERSION: &str = "msd-sweep.version";
 
 /// Where a column's values come from.
@@ -88,12 +89,22 @@ pub struct Layout {
     pub compression: Compression,
     /// Rows per row group.
     pub row_group_rows: usize,
-    /// The file's key-value metadata (grid text, version).
+    /// The file's metadata (grid text, version): in its key-value metadata and
+    /// in the embedded Arrow schema's.
     pub metadata: Vec<(String, String)>,
 }
 
 impl Layout {
-    /// The Arrow schema: each field with its `unit`.
+    /// The Arrow schema: each field with its `unit`, and the table's
+    /// [`metadata`](Layout::metadata) (grid text, version) as the schema's.
+    ///
+    /// The writers embed the schema in the file (the `ARROW:schema` key), so
+    /// the metadata is there for readers that take it from the embedded
+    /// schema (pyarrow, and pandas through it, return only that one); it is
+    /// in the file's key-value metadata too ([`Layout::writer_properties`])
+    /// for those that read that (polars, DuckDB). arrow-rs's reader merges
+    /// the two. The parquet crate's writers copy neither into the other, so
+    /// each key is once in each place.
     pub fn schema(&self) -> SchemaRef {
         let fields: Vec<Field> = self
             .columns
@@ -103,7 +114,8 @@ impl Layout {
                 Field::new(c.name, c.data_type(), c.nullable).with_metadata(unit)
             })
             .collect();
-        Arc::new(Schema::new(fields))
+        let metadata: Metadata = self.metadata.iter().cloned().collect();
+        Arc::new(Schema::new(fields).with_metadata(metadata))
     }
 
     /// Writer properties: the codec (zstd level 1 by default), the key-value

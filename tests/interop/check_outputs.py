@@ -223,6 +223,45 @@ def check_metadata(path: Path, binary: str) -> None:
         version == cli_version,
         f"pyarrow: msd-sweep.version {version!r}, the binary says {cli_version!r}",
     )
+    # Where each reader's users look (the README's "Reading the output").
+    want = {b"msd-sweep.grid": GRID.encode(), b"msd-sweep.version": cli_version.encode()}
+    for how, meta in [
+        ("pq.read_schema(p).metadata", pq.read_schema(path).metadata),
+        ("pq.read_table(p).schema.metadata", pq.read_table(path).schema.metadata),
+    ]:
+        got = {k: v for k, v in (meta or {}).items() if k in want}
+        check(got == want, f"pyarrow: {how} has {got!r}, expected {want!r}")
+
+
+def check_metadata_polars_duckdb(path: Path, binary: str) -> None:
+    cli = subprocess.run([binary, "--version"], capture_output=True, text=True)
+    cli_version = cli.stdout.split()[-1] if cli.stdout.split() else ""
+    meta = pl.read_parquet_metadata(path)
+    check(
+        meta.get("msd-sweep.grid") == GRID,
+        "polars: pl.read_parquet_metadata(p)['msd-sweep.grid'] differs from the grid text",
+    )
+    check(
+        meta.get("msd-sweep.version") == cli_version,
+        f"polars: msd-sweep.version {meta.get('msd-sweep.version')!r}, expected {cli_version!r}",
+    )
+    con = duckdb.connect()
+    rows = con.execute(
+        "SELECT decode(key), decode(value) FROM parquet_kv_metadata($1)", [str(path)]
+    ).fetchall()
+    con.close()
+    keys = [k for k, _ in rows]
+    kv = dict(rows)
+    for key in ["msd-sweep.grid", "msd-sweep.version"]:
+        check(keys.count(key) == 1, f"duckdb: {key} {keys.count(key)} times in {keys}")
+    check(
+        kv.get("msd-sweep.grid") == GRID,
+        "duckdb: parquet_kv_metadata's msd-sweep.grid differs from the grid text",
+    )
+    check(
+        kv.get("msd-sweep.version") == cli_version,
+        f"duckdb: msd-sweep.version {kv.get('msd-sweep.version')!r}, expected {cli_version!r}",
+    )
 
 
 def check_duckdb(path: Path, exp: dict[str, np.ndarray], exp_class: np.ndarray) -> None:
@@ -275,6 +314,7 @@ def main() -> int:
         ("pandas", lambda: check_pandas(out, exp, exp_class)),
         ("polars", lambda: check_polars(out, exp, exp_class)),
         ("pyarrow metadata", lambda: check_metadata(out, binary)),
+        ("polars and duckdb metadata", lambda: check_metadata_polars_duckdb(out, binary)),
         ("duckdb", lambda: check_duckdb(out, exp, exp_class)),
     ]:
         try:
