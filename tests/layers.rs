@@ -30,7 +30,7 @@ fn allowed(layer: &str) -> &'static [&'static str] {
             "output",
             "output/parquet",
         ],
-        "error" => &["grid", "output"],
+        "error" => &["grid", "output", "output/parquet"],
         other => panic!("{other} is not a layer: add it to this table"),
     }
 }

@@ -26,6 +26,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, mpsc};
 use std::thread::JoinHandle;
 
+use super::copy_io_error;
+
 /// Alignment of buffer addresses, file offsets and write lengths.
 pub const ALIGN: usize = 4096;
 
@@ -39,7 +41,11 @@ struct AlignedBuf {
     len: usize,
 }
 
-// The buffer is plain owned memory.
+// SAFETY: an `AlignedBuf` is the only owner of its allocation (no other
+// pointer to it exists, and it is freed only by its own `Drop`), and the
+// bytes are plain data with no thread affinity, so moving it to another
+// thread moves sole ownership. Only the raw pointer keeps the compiler from
+// deriving `Send`; `Sync` is not claimed.
 unsafe impl Send for AlignedBuf {}
 
 impl AlignedBuf {
@@ -92,8 +98,8 @@ pub struct OutputFile {
     /// Buffers neither being filled nor with the writer thread (all
     /// [`BUFFERS`] are allocated up front).
     spare: Vec<AlignedBuf>,
-    /// The first write error (kind and message), if any.
-    failed: Option<(io::ErrorKind, String)>,
+    /// The first write error, if any.
+    failed: Option<io::Error>,
     /// Buffers with the writer thread.
     in_flight: usize,
     jobs: Option<mpsc::SyncSender<Job>>,
@@ -239,7 +245,7 @@ impl OutputFile {
     /// Records `e` as the file's first error (kept if there already is one),
     /// and returns it.
     fn fail(&mut self, e: io::Error) -> io::Error {
-        self.failed.get_or_insert_with(|| (e.kind(), e.to_string()));
+        self.failed.get_or_insert_with(|| copy_io_error(&e));
         e
     }
 
@@ -256,7 +262,7 @@ impl OutputFile {
     /// failed write is never finished.
     fn check(&self) -> io::Result<()> {
         match &self.failed {
-            Some((kind, message)) => Err(io::Error::new(*kind, message.clone())),
+            Some(e) => Err(copy_io_error(e)),
             None => Ok(()),
         }
     }
@@ -348,9 +354,15 @@ fn open_direct(_path: &Path) -> Option<File> {
 fn clear_direct(file: &File) -> io::Result<()> {
     use std::os::fd::AsRawFd;
     let fd = file.as_raw_fd();
-    // SAFETY: fcntl on an open descriptor owned by `file`.
+    // SAFETY: `F_GETFL` takes no argument and only reads the flags of `fd`,
+    // which `file` keeps open for the whole call; no memory of ours is touched.
     let flags = unsafe { libc::fcntl(fd, libc::F_GETFL) };
-    if flags < 0 || unsafe { libc::fcntl(fd, libc::F_SETFL, flags & !libc::O_DIRECT) } < 0 {
+    if flags < 0 {
+        return Err(io::Error::last_os_error());
+    }
+    // SAFETY: `F_SETFL` takes an int (the flags) and only sets the status
+    // flags of `fd`, still open; clearing `O_DIRECT` leaves it valid.
+    if unsafe { libc::fcntl(fd, libc::F_SETFL, flags & !libc::O_DIRECT) } < 0 {
         return Err(io::Error::last_os_error());
     }
     Ok(())
