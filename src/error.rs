@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 pub use crate::grid::{GridError, LoadError};
+pub use crate::output::target::TargetError;
 
 /// Exit codes of the command (SPEC §4, after BSD `sysexits.h`).
 pub mod exit {
@@ -14,7 +15,8 @@ pub mod exit {
     pub const DATA_ERR: i32 = 65;
     /// The grid file does not exist or cannot be read.
     pub const NO_INPUT: i32 = 66;
-    /// The output exists (without `--overwrite`) or cannot be created.
+    /// The output exists (without `--overwrite`), cannot be created, or is
+    /// not a regular file.
     pub const CANT_CREATE: i32 = 73;
     /// An I/O error while writing.
     pub const IO_ERR: i32 = 74;
@@ -47,10 +49,27 @@ pub enum Error {
     OutputExists(PathBuf),
     /// The metrics and trajectory tables would be written to the same file.
     #[error(
-        "the metrics table and the trajectory table would both be written to {}\n  help: set [trajectory] output to another file, or remove it for the default <name>-trajectory",
+        "the metrics table and the trajectory table would both be written to {}\n  help: set [trajectory] output or --trajectory-output to another file, or leave both out for the default <name>-trajectory",
         .0.display()
     )]
     OutputClash(PathBuf),
+    /// An output path names something other than a regular file (or
+    /// nothing), or the grid file itself; refused before anything is written.
+    #[error("{role} {} {reason}\n  help: {}", .path.display(), target_help(.role, .path, .reason))]
+    Unwritable {
+        /// `output` or `trajectory output`.
+        role: &'static str,
+        /// The path as given.
+        path: PathBuf,
+        /// What it is.
+        reason: TargetError,
+    },
+    /// `--trajectory-output` was given for a grid without a trajectory table.
+    #[error(
+        "--trajectory-output {} was given, but the grid has no [trajectory] table, so there is no trajectory to write\n  help: add a [trajectory] table with its sample times `t`, or leave out --trajectory-output",
+        .0.display()
+    )]
+    TrajectoryOutputWithoutTable(PathBuf),
     /// The output file cannot be created.
     #[error("cannot create output in {}: {source}", .path.display())]
     CannotCreate {
@@ -78,6 +97,32 @@ impl From<LoadError> for Error {
     }
 }
 
+/// What to do instead of writing to a path that [`TargetError`] refused.
+fn target_help(role: &str, path: &std::path::Path, reason: &TargetError) -> String {
+    let flag = if role == "output" {
+        "-o"
+    } else {
+        "--trajectory-output"
+    };
+    match reason {
+        TargetError::NotRegular("directory") => {
+            format!(
+                "give a file name inside it, as {flag} {}",
+                path.join("NAME.parquet").display()
+            )
+        }
+        TargetError::NotRegular(_) => format!(
+            "msd-sweep writes only regular files: choose one with {flag} (or use --dry-run to check the grid without writing)"
+        ),
+        TargetError::GridFile(_) => {
+            format!("write the table to another file with {flag}")
+        }
+        TargetError::Symlink(_) => format!(
+            "msd-sweep does not replace a symbolic link: give the path of the file itself with {flag}, or remove the link"
+        ),
+    }
+}
+
 fn prefix_newline(e: &GridError) -> String {
     format!("\n  {e}")
 }
@@ -88,7 +133,10 @@ impl Error {
         match self {
             Error::GridNotFound { .. } => exit::NO_INPUT,
             Error::Grid { .. } | Error::OutputClash(_) => exit::DATA_ERR,
-            Error::OutputExists(_) | Error::CannotCreate { .. } => exit::CANT_CREATE,
+            Error::OutputExists(_) | Error::CannotCreate { .. } | Error::Unwritable { .. } => {
+                exit::CANT_CREATE
+            }
+            Error::TrajectoryOutputWithoutTable(_) => exit::USAGE,
             Error::Write { .. } => exit::IO_ERR,
         }
     }

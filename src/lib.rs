@@ -29,12 +29,21 @@ use std::path::{Path, PathBuf};
 
 pub use error::{Error, GridError};
 pub use grid::Grid;
+pub use output::commit::remove_temp_files_on_signals;
 
 /// How to run a sweep, beyond what the grid file says.
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
     /// Output path; `None` uses the grid's `output`.
     pub output: Option<PathBuf>,
+    /// The trajectory table's path; `None` uses the grid's `[trajectory]
+    /// output`, else the default beside the output
+    /// ([`output::trajectory::default_path`]). Only for a grid with a
+    /// trajectory table.
+    pub trajectory_output: Option<PathBuf>,
+    /// The grid file the grid was read from, when there is one: no output
+    /// may replace it.
+    pub grid_path: Option<PathBuf>,
     /// Replace an existing output (only once the new one is complete).
     pub overwrite: bool,
     /// Write the output through the page cache instead of with direct I/O
@@ -61,15 +70,54 @@ pub fn output_path(grid: &Grid, options: &RunOptions) -> PathBuf {
         .unwrap_or_else(|| grid.output.clone())
 }
 
-/// The trajectory table's path, when the grid has one: its own `output`, or
-/// the metrics output's name followed by `-trajectory`.
+/// The trajectory table's path, when the grid has one: the option's
+/// `trajectory_output`, else its own `output`, else the metrics output's name
+/// followed by `-trajectory` ([`output::trajectory::default_path`]).
 pub fn trajectory_path(grid: &Grid, options: &RunOptions) -> Option<PathBuf> {
     let t = grid.trajectory.as_ref()?;
     Some(
-        t.output
+        options
+            .trajectory_output
             .clone()
+            .or_else(|| t.output.clone())
             .unwrap_or_else(|| output::trajectory::default_path(&output_path(grid, options))),
     )
+}
+
+/// Checks, before anything is written, that the outputs of `grid` under
+/// `options` can be written: a trajectory path only for a grid with a
+/// trajectory table, the two tables on different files, and each output
+/// either absent or a regular file that is not the grid file (replaced only
+/// with `overwrite`). [`run`] calls it first.
+pub fn check_outputs(grid: &Grid, options: &RunOptions) -> Result<(), Error> {
+    if let Some(tp) = &options.trajectory_output
+        && grid.trajectory.is_none()
+    {
+        return Err(Error::TrajectoryOutputWithoutTable(tp.clone()));
+    }
+    let path = output_path(grid, options);
+    let traj_path = trajectory_path(grid, options);
+    if let Some(tp) = &traj_path
+        && same_file_name(&path, tp)
+    {
+        return Err(Error::OutputClash(path));
+    }
+    let targets =
+        std::iter::once(("output", path)).chain(traj_path.map(|t| ("trajectory output", t)));
+    for (role, p) in targets {
+        let exists =
+            output::target::check_target(&p, options.grid_path.as_deref()).map_err(|reason| {
+                Error::Unwritable {
+                    role,
+                    path: p.clone(),
+                    reason,
+                }
+            })?;
+        if exists && !options.overwrite {
+            return Err(Error::OutputExists(p));
+        }
+    }
+    Ok(())
 }
 
 /// Runs the whole sweep of `grid` into its Parquet file, calling `progress`
@@ -79,18 +127,9 @@ pub fn run(
     options: &RunOptions,
     mut progress: impl FnMut(u64) + Send,
 ) -> Result<Summary, Error> {
+    check_outputs(grid, options)?;
     let path = output_path(grid, options);
     let traj_path = trajectory_path(grid, options);
-    if let Some(tp) = &traj_path
-        && same_file_name(&path, tp)
-    {
-        return Err(Error::OutputClash(path));
-    }
-    for p in std::iter::once(&path).chain(&traj_path) {
-        if !options.overwrite && p.exists() {
-            return Err(Error::OutputExists(p.clone()));
-        }
-    }
     let layout = engine::layout::metrics(grid);
     let mut sink = output::sink::ParquetSink::create(&path, &layout, !options.buffered_io)
         .map_err(|e| sink_error(&path, e))?;
@@ -107,14 +146,17 @@ pub fn run(
         },
     )
     .map_err(|e| sink_error(&path, e))?;
-    let path = sink.finish().map_err(|e| sink_error(&path, e))?;
+    // Both tables are renamed into place together once both are complete:
+    // a failure or a signal in the trajectory phase leaves neither.
+    let mut sealed = vec![sink.seal().map_err(|e| sink_error(&path, e))?];
     let trajectory = match (&grid.trajectory, traj_path) {
         (Some(t), Some(tp)) => {
-            let written = write_trajectory(grid, t, &tp).map_err(|e| sink_error(&tp, e))?;
-            Some((written, t.rows))
+            sealed.push(write_trajectory(grid, t, &tp).map_err(|e| sink_error(&tp, e))?);
+            Some((tp, t.rows))
         }
         _ => None,
     };
+    output::commit::commit_all(sealed).map_err(|e| sink_error(&path, e))?;
     Ok(Summary {
         path,
         rows: grid.rows,
@@ -122,18 +164,19 @@ pub fn run(
     })
 }
 
-/// Computes the trajectory table of `grid` batch by batch and writes it to `path`.
+/// Computes the trajectory table of `grid` batch by batch and writes it
+/// beside `path`, sealed for the commit.
 fn write_trajectory(
     grid: &Grid,
     traj: &grid::Trajectory,
     path: &Path,
-) -> Result<PathBuf, output::SinkError> {
+) -> Result<output::commit::Sealed, output::SinkError> {
     let layout = engine::layout::trajectory(grid);
     let mut writer = output::trajectory::TrajectoryWriter::create(path, &layout)?;
     for points in engine::trajectory::batches(grid, traj) {
         writer.write(engine::trajectory::evaluate(grid, traj, points))?;
     }
-    writer.finish()
+    writer.seal()
 }
 
 /// Whether two output paths name the same file (compared after resolving

@@ -19,8 +19,14 @@ struct Cli {
     /// The grid file (TOML).
     grid: PathBuf,
     /// Output path (default: the grid's `output`, or <grid stem>.parquet).
+    /// Must be a regular file or not exist.
     #[arg(short, long)]
     output: Option<PathBuf>,
+    /// The trajectory table's path, for a grid with a [trajectory] table
+    /// (default: its `output`, or the output's name + `-trajectory`, as
+    /// out.parquet -> out-trajectory.parquet).
+    #[arg(long, value_name = "PATH")]
+    trajectory_output: Option<PathBuf>,
     /// Worker threads (default: one per core).
     #[arg(long)]
     threads: Option<usize>,
@@ -41,6 +47,11 @@ struct Cli {
 
 fn main() -> ExitCode {
     keep_freed_memory();
+    // Before any other thread exists, so that every thread blocks the signals
+    // and only the cleanup thread receives them.
+    if let Err(e) = msd_sweep::remove_temp_files_on_signals() {
+        eprintln!("msd-sweep: warning: interrupting will leave temporary files: {e}");
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -71,9 +82,16 @@ fn run(cli: Cli) -> Result<(), msd_sweep::Error> {
     )?;
     let options = RunOptions {
         output: cli.output.clone(),
+        trajectory_output: cli.trajectory_output.clone(),
+        grid_path: Some(cli.grid.clone()),
         overwrite: cli.overwrite,
         buffered_io: cli.buffered_io,
     };
+    if let Some(tp) = &options.trajectory_output
+        && grid.trajectory.is_none()
+    {
+        return Err(msd_sweep::Error::TrajectoryOutputWithoutTable(tp.clone()));
+    }
     if cli.dry_run {
         print_dry_run(&grid, &options);
         return Ok(());

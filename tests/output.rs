@@ -164,6 +164,7 @@ fn run_to_file_with(
         output: Some(path.clone()),
         overwrite: false,
         buffered_io,
+        ..Default::default()
     };
     let summary = pool
         .install(|| msd_sweep::run(g, &options, |_| {}))

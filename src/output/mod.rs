@@ -8,7 +8,9 @@
 //! - [`row_groups`]: chunks → encoded column chunks of a row group;
 //! - [`sink`]: the metrics table, streamed through a file thread;
 //! - [`trajectory`]: the trajectory table, through the stock Arrow writer;
-//! - [`commit`]: temporary file → fsync → rename;
+//! - [`commit`]: temporary file → fsync → rename, and the cleanup of
+//!   temporary files on signals and after a crash;
+//! - [`target`]: what an output path may be (nothing, or a regular file);
 //! - [`direct`]: the output file (direct I/O with a writer thread);
 //! - [`parquet`]: the Parquet encoders, float pages and file writer.
 
@@ -19,6 +21,7 @@ pub mod layout;
 pub mod parquet;
 pub mod row_groups;
 pub mod sink;
+pub mod target;
 pub mod trajectory;
 
 /// Parquet compression codec of the output.

@@ -13,7 +13,7 @@ use parquet::file::properties::WriterProperties;
 
 use super::SinkError;
 use super::chunk::Chunk;
-use super::commit::TempFile;
+use super::commit::{Sealed, TempFile};
 use super::direct::OutputFile;
 use super::layout::Layout;
 use super::parquet::encode::EncodedChunk;
@@ -148,11 +148,19 @@ impl<'l> ParquetSink<'l> {
 
     /// Closes the file, fsyncs it, renames it to the target name and fsyncs
     /// the directory. Only after this returns is the output visible.
-    pub fn finish(mut self) -> Result<PathBuf, SinkError> {
+    pub fn finish(self) -> Result<PathBuf, SinkError> {
+        let mut paths = super::commit::commit_all(vec![self.seal()?])?;
+        Ok(paths.remove(0))
+    }
+
+    /// Closes the file and fsyncs it, leaving it under its temporary name to
+    /// be committed with [`super::commit::commit_all`] (with the tables
+    /// written after it).
+    pub fn seal(mut self) -> Result<Sealed, SinkError> {
         if let Some(group) = self.groups.take() {
             self.file.send(ToFile::Group(group))?;
         }
         let out = self.file.close()?;
-        self.temp.commit(out.finish().map_err(write_err)?)
+        self.temp.seal(out.finish().map_err(write_err)?)
     }
 }

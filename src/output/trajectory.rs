@@ -14,20 +14,22 @@ use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_writer::ArrowWriterOptions;
 
 use super::SinkError;
-use super::commit::TempFile;
+use super::commit::{Sealed, TempFile};
 use super::layout::Layout;
 use super::write_err;
 
 /// The default trajectory path for a metrics table at `metrics`: its name
-/// followed by `-trajectory`, as `sweep.parquet` → `sweep-trajectory.parquet`.
+/// followed by `-trajectory`, before its extension, as `sweep.parquet` →
+/// `sweep-trajectory.parquet`; a name without an extension gets `.parquet`,
+/// as `sweep` → `sweep-trajectory.parquet`.
 pub fn default_path(metrics: &Path) -> PathBuf {
     let stem = metrics
         .file_stem()
         .map_or_else(|| "sweep".into(), |s| s.to_string_lossy().into_owned());
-    let name = match metrics.extension() {
-        Some(ext) => format!("{stem}-trajectory.{}", ext.to_string_lossy()),
-        None => format!("{stem}-trajectory"),
-    };
+    let ext = metrics
+        .extension()
+        .map_or_else(|| "parquet".into(), |e| e.to_string_lossy().into_owned());
+    let name = format!("{stem}-trajectory.{ext}");
     metrics.with_file_name(name)
 }
 
@@ -92,9 +94,16 @@ impl TrajectoryWriter {
 
     /// Writes the footer and commits the file under its target name.
     pub fn finish(self) -> Result<PathBuf, SinkError> {
+        let mut paths = super::commit::commit_all(vec![self.seal()?])?;
+        Ok(paths.remove(0))
+    }
+
+    /// Writes the footer and fsyncs the file, leaving it under its temporary
+    /// name to be committed with [`super::commit::commit_all`].
+    pub fn seal(self) -> Result<Sealed, SinkError> {
         let buf = self.writer.into_inner().map_err(write_err)?;
         let file = buf.into_inner().map_err(|e| write_err(e.into_error()))?;
-        self.temp.commit(file)
+        self.temp.seal(file)
     }
 }
 
@@ -109,8 +118,12 @@ mod tests {
             PathBuf::from("out/seed-trajectory.parquet")
         );
         assert_eq!(
-            default_path(Path::new("seed")),
-            PathBuf::from("seed-trajectory")
+            default_path(Path::new("out/seed")),
+            PathBuf::from("out/seed-trajectory.parquet")
+        );
+        assert_eq!(
+            default_path(Path::new("seed.pq")),
+            PathBuf::from("seed-trajectory.pq")
         );
     }
 }
