@@ -310,3 +310,278 @@ fn a_grid_file_that_is_not_text_is_65_and_a_directory_66() {
         .stderr(predicate::str::contains("UTF-8"));
     msd().arg(dir.path()).arg("--dry-run").assert().code(66);
 }
+
+/// The names in `dir`, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// `GOOD` with a trajectory table of two sample times.
+const GOOD_TRAJECTORY: &str = "[parameters]\nm = 1.0\nk = 1.0\nc = [0.0, 0.5]\n\
+                               wf = { start = 0.0, stop = 2.0, num = 21 }\n\
+                               [trajectory]\nt = [0.0, 1.0]\n";
+
+/// Runs the grid into `out` with `--overwrite` (and `extra`), expecting 73
+/// with a message that names `named` and `what`, and nothing written.
+fn refused(dir: &Path, grid: &Path, out: &Path, extra: &[&str], named: &str, what: &str) {
+    let before = names(dir);
+    let result = msd()
+        .current_dir(dir)
+        .arg(grid)
+        .arg("-o")
+        .arg(out)
+        .arg("--overwrite")
+        .args(extra)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&result.stderr);
+    let case = format!("-o {} {extra:?}", out.display());
+    assert_eq!(result.status.code(), Some(73), "{case}: {err}");
+    assert!(err.contains(named), "{case}: {named:?} not in {err}");
+    assert!(err.contains(what), "{case}: {what:?} not in {err}");
+    assert_eq!(names(dir), before, "{case}: files changed");
+}
+
+#[test]
+fn outputs_that_are_not_regular_files_are_refused_with_73() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let grid = write(d, "g.toml", GOOD_TRAJECTORY);
+    std::fs::create_dir(d.join("sub")).unwrap();
+    refused(d, &grid, &d.join("sub"), &[], "sub", "is a directory");
+    let fifo = d.join("fifo");
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: `c` is a NUL-terminated path that outlives the call.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    refused(d, &grid, &fifo, &[], "fifo", "is a FIFO");
+    let sock = d.join("sock");
+    let _listener = std::os::unix::net::UnixListener::bind(&sock).unwrap();
+    refused(d, &grid, &sock, &[], "sock", "is a socket");
+    // The case of the issue, `-o /dev/null --overwrite`, on a node of our own
+    // (a regression must not replace the machine's /dev/null); mknod needs root.
+    // SAFETY: `geteuid` has no preconditions.
+    if unsafe { libc::geteuid() } == 0 {
+        let null = d.join("null");
+        let c = std::ffi::CString::new(null.to_str().unwrap()).unwrap();
+        // SAFETY: `c` is a NUL-terminated path that outlives the call.
+        let rc = unsafe { libc::mknod(c.as_ptr(), libc::S_IFCHR | 0o666, libc::makedev(1, 3)) };
+        assert_eq!(rc, 0);
+        refused(d, &grid, &null, &[], "null", "is a character device");
+        use std::os::unix::fs::FileTypeExt;
+        assert!(
+            std::fs::symlink_metadata(&null)
+                .unwrap()
+                .file_type()
+                .is_char_device()
+        );
+    } else {
+        println!("character device case skipped: mknod needs root");
+    }
+    // The trajectory table's path is checked the same way, before the
+    // metrics table is written.
+    let out = d.join("out.parquet");
+    refused(
+        d,
+        &grid,
+        &out,
+        &["--trajectory-output", "fifo"],
+        "trajectory output fifo",
+        "is a FIFO",
+    );
+    refused(
+        d,
+        &grid,
+        &out,
+        &["--trajectory-output", "sub"],
+        "trajectory output sub",
+        "is a directory",
+    );
+}
+
+#[test]
+fn the_grid_file_is_never_an_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let grid = write(d, "g.toml", GOOD_TRAJECTORY);
+    std::fs::hard_link(&grid, d.join("hard.toml")).unwrap();
+    for out in ["g.toml", "./g.toml", "hard.toml"] {
+        refused(d, &grid, Path::new(out), &[], out, "is the grid file");
+    }
+    refused(
+        d,
+        &grid,
+        &d.join("g.toml"),
+        &[],
+        "g.toml",
+        "is the grid file",
+    );
+    refused(
+        d,
+        &grid,
+        Path::new("out.parquet"),
+        &["--trajectory-output", "./g.toml"],
+        "trajectory output ./g.toml",
+        "is the grid file",
+    );
+    // Through the grid's own [trajectory] output, and without --overwrite.
+    let own = write(
+        d,
+        "own.toml",
+        &format!("{GOOD_TRAJECTORY}output = \"own.toml\"\n"),
+    );
+    msd()
+        .current_dir(d)
+        .arg(&own)
+        .assert()
+        .code(73)
+        .stderr(predicate::str::contains(
+            "trajectory output own.toml is the grid file",
+        ));
+    assert_eq!(std::fs::read_to_string(&grid).unwrap(), GOOD_TRAJECTORY);
+    assert!(!d.join("own.parquet").exists());
+}
+
+/// A symbolic link is never replaced, nor written through: refused with or
+/// without --overwrite, the link and the file it points to left as they were.
+#[test]
+fn a_symlink_output_is_refused_and_left_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let grid = write(d, "g.toml", GOOD);
+    let real = write(d, "real.parquet", "previous");
+    std::os::unix::fs::symlink("real.parquet", d.join("link.parquet")).unwrap();
+    std::os::unix::fs::symlink("g.toml", d.join("grid-link.parquet")).unwrap();
+    std::os::unix::fs::symlink("nowhere.parquet", d.join("dangling.parquet")).unwrap();
+    for link in ["link.parquet", "grid-link.parquet", "dangling.parquet"] {
+        refused(d, &grid, Path::new(link), &[], link, "is a symbolic link");
+        msd()
+            .current_dir(d)
+            .arg(&grid)
+            .args(["-o", link])
+            .assert()
+            .code(73)
+            .stderr(predicate::str::contains("is a symbolic link"));
+    }
+    assert_eq!(std::fs::read_to_string(&real).unwrap(), "previous");
+    assert_eq!(std::fs::read_to_string(&grid).unwrap(), GOOD);
+    assert_eq!(
+        std::fs::read_link(d.join("link.parquet")).unwrap(),
+        Path::new("real.parquet")
+    );
+    assert!(!d.join("nowhere.parquet").exists());
+}
+
+#[test]
+fn trajectory_output_moves_the_trajectory_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("runs")).unwrap();
+    // The grid sets the trajectory's path; -o alone moves only the metrics.
+    let grid = write(
+        d,
+        "g.toml",
+        &format!("{GOOD_TRAJECTORY}output = \"grid-trajectory.parquet\"\n"),
+    );
+    msd()
+        .current_dir(d)
+        .arg(&grid)
+        .args([
+            "-o",
+            "runs/m.parquet",
+            "--trajectory-output",
+            "runs/t.parquet",
+        ])
+        .assert()
+        .success()
+        .stderr(predicate::str::contains(
+            "84 trajectory rows to runs/t.parquet",
+        ));
+    assert_eq!(names(&d.join("runs")), ["m.parquet", "t.parquet"]);
+    assert_eq!(names(d), ["g.toml", "runs"]);
+    let t = std::fs::read(d.join("runs/t.parquet")).unwrap();
+    assert_eq!(&t[t.len() - 4..], b"PAR1");
+    // Existing, it needs --overwrite like the metrics table.
+    msd()
+        .current_dir(d)
+        .arg(&grid)
+        .args([
+            "-o",
+            "runs/m2.parquet",
+            "--trajectory-output",
+            "runs/t.parquet",
+        ])
+        .assert()
+        .code(73)
+        .stderr(predicate::str::contains("runs/t.parquet already exists"));
+    // The dry run shows where it would go.
+    msd()
+        .current_dir(d)
+        .arg(&grid)
+        .args(["--dry-run", "--trajectory-output", "elsewhere.parquet"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("to elsewhere.parquet"));
+}
+
+#[test]
+fn trajectory_output_without_a_trajectory_table_is_64() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = write(dir.path(), "g.toml", GOOD);
+    for dry in [false, true] {
+        let mut cmd = msd();
+        cmd.current_dir(dir.path())
+            .arg(&grid)
+            .args(["--trajectory-output", "t.parquet"]);
+        if dry {
+            cmd.arg("--dry-run");
+        }
+        cmd.assert().code(64).stderr(
+            predicate::str::contains("--trajectory-output t.parquet")
+                .and(predicate::str::contains("no [trajectory] table")),
+        );
+    }
+    assert_eq!(names(dir.path()), ["g.toml"]);
+}
+
+#[test]
+fn an_output_without_extension_gets_a_parquet_trajectory() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let grid = write(d, "g.toml", GOOD_TRAJECTORY);
+    msd()
+        .current_dir(d)
+        .arg(&grid)
+        .args(["-o", "foo"])
+        .assert()
+        .success();
+    msd()
+        .current_dir(d)
+        .arg(&grid)
+        .args(["-o", "bar.pq"])
+        .assert()
+        .success();
+    assert_eq!(
+        names(d),
+        [
+            "bar-trajectory.pq",
+            "bar.pq",
+            "foo",
+            "foo-trajectory.parquet",
+            "g.toml"
+        ]
+    );
+}
+
+#[test]
+fn help_names_the_trajectory_output_flag() {
+    msd()
+        .arg("--help")
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("--trajectory-output <PATH>"));
+}

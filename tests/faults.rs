@@ -416,3 +416,257 @@ fn read_only_directory_with_overwrite_exits_73_and_keeps_the_file() {
     assert_eq!(entries(disk.path()), ["out.parquet"]);
     assert!(std::fs::read(&out).unwrap() == before, "the file changed");
 }
+
+/// A sweep whose metrics table is small (10 000 rows, a second or so) and
+/// whose trajectory table is large (10 M rows, a minute in a debug build):
+/// signals aimed at the trajectory's temporary file land in that phase.
+const LONG_TRAJECTORY: &str = "[parameters]\nm = 1.0\nk = 1.0\n\
+                               c = { start = 0.0, stop = 3.0, num = 100 }\n\
+                               wf = { start = 0.0, stop = 4.0, num = 100 }\n\
+                               [output]\nrow_group_rows = 65536\n\
+                               [trajectory]\nt = { start = 0.0, stop = 10.0, num = 1000 }\n";
+
+/// [`SMALL`] with a trajectory table of 2 × 42 rows.
+const SMALL_TRAJECTORY: &str = "[parameters]\nm = 1.0\nk = 1.0\nc = [0.0, 0.5]\n\
+                                wf = { start = 0.0, stop = 2.0, num = 21 }\n\
+                                [trajectory]\nt = [0.0, 1.0]\n";
+
+/// The signals that stop a sweep cleanly, their names and the exit codes
+/// the README documents (128 + the signal's number).
+const SIGNALS: [(libc::c_int, &str, i32); 3] = [
+    (libc::SIGINT, "SIGINT", 130),
+    (libc::SIGTERM, "SIGTERM", 143),
+    (libc::SIGHUP, "SIGHUP", 129),
+];
+
+/// Spawns a sweep of `grid` into `out`, waits until the temporary file of
+/// `watch` (the metrics output or the trajectory table) has reached
+/// `min_bytes`, sleeps `jitter`, sends `signal` and returns the exit code and
+/// stderr. Panics if the sweep ends first, or is killed by the signal instead
+/// of exiting on it.
+fn signal_at(
+    grid: &Path,
+    out: &Path,
+    extra: &[&str],
+    watch: &Path,
+    min_bytes: u64,
+    jitter: Duration,
+    signal: libc::c_int,
+) -> (Option<i32>, String) {
+    let child = Command::new(bin())
+        .arg(grid)
+        .arg("-o")
+        .arg(out)
+        .args(extra)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut running = Running(child);
+    let temp = watch.with_file_name(temp_name(watch, running.0.id()));
+    let start = Instant::now();
+    loop {
+        if let Some(status) = running.0.try_wait().unwrap() {
+            panic!(
+                "the sweep ended ({status}) before {} reached {min_bytes} bytes",
+                temp.display()
+            );
+        }
+        if std::fs::metadata(&temp).is_ok_and(|m| m.len() >= min_bytes) {
+            break;
+        }
+        assert!(
+            start.elapsed() < TIMEOUT,
+            "no temp file {} of {min_bytes} bytes after {TIMEOUT:?}",
+            temp.display()
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    std::thread::sleep(jitter);
+    assert!(
+        running.0.try_wait().unwrap().is_none(),
+        "the sweep ended before the signal; enlarge its grid"
+    );
+    // SAFETY: sends a signal to our own child, which is not reaped yet, so
+    // its PID cannot have been reused.
+    assert_eq!(
+        unsafe { libc::kill(running.0.id() as libc::pid_t, signal) },
+        0
+    );
+    let status = running.0.wait().unwrap();
+    let mut err = String::new();
+    std::io::Read::read_to_string(running.0.stderr.as_mut().unwrap(), &mut err).unwrap();
+    assert_eq!(
+        std::os::unix::process::ExitStatusExt::signal(&status),
+        None,
+        "killed by the signal instead of exiting on it: {err}"
+    );
+    (status.code(), err)
+}
+
+#[test]
+fn signals_mid_run_remove_the_temp_file_and_exit_128_plus_the_signal() {
+    let (_g, grid) = grid_file(LONG);
+    let mut jitter = Jitter::from_env();
+    for (signal, name, code) in SIGNALS {
+        for min_bytes in KILL_POINTS {
+            let dir = tempfile::tempdir().unwrap();
+            let out = dir.path().join("out.parquet");
+            let delay = jitter.millis(150);
+            let (got, err) = signal_at(&grid, &out, &[], &out, min_bytes, delay, signal);
+            let at = format!("{name} at {min_bytes} bytes + {delay:?}");
+            assert_eq!(got, Some(code), "{at}: {err}");
+            assert!(err.contains(&format!("stopped by {name}")), "{at}: {err}");
+            assert_eq!(
+                entries(dir.path()),
+                Vec::<String>::new(),
+                "{at}: files left"
+            );
+        }
+    }
+}
+
+#[test]
+fn signals_mid_overwrite_keep_the_previous_complete_result() {
+    let (_s, small) = grid_file(SMALL);
+    let (_l, long) = grid_file(LONG);
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.parquet");
+    let first = run(&small, &out, &[]);
+    assert!(first.status.success(), "{}", stderr(&first));
+    let before = std::fs::read(&out).unwrap();
+
+    let mut jitter = Jitter::from_env();
+    for (i, (signal, name, code)) in SIGNALS.into_iter().enumerate() {
+        let min_bytes = KILL_POINTS[i % KILL_POINTS.len()];
+        let delay = jitter.millis(150);
+        let (got, err) = signal_at(
+            &long,
+            &out,
+            &["--overwrite"],
+            &out,
+            min_bytes,
+            delay,
+            signal,
+        );
+        let at = format!("{name} at {min_bytes} bytes + {delay:?}");
+        assert_eq!(got, Some(code), "{at}: {err}");
+        assert_eq!(entries(dir.path()), ["out.parquet"], "{at}");
+        let after = std::fs::read(&out).unwrap();
+        assert!(after == before, "{at}: the previous result changed");
+        assert_eq!(parquet_rows(after), SMALL_ROWS);
+    }
+}
+
+/// Neither table is renamed into place before both are complete: a signal
+/// while the trajectory is written leaves no new metrics table either, and
+/// with `--overwrite` both previous tables unchanged.
+#[test]
+fn signals_in_the_trajectory_phase_leave_neither_table() {
+    let (_g, grid) = grid_file(LONG_TRAJECTORY);
+    let (_s, small) = grid_file(SMALL_TRAJECTORY);
+    let mut jitter = Jitter::from_env();
+    for (i, (signal, name, code)) in SIGNALS.into_iter().enumerate() {
+        for min_bytes in [0, 1 << 20, 8 << 20] {
+            let dir = tempfile::tempdir().unwrap();
+            let out = dir.path().join("out.parquet");
+            let traj = dir.path().join("out-trajectory.parquet");
+            let overwrite = (i + min_bytes as usize) % 2 == 1;
+            let mut before = None;
+            if overwrite {
+                let first = run(&small, &out, &[]);
+                assert!(first.status.success(), "{}", stderr(&first));
+                before = Some((std::fs::read(&out).unwrap(), std::fs::read(&traj).unwrap()));
+            }
+            let extra: &[&str] = if overwrite { &["--overwrite"] } else { &[] };
+            let delay = jitter.millis(150);
+            let (got, err) = signal_at(&grid, &out, extra, &traj, min_bytes, delay, signal);
+            let at = format!(
+                "{name} at {min_bytes} trajectory bytes + {delay:?}, overwrite {overwrite}"
+            );
+            assert_eq!(got, Some(code), "{at}: {err}");
+            match before {
+                None => assert_eq!(entries(dir.path()), Vec::<String>::new(), "{at}"),
+                Some((metrics, trajectory)) => {
+                    assert_eq!(
+                        entries(dir.path()),
+                        ["out-trajectory.parquet", "out.parquet"],
+                        "{at}"
+                    );
+                    assert!(
+                        std::fs::read(&out).unwrap() == metrics,
+                        "{at}: metrics changed"
+                    );
+                    assert!(
+                        std::fs::read(&traj).unwrap() == trajectory,
+                        "{at}: trajectory changed"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// The PID of a process that has exited and been reaped.
+fn dead_pid() -> u32 {
+    let mut child = Command::new("true").spawn().unwrap();
+    let pid = child.id();
+    child.wait().unwrap();
+    pid
+}
+
+#[test]
+fn stale_temp_files_of_dead_runs_are_removed_and_nothing_else() {
+    let (_g, grid) = grid_file(SMALL_TRAJECTORY);
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.parquet");
+    let traj = dir.path().join("out-trajectory.parquet");
+    let (dead, locked_dead) = (dead_pid(), dead_pid());
+    let alive = std::process::id();
+    let put = |name: &str| {
+        std::fs::write(dir.path().join(name), "partial").unwrap();
+        name.to_owned()
+    };
+    // Ours and stale: removed.
+    let stale = [put(&temp_name(&out, dead)), put(&temp_name(&traj, dead))];
+    // Kept: a live PID (this test), a dead PID whose file someone holds
+    // locked (a run on another machine sharing the directory), other names,
+    // not our pattern, and not a regular file.
+    let mut kept = vec![
+        put(&temp_name(&out, alive)),
+        put(&temp_name(&out, locked_dead)),
+        put(&temp_name(Path::new("other.parquet"), dead)),
+        put(&format!(".out.parquet.{dead}x.tmp")),
+        put(&format!("out.parquet.{dead}.tmp")),
+        put(&format!(".out.parquet.{dead}.tmp.bak")),
+    ];
+    let dir_entry = format!(".out.parquet.{}.tmp", dead_pid());
+    std::fs::create_dir(dir.path().join(&dir_entry)).unwrap();
+    kept.push(dir_entry);
+    let lock = std::fs::File::open(dir.path().join(temp_name(&out, locked_dead))).unwrap();
+    // SAFETY: `flock` on a descriptor `lock` owns.
+    let rc = unsafe {
+        libc::flock(
+            std::os::fd::AsRawFd::as_raw_fd(&lock),
+            libc::LOCK_EX | libc::LOCK_NB,
+        )
+    };
+    assert_eq!(rc, 0);
+
+    let result = run(&grid, &out, &[]);
+    assert!(result.status.success(), "{}", stderr(&result));
+    let mut expected = kept.clone();
+    expected.extend([
+        "out-trajectory.parquet".to_owned(),
+        "out.parquet".to_owned(),
+    ]);
+    expected.sort();
+    assert_eq!(entries(dir.path()), expected, "stale: {stale:?}");
+    for name in &kept {
+        let path = dir.path().join(name);
+        if path.is_file() {
+            assert_eq!(std::fs::read_to_string(&path).unwrap(), "partial", "{name}");
+        }
+    }
+}
