@@ -122,17 +122,27 @@ impl Sealed {
 /// registry's lock (so that a signal finds either all of them still
 /// temporary or all of them committed), then fsyncs their directories.
 /// Returns the targets, in order.
-pub fn commit_all(files: Vec<Sealed>) -> Result<Vec<PathBuf>, SinkError> {
-    let mut live = live();
+pub fn commit_all(mut files: Vec<Sealed>) -> Result<Vec<PathBuf>, SinkError> {
     let mut targets = Vec::with_capacity(files.len());
-    for mut sealed in files {
+    let mut failed = None;
+    let mut live = live();
+    for sealed in &mut files {
         let temp = &mut sealed.0;
-        std::fs::rename(&temp.path, &temp.target).map_err(write_err)?;
+        if let Err(e) = std::fs::rename(&temp.path, &temp.target) {
+            failed = Some(write_err(e));
+            break;
+        }
         temp.armed = false;
         live.retain(|p| p != &temp.path);
         targets.push(temp.target.clone());
     }
     drop(live);
+    // Only now, without the lock (which dropping takes): the files not
+    // renamed are removed.
+    drop(files);
+    if let Some(e) = failed {
+        return Err(e);
+    }
     for target in &targets {
         File::open(parent_dir(target))
             .and_then(|d| d.sync_all())
@@ -359,6 +369,26 @@ mod tests {
         assert_eq!(commit_all(vec![sx, sy]).unwrap(), [x.clone(), y.clone()]);
         assert!(x.is_file() && y.is_file());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+
+        // A rename that fails leaves the files not renamed removed (and
+        // returns: no lock is taken twice).
+        let (u, v) = (dir.path().join("u.parquet"), dir.path().join("v"));
+        std::fs::create_dir(&v).unwrap();
+        std::fs::write(v.join("keep"), "x").unwrap();
+        let (tu, fu) = TempFile::create(&u).unwrap();
+        let (tv, fv) = TempFile::create(&v).unwrap();
+        let w = dir.path().join("w.parquet");
+        let (tw, fw) = TempFile::create(&w).unwrap();
+        let sealed = vec![
+            tu.seal(fu).unwrap(),
+            tv.seal(fv).unwrap(),
+            tw.seal(fw).unwrap(),
+        ];
+        assert!(commit_all(sealed).is_err());
+        assert!(u.is_file() && v.join("keep").is_file() && !w.exists());
+        std::fs::remove_file(&u).unwrap();
+        std::fs::remove_dir_all(&v).unwrap();
+        assert!(live().iter().all(|p| !p.starts_with(dir.path())));
 
         // Dropped uncommitted: nothing is left.
         let z = dir.path().join("z.parquet");
