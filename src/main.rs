@@ -23,8 +23,8 @@ struct Cli {
     #[arg(short, long)]
     output: Option<PathBuf>,
     /// The trajectory table's path, for a grid with a [trajectory] table
-    /// (default: its `output`, or the output's name + `-trajectory`, as
-    /// out.parquet -> out-trajectory.parquet).
+    /// (default: its `output`, or the output's name + `-trajectory`:
+    /// out.parquet -> out-trajectory.parquet, out -> out-trajectory.parquet).
     #[arg(long, value_name = "PATH")]
     trajectory_output: Option<PathBuf>,
     /// Worker threads (default: one per core).

@@ -33,7 +33,7 @@ fn live() -> MutexGuard<'static, Vec<PathBuf>> {
 }
 
 /// A hidden temporary file beside its target, removed when dropped unless
-/// [`Sealed::commit`] renamed it into place.
+/// [`commit_all`] renamed it into place.
 #[derive(Debug)]
 pub struct TempFile {
     path: PathBuf,
