@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-pub use crate::grid::{GridError, LoadError};
+pub use crate::grid::{GridError, GridErrors, LoadError};
 pub use crate::output::target::TargetError;
 
 /// Exit codes of the command (SPEC §4, after BSD `sysexits.h`).
@@ -34,12 +34,12 @@ pub enum Error {
         source: std::io::Error,
     },
     /// The grid file is invalid.
-    #[error("invalid grid file {path}:{error}", path = .path.display(), error = prefix_newline(.error))]
+    #[error("invalid grid file {}:\n{errors}", .path.display())]
     Grid {
         /// The grid file.
         path: PathBuf,
-        /// Where and what.
-        error: Box<GridError>,
+        /// Where and what, every problem found.
+        errors: GridErrors,
     },
     /// The output file exists and `--overwrite` was not given.
     #[error(
@@ -92,7 +92,7 @@ impl From<LoadError> for Error {
     fn from(e: LoadError) -> Self {
         match e {
             LoadError::NotFound { path, source } => Error::GridNotFound { path, source },
-            LoadError::Invalid { path, error } => Error::Grid { path, error },
+            LoadError::Invalid { path, errors } => Error::Grid { path, errors },
         }
     }
 }
@@ -121,10 +121,6 @@ fn target_help(role: &str, path: &std::path::Path, reason: &TargetError) -> Stri
             "msd-sweep does not replace a symbolic link: give the path of the file itself with {flag}, or remove the link"
         ),
     }
-}
-
-fn prefix_newline(e: &GridError) -> String {
-    format!("\n  {e}")
 }
 
 impl Error {
