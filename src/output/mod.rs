@@ -10,7 +10,9 @@
 //! - `sink`: the metrics table, streamed through a file thread;
 //! - `trajectory`: the trajectory table ([`TableBatch`]es), through the stock
 //!   Arrow writer;
-//! - `commit`: temporary file → fsync → rename;
+//! - `commit`: temporary file → fsync → rename, and the cleanup of temporary
+//!   files on signals and after a crash;
+//! - [`target`]: what an output path may be (nothing, or a regular file);
 //! - `direct`: the output file (direct I/O with a writer thread);
 //! - `parquet`: the Parquet encoders, float pages and file writer, with the
 //!   parquet-crate items each of its workarounds stands in for.
@@ -22,6 +24,7 @@ pub mod layout;
 pub(crate) mod parquet;
 pub(crate) mod row_groups;
 pub(crate) mod sink;
+pub mod target;
 pub(crate) mod trajectory;
 
 pub use chunk::Chunk;
