@@ -71,6 +71,13 @@ pub enum Metric {
     PeakCurrentAmplitude,
     QFactor,
     Bandwidth,
+    ModeWn,
+    ModeZeta,
+    ModeWd,
+    ModeClass,
+    MassPeakAmplitude,
+    MassResonanceFrequency,
+    MassResonanceCount,
     Amplitude,
     Phase,
     VelocityAmplitude,
@@ -80,6 +87,9 @@ pub enum Metric {
     VlAmplitude,
     Amplification,
     Transmissibility,
+    MassAmplitude,
+    MassPhase,
+    MassTransmissibility,
     PeakDisplacement,
     PeakTime,
     SettlingTime,
@@ -138,6 +148,8 @@ impl MetricDef {
 pub struct MetricSpec {
     /// Which metric this is.
     pub metric: Metric,
+    /// The chunk buffer that holds it (see [`MetricView::slot`]).
+    pub slot: usize,
     /// Column name.
     pub name: &'static str,
     /// Unit (`""` for dimensionless).
@@ -241,6 +253,48 @@ pub const METRICS: &[MetricDef] = &[
         kind: Kind::Float64,
     },
     MetricDef {
+        metric: Metric::ModeWn,
+        group: Group::System,
+        nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
+        metric: Metric::ModeZeta,
+        group: Group::System,
+        nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
+        metric: Metric::ModeWd,
+        group: Group::System,
+        nullable: true,
+        kind: Kind::Float64,
+    },
+    MetricDef {
+        metric: Metric::ModeClass,
+        group: Group::System,
+        nullable: false,
+        kind: Kind::Category,
+    },
+    MetricDef {
+        metric: Metric::MassPeakAmplitude,
+        group: Group::System,
+        nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
+        metric: Metric::MassResonanceFrequency,
+        group: Group::System,
+        nullable: true,
+        kind: Kind::Float64,
+    },
+    MetricDef {
+        metric: Metric::MassResonanceCount,
+        group: Group::System,
+        nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
         metric: Metric::Amplitude,
         group: Group::Response,
         nullable: false,
@@ -290,6 +344,24 @@ pub const METRICS: &[MetricDef] = &[
     },
     MetricDef {
         metric: Metric::Transmissibility,
+        group: Group::Response,
+        nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
+        metric: Metric::MassAmplitude,
+        group: Group::Response,
+        nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
+        metric: Metric::MassPhase,
+        group: Group::Response,
+        nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
+        metric: Metric::MassTransmissibility,
         group: Group::Response,
         nullable: false,
         kind: Kind::Float64,
@@ -354,6 +426,10 @@ pub fn metric_def(metric: Metric) -> &'static MetricDef {
 pub struct MetricView {
     /// The quantity.
     pub metric: Metric,
+    /// The chunk buffer the kernel fills for it (`metric as usize` for the
+    /// single oscillator's metrics; a model with a column per mode or per
+    /// mass numbers its buffers itself).
+    pub slot: usize,
     /// Its column in this model.
     pub view: View,
 }
@@ -367,6 +443,7 @@ pub const fn view(
 ) -> MetricView {
     MetricView {
         metric,
+        slot: metric as usize,
         view: View { name, unit, doc },
     }
 }
@@ -512,8 +589,16 @@ pub struct ModelDef {
     pub metrics: &'static [MetricView],
     /// The trajectory table's columns after `t`.
     pub trajectory: &'static [TrajectoryColumn],
-    /// The twin oscillator of a row's slow parameters (row order).
-    pub twin: fn(&[f64]) -> Twin,
+    /// The twin oscillator of a row's slow parameters (row order), for the
+    /// models that are one oscillator seen in their own terms; `None` for
+    /// the models the kernel evaluates otherwise (chains).
+    pub twin: Option<fn(&[f64]) -> Twin>,
+    /// Number of chunk buffers the kernel fills (one past the largest
+    /// [`MetricView::slot`]).
+    pub slots: usize,
+    /// Whether the time-domain groups (`transient`, `step`) and the
+    /// trajectory table exist for this model.
+    pub time_domain: bool,
     /// Checks that the axes, valid one by one, stay valid together
     /// (axes in parameter order).
     pub check_axes: fn(&[Vec<f64>]) -> Result<(), AxesProblem>,
@@ -548,6 +633,7 @@ impl ModelDef {
                 let d = metric_def(v.metric);
                 groups.contains(&d.group).then_some(MetricSpec {
                     metric: d.metric,
+                    slot: v.slot,
                     name: v.view.name,
                     unit: v.view.unit,
                     group: d.group,

@@ -9,9 +9,9 @@
 
 use std::ops::Range;
 
-use crate::columns::{Group, MAX_PARAMETERS, METRICS, Metric, MetricDef};
+use crate::columns::{Group, MAX_PARAMETERS, METRICS, Metric, Twin};
 use crate::grid::Grid;
-pub use crate::output::chunk::Chunk;
+pub use crate::output::{Buffer, Chunk};
 use crate::physics::sdof::System;
 use crate::physics::time;
 
@@ -94,6 +94,12 @@ pub struct Kernel<'g> {
     /// Whether the model shows the circuit voltages (computed from the
     /// response columns).
     circuit: bool,
+    /// The oscillator a row's slow parameters describe.
+    twin: fn(&[f64]) -> Twin,
+    /// What each metric buffer holds: every metric of a selected group is
+    /// computed (per run when constant along wf), whether or not the model
+    /// shows it.
+    buffers: Vec<Buffer>,
 }
 
 impl<'g> Kernel<'g> {
@@ -106,6 +112,17 @@ impl<'g> Kernel<'g> {
             transient: grid.groups.contains(&Group::Transient),
             step: grid.groups.contains(&Group::Step),
             circuit: grid.def().shows(Metric::VoutAmplitude),
+            twin: grid.def().twin.expect("an oscillator model"),
+            buffers: METRICS
+                .iter()
+                .map(
+                    |d| match (grid.groups.contains(&d.group), d.constant_along_wf()) {
+                        (false, _) => Buffer::Unused,
+                        (true, true) => Buffer::PerRun,
+                        (true, false) => Buffer::PerRow,
+                    },
+                )
+                .collect(),
         }
     }
 
@@ -123,13 +140,8 @@ impl<'g> Kernel<'g> {
 
     /// Evaluates points `start..end` into `out`, reusing its allocations.
     pub fn evaluate_into(&self, start: u64, end: u64, out: &mut Chunk) {
-        let selected = |s: &MetricDef| self.grid.groups.contains(&s.group);
-        out.reset(
-            start,
-            (end - start) as usize,
-            self.grid.slow_len(),
-            selected,
-        );
+        let len = (end - start) as usize;
+        out.reset(start, len, self.grid.slow_len(), &self.buffers);
         let nw = self.grid.inner_len() as u64;
         let mut point = start;
         while point < end {
@@ -155,7 +167,7 @@ impl<'g> Kernel<'g> {
         for (buf, &x) in out.run_params.iter_mut().zip(slow) {
             buf.push(x);
         }
-        let [m, k, c, f0, y0, v0] = (grid.def().twin)(slow);
+        let [m, k, c, f0, y0, v0] = (self.twin)(slow);
         let tol = self.grid.critical_tolerance;
         let sys = System::new(m, k, c, f0, tol);
         if self.system {

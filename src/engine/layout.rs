@@ -20,7 +20,7 @@ pub fn metrics(grid: &Grid) -> Layout {
         }
     }));
     for s in grid.selected_metrics() {
-        let i = s.metric as usize;
+        let i = s.slot;
         let source = match (s.kind, s.constant_along_wf()) {
             (Kind::Category, _) => Source::Category(&DampingClass::NAMES),
             (_, true) => Source::RunMetric(i),

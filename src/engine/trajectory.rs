@@ -27,6 +27,9 @@ pub fn batches(grid: &Grid, traj: &Trajectory) -> impl Iterator<Item = Range<u64
 /// [`super::layout::trajectory`].
 pub fn evaluate(grid: &Grid, traj: &Trajectory, points: Range<u64>) -> TableBatch {
     let def = grid.def();
+    let twin = def
+        .twin
+        .expect("a trajectory table only for oscillator models");
     let nt = traj.t.len();
     let slow_len = grid.slow_len();
     // Per point: its parameters, then each time-domain column at every time.
@@ -36,7 +39,7 @@ pub fn evaluate(grid: &Grid, traj: &Trajectory, points: Range<u64>) -> TableBatc
         .map(|p| {
             let v = grid.parameters_at(p);
             let slow = &v[..slow_len];
-            let [m, k, c, f0, y0, v0] = (def.twin)(slow);
+            let [m, k, c, f0, y0, v0] = twin(slow);
             let osc = Oscillator {
                 m,
                 k,

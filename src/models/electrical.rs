@@ -224,7 +224,9 @@ pub const MODEL: ModelDef = ModelDef {
     parameters: PARAMETERS,
     metrics: METRICS,
     trajectory: TRAJECTORY,
-    twin,
+    twin: Some(twin),
+    slots: crate::columns::METRICS.len(),
+    time_domain: true,
     check_axes,
 };
 

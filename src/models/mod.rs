@@ -107,7 +107,13 @@ mod tests {
             assert_eq!(names.len(), n, "{}", def.name);
             // Metrics follow the registry's order.
             let order: Vec<usize> = def.metrics.iter().map(|v| v.metric as usize).collect();
-            assert!(order.windows(2).all(|w| w[0] < w[1]), "{}", def.name);
+            assert!(order.windows(2).all(|w| w[0] <= w[1]), "{}", def.name);
+            // Every column has its own buffer.
+            let mut slots: Vec<usize> = def.metrics.iter().map(|v| v.slot).collect();
+            slots.sort_unstable();
+            slots.dedup();
+            assert_eq!(slots.len(), def.metrics.len(), "{}", def.name);
+            assert!(slots.iter().all(|&s| s < def.slots), "{}", def.name);
             assert!(order.iter().all(|&i| i < METRICS.len()));
             assert!(def.parameters.len() <= MAX_PARAMETERS, "{}", def.name);
             // Only the fastest axis has an alias (its column is cyclic).

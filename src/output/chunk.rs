@@ -8,7 +8,7 @@
 
 use std::ops::Range;
 
-use crate::columns::{METRICS, Metric, MetricDef};
+use crate::columns::Metric;
 
 /// Rows `start..start + len` of a sweep, in run form.
 ///
@@ -56,30 +56,34 @@ impl Chunk {
     }
 
     /// Prepares the buffers for `len` rows from `start`, keeping allocations:
-    /// per-run buffers are emptied, per-row buffers of the selected metrics
-    /// sized to `len` (a no-op when the previous chunk had as many rows, so
-    /// nothing is zeroed that the kernel is about to overwrite).
-    pub fn reset(
-        &mut self,
-        start: u64,
-        len: usize,
-        slow: usize,
-        per_row: impl Fn(&MetricDef) -> bool,
-    ) {
+    /// per-run buffers are emptied, per-row ones sized to `len` (a no-op when
+    /// the previous chunk had as many rows, so nothing is zeroed that the
+    /// kernel is about to overwrite), unused ones emptied.
+    pub fn reset(&mut self, start: u64, len: usize, slow: usize, buffers: &[Buffer]) {
         self.start = start;
-        self.run_params.resize_with(slow, Vec::new);
         self.len = len;
         self.run_index.clear();
         self.run_len.clear();
+        self.run_params.resize_with(slow, Vec::new);
         self.run_params.iter_mut().for_each(Vec::clear);
         self.class.clear();
-        self.metrics.resize_with(METRICS.len(), Vec::new);
-        for (spec, buf) in METRICS.iter().zip(&mut self.metrics) {
-            if spec.constant_along_wf() || !per_row(spec) {
-                buf.clear();
-            } else {
-                buf.resize(len, 0.0);
+        self.metrics.resize_with(buffers.len(), Vec::new);
+        for (kind, buf) in buffers.iter().zip(&mut self.metrics) {
+            match kind {
+                Buffer::PerRow => buf.resize(len, 0.0),
+                Buffer::PerRun | Buffer::Unused => buf.clear(),
             }
         }
     }
+}
+
+/// What a metric buffer of a chunk holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Buffer {
+    /// Nothing (the column is not selected).
+    Unused,
+    /// One value per run (constant along wf).
+    PerRun,
+    /// One value per row.
+    PerRow,
 }

@@ -37,6 +37,10 @@ pub enum Source {
     /// A category (`dictionary<int8, utf8>`) per run: `Chunk::class` codes
     /// into these names.
     Category(&'static [&'static str]),
+    /// A category per run whose codes (indices into the names) are held as
+    /// floats in `Chunk::metrics[i]`: a model with several category columns
+    /// (a damping class per mode).
+    CategoryRun(usize, &'static [&'static str]),
     /// A float64 metric per row: `Chunk::metrics[i]`, encoded into pages on
     /// the workers.
     RowMetric(usize),
@@ -66,7 +70,7 @@ impl Column {
     pub fn data_type(&self) -> DataType {
         match self.source {
             Source::Point => DataType::UInt64,
-            Source::Category(_) => {
+            Source::Category(_) | Source::CategoryRun(..) => {
                 DataType::Dictionary(Box::new(DataType::Int8), Box::new(DataType::Utf8))
             }
             _ => DataType::Float64,
@@ -144,6 +148,17 @@ impl Layout {
             }
         }
         b.build()
+    }
+
+    /// The metric buffers held per run, in file order.
+    pub(crate) fn run_slots(&self) -> Vec<usize> {
+        self.columns
+            .iter()
+            .filter_map(|c| match c.source {
+                Source::RunMetric(i) | Source::CategoryRun(i, _) => Some(i),
+                _ => None,
+            })
+            .collect()
     }
 
     /// The per-row metric columns, in file order: (buffer index, nullable).

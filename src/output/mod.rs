@@ -27,7 +27,7 @@ pub(crate) mod sink;
 pub mod target;
 pub(crate) mod trajectory;
 
-pub use chunk::Chunk;
+pub use chunk::{Buffer, Chunk};
 pub use trajectory::TableBatch;
 
 use std::io;

@@ -16,7 +16,6 @@ use super::chunk::Chunk;
 use super::layout::{Layout, Source};
 use super::parquet::encode::{self, EncodedChunk};
 use super::parquet::pages::{FloatColumn, FloatPage, encode_float_page};
-use crate::columns::METRICS;
 
 /// The runs of the open row group, for the directly encoded columns.
 #[derive(Default)]
@@ -31,13 +30,14 @@ struct GroupRuns {
 }
 
 impl GroupRuns {
-    /// Appends `chunk`'s runs, merging a run split by the chunk boundary.
-    fn push(&mut self, chunk: &Chunk) {
+    /// Appends `chunk`'s runs, merging a run split by the chunk boundary;
+    /// `run_slots` are the metric buffers held per run.
+    fn push(&mut self, chunk: &Chunk, run_slots: &[usize]) {
         if self.rows == 0 {
             self.start = chunk.start;
         }
         self.rows += chunk.len as u64;
-        self.metrics.resize_with(METRICS.len(), Vec::new);
+        self.metrics.resize_with(chunk.metrics.len(), Vec::new);
         let mut skip = 0;
         if let (Some(&last), Some(&first)) = (self.run_index.last(), chunk.run_index.first())
             && last == first
@@ -51,11 +51,8 @@ impl GroupRuns {
         for (mine, theirs) in self.params.iter_mut().zip(&chunk.run_params) {
             mine.extend_from_slice(&theirs[skip..]);
         }
-        for s in METRICS.iter().filter(|s| s.constant_along_wf()) {
-            let theirs = &chunk.metrics[s.metric as usize];
-            if !theirs.is_empty() {
-                self.metrics[s.metric as usize].extend_from_slice(&theirs[skip..]);
-            }
+        for &slot in run_slots {
+            self.metrics[slot].extend_from_slice(&chunk.metrics[slot][skip..]);
         }
         if !chunk.class.is_empty() {
             self.class.extend_from_slice(&chunk.class[skip..]);
@@ -95,6 +92,10 @@ fn encode(
         Source::Category(names) => {
             encode::encode_category_runs(descr, codec, names, &runs.class, &runs.run_len)
         }
+        Source::CategoryRun(i, names) => {
+            let codes: Vec<i8> = runs.metrics[*i].iter().map(|&c| c as i8).collect();
+            encode::encode_category_runs(descr, codec, names, &codes, &runs.run_len)
+        }
         Source::RowMetric(_) => pages
             .take()
             .expect("pages for every per-row column")
@@ -129,6 +130,8 @@ impl PageEncoder {
 /// The open row group of a table: chunks in, column chunks out.
 pub struct RowGroups<'l> {
     layout: &'l Layout,
+    /// The metric buffers held per run.
+    run_slots: Vec<usize>,
     descrs: Vec<ColumnDescPtr>,
     runs: GroupRuns,
     /// The pages of each per-row column, in file order.
@@ -141,6 +144,7 @@ impl<'l> RowGroups<'l> {
         let per_row = layout.row_metrics().len();
         RowGroups {
             layout,
+            run_slots: layout.run_slots(),
             descrs: (0..descr.num_columns()).map(|i| descr.column(i)).collect(),
             runs: GroupRuns::default(),
             columns: (0..per_row).map(|_| FloatColumn::default()).collect(),
@@ -163,7 +167,7 @@ impl<'l> RowGroups<'l> {
             self.columns.len(),
             "one page per per-row column"
         );
-        self.runs.push(chunk);
+        self.runs.push(chunk, &self.run_slots);
         for (column, page) in self.columns.iter_mut().zip(pages.drain(..)) {
             column.push(page);
         }
