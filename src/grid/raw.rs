@@ -34,6 +34,10 @@ impl<T> Field<T> {
 
 pub(super) struct RawGrid {
     pub(super) model: Field<String>,
+    /// A chain's top-level keys.
+    pub(super) dofs: Option<Spanned<i64>>,
+    pub(super) excitation: Option<Spanned<String>>,
+    pub(super) forced_mass: Option<Spanned<i64>>,
     pub(super) output: Option<RawOutput>,
     pub(super) parameters: Field<Vec<RawParameter>>,
     pub(super) metrics: Option<RawMetrics>,
@@ -88,7 +92,16 @@ pub(super) struct RawRange {
     pub(super) scale: Option<Spanned<String>>,
 }
 
-const TOP_KEYS: &[&str] = &["model", "output", "parameters", "metrics", "trajectory"];
+const TOP_KEYS: &[&str] = &[
+    "model",
+    "dofs",
+    "excitation",
+    "forced_mass",
+    "output",
+    "parameters",
+    "metrics",
+    "trajectory",
+];
 const METRICS_KEYS: &[&str] = &[
     "groups",
     "critical_tolerance",
@@ -110,7 +123,7 @@ pub(super) fn read(src: &Source, errors: &mut Errors) -> Result<RawGrid, GridErr
         root.get_ref(),
         TOP_KEYS,
         "at the top level",
-        "the top-level keys are `model` and `output`, and the tables are [parameters], [metrics], [trajectory] and [output]",
+        "the top-level keys are `model` and `output` (and `dofs`, `excitation`, `forced_mass` for a chain), and the tables are [parameters], [metrics], [trajectory] and [output]",
     );
     let model = top.field("model", |v| {
         r.string(
@@ -119,12 +132,28 @@ pub(super) fn read(src: &Source, errors: &mut Errors) -> Result<RawGrid, GridErr
             "a model name in quotes, such as model = \"electrical\"",
         )
     });
+    let dofs = top
+        .get("dofs")
+        .and_then(|v| r.whole("dofs", v, "masses", "dofs = 2"));
+    let excitation = top.get("excitation").and_then(|v| {
+        r.string(
+            "excitation",
+            v,
+            "an excitation in quotes, such as excitation = \"force\"",
+        )
+    });
+    let forced_mass = top
+        .get("forced_mass")
+        .and_then(|v| r.whole("forced_mass", v, "the mass", "forced_mass = 1"));
     let output = top.get("output").and_then(|v| r.output(v));
     let parameters = top.field("parameters", |v| r.parameters(v));
     let metrics = top.get("metrics").and_then(|v| r.metrics(v));
     let trajectory = top.get("trajectory").and_then(|v| r.trajectory(v));
     Ok(RawGrid {
         model,
+        dofs,
+        excitation,
+        forced_mass,
         output,
         parameters,
         metrics,

@@ -9,6 +9,7 @@ use super::axes::*;
 use super::diagnostics::{Errors, Source, closest, did_you_mean};
 use super::raw::*;
 use super::*;
+use crate::models::chain::{ChainSpec, Excitation, MAX_DOFS};
 
 pub(super) fn validate(
     raw: RawGrid,
@@ -20,6 +21,10 @@ pub(super) fn validate(
     // Each table is checked even when another is wrong, so that one run
     // reports them all; only what depends on a failed part is skipped.
     let model = validate_model(&raw.model, src, errors);
+    let model = model.and_then(|m| validate_chain(m, &raw, src, errors));
+    if let Some(def) = model.map(Model::def).filter(|d| !d.time_domain) {
+        time_domain_absent(def.name, &raw, src, errors);
+    }
     let swept = model.and_then(|m| validate_parameters(m, raw.parameters, src, limits, errors));
     let metrics = validate_metrics(raw.metrics, src, errors);
     let output = validate_output(raw.output, src, stem, errors);
@@ -81,6 +86,136 @@ fn validate_model(raw: &Field<String>, src: &Source, errors: &mut Errors) -> Opt
     }
 }
 
+/// A chain's `dofs`, `excitation` and `forced_mass`, checked and put in
+/// its [`Model`]; for the other models, these keys are refused. `None`
+/// when the chain cannot be known (its parameters are then not checked).
+fn validate_chain(model: Model, raw: &RawGrid, src: &Source, errors: &mut Errors) -> Option<Model> {
+    let keys = [
+        ("dofs", raw.dofs.as_ref().map(Spanned::span)),
+        ("excitation", raw.excitation.as_ref().map(Spanned::span)),
+        ("forced_mass", raw.forced_mass.as_ref().map(Spanned::span)),
+    ];
+    if model.chain().is_none() {
+        for (key, span) in keys {
+            if let Some(span) = span {
+                errors.push(src.error(
+                    key,
+                    span,
+                    format!(
+                        "`{key}` is a key of chain grids, not of the {} model",
+                        model.name()
+                    ),
+                    "remove it, or set model = \"chain\"",
+                ));
+            }
+        }
+        return Some(model);
+    }
+    let excitation = match &raw.excitation {
+        None => Some(Excitation::Force),
+        Some(e) => {
+            let found = Excitation::from_name(e.get_ref());
+            if found.is_none() {
+                let guess = closest(e.get_ref(), ["force", "base"]);
+                errors.push(src.error(
+                    "excitation",
+                    e.span(),
+                    format!("unknown excitation \"{}\"", e.get_ref()),
+                    &format!(
+                        "{}use excitation = \"force\" (f0 sin(wf t) on forced_mass) or \"base\" (the ground moving as u0 sin(wf t))",
+                        did_you_mean(guess).replace('`', "\"")
+                    ),
+                ));
+            }
+            found
+        }
+    };
+    let dofs = match &raw.dofs {
+        None => {
+            errors.push(src.error(
+                "dofs",
+                0..0,
+                "a chain grid has no `dofs`, its number of masses".into(),
+                &format!("add dofs = N at the top (1 <= N <= {MAX_DOFS}), with m1..mN and k1..kN under [parameters]"),
+            ));
+            None
+        }
+        Some(d) => {
+            let n = *d.get_ref();
+            if (1..=MAX_DOFS as i64).contains(&n) {
+                Some(n as usize)
+            } else {
+                errors.push(src.error(
+                    "dofs",
+                    d.span(),
+                    format!("dofs is {n}, but a chain has 1 to {MAX_DOFS} masses"),
+                    &format!("set dofs between 1 and {MAX_DOFS}"),
+                ));
+                None
+            }
+        }
+    };
+    let forced_mass = match (&raw.forced_mass, excitation) {
+        (None, _) => Some(1),
+        (Some(f), Some(Excitation::Base)) => {
+            errors.push(src.error(
+                "forced_mass",
+                f.span(),
+                "forced_mass is given, but with excitation = \"base\" no mass is forced: the ground moves".into(),
+                "remove forced_mass, or use excitation = \"force\"",
+            ));
+            None
+        }
+        (Some(f), _) => {
+            let j = *f.get_ref();
+            match dofs {
+                Some(n) if !(1..=n as i64).contains(&j) => {
+                    errors.push(src.error(
+                        "forced_mass",
+                        f.span(),
+                        format!("forced_mass is {j}, but the chain's masses are 1 to {n}"),
+                        &format!("set forced_mass between 1 and {n} (dofs = {n})"),
+                    ));
+                    None
+                }
+                _ => Some(j.max(1) as usize),
+            }
+        }
+    };
+    Some(Model::Chain(ChainSpec {
+        dofs: dofs?,
+        excitation: excitation?,
+        forced_mass: forced_mass?,
+    }))
+}
+
+/// Refuses the time-domain groups and the trajectory table for a model that
+/// has neither (chains).
+fn time_domain_absent(name: &str, raw: &RawGrid, src: &Source, errors: &mut Errors) {
+    let groups = raw.metrics.as_ref().and_then(|m| m.groups.as_ref());
+    for g in groups.into_iter().flat_map(|g| g.get_ref()) {
+        if matches!(g.get_ref().as_str(), "transient" | "step") {
+            errors.push(src.error(
+                "metrics.groups",
+                g.span(),
+                format!(
+                    "the \"{}\" group is not available for the {name} model (its time-domain metrics are not computed)",
+                    g.get_ref()
+                ),
+                "use groups = [\"system\", \"response\"]",
+            ));
+        }
+    }
+    if let Some(t) = &raw.trajectory {
+        errors.push(src.error(
+            "trajectory",
+            t.span(),
+            format!("a [trajectory] table is not available for the {name} model"),
+            "remove the [trajectory] table",
+        ));
+    }
+}
+
 /// The validated parameters: every axis, in the model's row order.
 struct Swept {
     axes: Vec<Vec<f64>>,
@@ -132,8 +267,9 @@ fn validate_parameters(
             p.key.span(),
             format!("unknown parameter `{key}` for the {} model", model.name()),
             &format!(
-                "{}the parameters are {} (keys are case-sensitive)",
+                "{}{}the parameters are {} (keys are case-sensitive)",
                 did_you_mean(guess),
+                beyond_the_chain(model, key),
                 names.join(", ")
             ),
         ));
@@ -622,4 +758,21 @@ pub(super) fn validate_output(
         }
     };
     Some((path?, compression?, row_group_rows?))
+}
+
+/// For a chain, a key such as `m3` with `dofs = 2` names a mass the chain
+/// does not have: say so, and how to add it.
+fn beyond_the_chain(model: Model, key: &str) -> String {
+    let Some(spec) = model.chain() else {
+        return String::new();
+    };
+    let mut chars = key.chars();
+    let kind = chars.next();
+    match (kind, chars.as_str().parse::<usize>()) {
+        (Some('m' | 'k' | 'c'), Ok(i)) if i > spec.dofs => format!(
+            "the chain has dofs = {} masses, so there is no mass {i}: set dofs = {i} for a longer chain; ",
+            spec.dofs
+        ),
+        _ => String::new(),
+    }
 }

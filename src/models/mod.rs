@@ -7,6 +7,7 @@
 //! the kernel, the schema and the trajectory table learn the rest from the
 //! definition.
 
+pub mod chain;
 pub mod electrical;
 pub mod mechanical;
 
@@ -19,17 +20,38 @@ pub enum Model {
     Mechanical,
     /// Series RLC: `L q'' + R q' + q / C = V0 sin(wf t)`.
     Electrical,
+    /// A chain of masses, springs and dampers (see [`chain`]).
+    Chain(chain::ChainSpec),
 }
 
 impl Model {
     /// Every model, in the order the messages list them.
-    pub const ALL: [Model; 2] = [Model::Mechanical, Model::Electrical];
+    /// A chain's entry stands for every chain: its [`chain::ChainSpec`] comes
+    /// from the grid's `dofs`, `excitation` and `forced_mass`.
+    pub const ALL: [Model; 3] = [
+        Model::Mechanical,
+        Model::Electrical,
+        Model::Chain(chain::ChainSpec {
+            dofs: 1,
+            excitation: chain::Excitation::Force,
+            forced_mass: 1,
+        }),
+    ];
 
     /// The model's definition in the registry.
     pub fn def(self) -> &'static ModelDef {
         match self {
             Model::Mechanical => &mechanical::MODEL,
             Model::Electrical => &electrical::MODEL,
+            Model::Chain(spec) => chain::def(spec.dofs, spec.excitation),
+        }
+    }
+
+    /// The chain a chain grid describes.
+    pub fn chain(self) -> Option<chain::ChainSpec> {
+        match self {
+            Model::Chain(spec) => Some(spec),
+            _ => None,
         }
     }
 
@@ -92,9 +114,19 @@ mod tests {
 
     #[test]
     fn every_model_is_consistent() {
-        for model in Model::ALL {
+        let chains = (1..=chain::MAX_DOFS).flat_map(|dofs| {
+            [chain::Excitation::Force, chain::Excitation::Base].map(|excitation| {
+                Model::Chain(chain::ChainSpec {
+                    dofs,
+                    excitation,
+                    forced_mass: 1,
+                })
+            })
+        });
+        for model in Model::ALL.into_iter().chain(chains) {
             let def = model.def();
-            assert_eq!(Model::from_name(def.name), Some(model));
+            let found = Model::from_name(def.name).expect("a model by its name");
+            assert_eq!(found.def().name, def.name);
             // Names are unique, also with every alias column.
             let mut names: Vec<_> = def
                 .output_columns(&Group::ALL, |_| true)

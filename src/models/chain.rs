@@ -1,0 +1,352 @@
+//! Chains of n masses (1 ≤ n ≤ [`MAX_DOFS`]): mass i tied to mass i − 1 by a
+//! spring k_i and a damper c_i, mass 0 being the ground, driven by a force
+//! f0 sin(wf t) on one mass or by the ground moving as u0 sin(wf t).
+//!
+//! The grid gives `dofs`, `excitation` and `forced_mass` at its top level;
+//! the parameters and columns depend on n and on the excitation, so each
+//! (n, excitation) has its own [`ModelDef`], built once on first use. Rows
+//! run in the order of the parameters as listed: m1..mn, k1..kn, c1..cn,
+//! f0 (or u0), wf.
+//!
+//! Columns, one per mode r or per mass j (1-based):
+//!
+//! - `system`: `wn_r` (undamped natural frequencies, ascending), `zeta_r`,
+//!   `wd_r`, `damping_class_r` (the damped modes, ordered by |λ|),
+//!   `peak_amplitude_j`, `resonance_frequency_j`, `resonance_count_j`;
+//! - `response`: `amplitude_j`, `phase_j`, and with a moving ground
+//!   `transmissibility_j`.
+//!
+//! The time-domain groups and the trajectory table do not exist for chains.
+
+use std::sync::OnceLock;
+
+use crate::columns::{Alias, Metric, MetricView, ModelDef, ParameterSpec, Rule, View};
+
+/// The most masses a chain may have.
+pub const MAX_DOFS: usize = 16;
+
+/// How a chain is driven.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Excitation {
+    /// A force f0 sin(wf t) on one mass (`forced_mass`).
+    Force,
+    /// The ground moving as u0 sin(wf t) under mass 1.
+    Base,
+}
+
+impl Excitation {
+    /// The name used in grid files (`excitation = "..."`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Excitation::Force => "force",
+            Excitation::Base => "base",
+        }
+    }
+
+    /// Looks an excitation up by its grid-file name.
+    pub fn from_name(name: &str) -> Option<Excitation> {
+        [Excitation::Force, Excitation::Base]
+            .into_iter()
+            .find(|e| e.name() == name)
+    }
+}
+
+/// What a chain grid says of its chain, besides the parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ChainSpec {
+    /// Number of masses n.
+    pub dofs: usize,
+    /// How it is driven.
+    pub excitation: Excitation,
+    /// The mass the force acts on, 1..=n (1 with a moving ground).
+    pub forced_mass: usize,
+}
+
+impl Default for ChainSpec {
+    fn default() -> Self {
+        ChainSpec {
+            dofs: 1,
+            excitation: Excitation::Force,
+            forced_mass: 1,
+        }
+    }
+}
+
+/// The definition of an n-mass chain driven by `excitation`.
+///
+/// # Panics
+///
+/// If `dofs` is not in 1..=[`MAX_DOFS`].
+pub fn def(dofs: usize, excitation: Excitation) -> &'static ModelDef {
+    static DEFS: OnceLock<Vec<ModelDef>> = OnceLock::new();
+    assert!(
+        (1..=MAX_DOFS).contains(&dofs),
+        "a chain has 1..={MAX_DOFS} masses"
+    );
+    let defs = DEFS.get_or_init(|| {
+        (1..=MAX_DOFS)
+            .flat_map(|n| [build(n, Excitation::Force), build(n, Excitation::Base)])
+            .collect()
+    });
+    &defs[2 * (dofs - 1) + usize::from(excitation == Excitation::Base)]
+}
+
+/// The index of parameter `m_i`, `k_i` or `c_i` (i 1-based) in a chain of n.
+pub fn parameter_index(kind: char, i: usize, n: usize) -> usize {
+    let block = match kind {
+        'm' => 0,
+        'k' => 1,
+        'c' => 2,
+        _ => panic!("chain parameters are m, k and c"),
+    };
+    block * n + i - 1
+}
+
+/// A string that lives as long as the program (the definitions are built
+/// once, so this is bounded).
+fn leak(s: String) -> &'static str {
+    Box::leak(s.into_boxed_str())
+}
+
+fn build(n: usize, excitation: Excitation) -> ModelDef {
+    let base = excitation == Excitation::Base;
+    let mut parameters = Vec::with_capacity(3 * n + 2);
+    for i in 1..=n {
+        parameters.push(ParameterSpec::new(
+            leak(format!("m{i}")),
+            "kg",
+            None,
+            Rule::Positive,
+            leak(format!("mass {i}")),
+        ));
+    }
+    for i in 1..=n {
+        let between = if i == 1 {
+            "the ground and mass 1".to_owned()
+        } else {
+            format!("mass {} and mass {i}", i - 1)
+        };
+        parameters.push(ParameterSpec::new(
+            leak(format!("k{i}")),
+            "N/m",
+            None,
+            Rule::Positive,
+            leak(format!("spring stiffness between {between}")),
+        ));
+    }
+    for i in 1..=n {
+        let between = if i == 1 {
+            "the ground and mass 1".to_owned()
+        } else {
+            format!("mass {} and mass {i}", i - 1)
+        };
+        parameters.push(ParameterSpec::new(
+            leak(format!("c{i}")),
+            "N·s/m",
+            Some(0.0),
+            Rule::NonNegative,
+            leak(format!("viscous damping between {between}")),
+        ));
+    }
+    parameters.push(if base {
+        ParameterSpec::new(
+            "u0",
+            "m",
+            Some(1.0),
+            Rule::Finite,
+            "ground displacement amplitude",
+        )
+    } else {
+        ParameterSpec::new(
+            "f0",
+            "N",
+            Some(1.0),
+            Rule::Finite,
+            "forcing amplitude (on forced_mass)",
+        )
+    });
+    parameters.push(
+        ParameterSpec::new(
+            "wf",
+            "rad/s",
+            Some(0.0),
+            Rule::NonNegative,
+            "forcing circular frequency",
+        )
+        .with_alias(F_HZ),
+    );
+
+    let mut metrics = Vec::new();
+    let mut add = |metric, name: String, unit, doc: String| {
+        let slot = metrics.len();
+        metrics.push(MetricView {
+            metric,
+            slot,
+            view: View {
+                name: leak(name),
+                unit,
+                doc: leak(doc),
+            },
+        });
+    };
+    for r in 1..=n {
+        add(
+            Metric::ModeWn,
+            format!("wn_{r}"),
+            "rad/s",
+            format!("undamped natural frequency {r}, ascending: sqrt of the eigenvalues of (K, M)"),
+        );
+    }
+    for r in 1..=n {
+        add(
+            Metric::ModeZeta,
+            format!("zeta_{r}"),
+            "",
+            format!("damping ratio −Re λ/|λ| of damped mode {r} (modes by |λ|)"),
+        );
+    }
+    for r in 1..=n {
+        add(
+            Metric::ModeWd,
+            format!("wd_{r}"),
+            "rad/s",
+            format!("damped frequency |Im λ| of mode {r}; null when its poles are real"),
+        );
+    }
+    for r in 1..=n {
+        add(
+            Metric::ModeClass,
+            format!("damping_class_{r}"),
+            "",
+            format!("mode {r}: undamped, underdamped, critically_damped or overdamped"),
+        );
+    }
+    for j in 1..=n {
+        add(
+            Metric::MassPeakAmplitude,
+            format!("peak_amplitude_{j}"),
+            "m",
+            format!(
+                "maximum over wf ≥ 0 of mass {j}'s steady-state amplitude (exact); +inf when an undamped mode is excited"
+            ),
+        );
+    }
+    for j in 1..=n {
+        add(
+            Metric::MassResonanceFrequency,
+            format!("resonance_frequency_{j}"),
+            "rad/s",
+            format!("where peak_amplitude_{j} is; null when it is at wf = 0"),
+        );
+    }
+    for j in 1..=n {
+        add(
+            Metric::MassResonanceCount,
+            format!("resonance_count_{j}"),
+            "",
+            format!("number of local maxima of mass {j}'s amplitude over wf > 0 (a whole number)"),
+        );
+    }
+    let drive = if base { "the ground" } else { "the force" };
+    for j in 1..=n {
+        add(
+            Metric::MassAmplitude,
+            format!("amplitude_{j}"),
+            "m",
+            format!(
+                "steady-state amplitude of mass {j} at wf, |X_{j}| of (K − wf²M + i·wf·C) X = F"
+            ),
+        );
+    }
+    for j in 1..=n {
+        add(
+            Metric::MassPhase,
+            format!("phase_{j}"),
+            "rad",
+            format!("lag of mass {j} behind {drive}, in (−π, π]"),
+        );
+    }
+    if base {
+        for j in 1..=n {
+            add(
+                Metric::MassTransmissibility,
+                format!("transmissibility_{j}"),
+                "",
+                format!("amplitude_{j} / abs(u0)"),
+            );
+        }
+    }
+    let slots = metrics.len();
+    ModelDef {
+        name: "chain",
+        summary: "a chain of masses, springs and dampers",
+        parameters: Box::leak(parameters.into_boxed_slice()),
+        metrics: Box::leak(metrics.into_boxed_slice()),
+        trajectory: &[],
+        twin: None,
+        slots,
+        time_domain: false,
+        check_axes: |_| Ok(()),
+    }
+}
+
+/// The forcing frequency in Hz, accepted instead of `wf` (rad/s).
+pub const F_HZ: Alias = super::mechanical::F_HZ;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::columns::Group;
+
+    #[test]
+    fn parameters_and_columns_follow_n_and_the_excitation() {
+        let d = def(2, Excitation::Force);
+        let names: Vec<&str> = d.parameters.iter().map(|p| p.name).collect();
+        assert_eq!(names, ["m1", "m2", "k1", "k2", "c1", "c2", "f0", "wf"]);
+        assert_eq!(parameter_index('k', 2, 2), 3);
+        assert_eq!(parameter_index('c', 1, 3), 6);
+        let cols: Vec<&str> = d
+            .selected_metrics(&Group::ALL)
+            .iter()
+            .map(|s| s.name)
+            .collect();
+        assert_eq!(
+            cols,
+            [
+                "wn_1",
+                "wn_2",
+                "zeta_1",
+                "zeta_2",
+                "wd_1",
+                "wd_2",
+                "damping_class_1",
+                "damping_class_2",
+                "peak_amplitude_1",
+                "peak_amplitude_2",
+                "resonance_frequency_1",
+                "resonance_frequency_2",
+                "resonance_count_1",
+                "resonance_count_2",
+                "amplitude_1",
+                "amplitude_2",
+                "phase_1",
+                "phase_2"
+            ]
+        );
+        let b = def(3, Excitation::Base);
+        assert_eq!(b.parameters[9].name, "u0");
+        assert_eq!(b.parameters.len(), 11);
+        assert!(
+            b.metrics
+                .iter()
+                .any(|v| v.view.name == "transmissibility_3")
+        );
+        assert!(!def(3, Excitation::Force).shows(Metric::MassTransmissibility));
+        // Built once: the same definition every time.
+        assert!(std::ptr::eq(
+            def(16, Excitation::Base),
+            def(16, Excitation::Base)
+        ));
+        assert_eq!(def(16, Excitation::Force).parameters.len(), 50);
+    }
+}
