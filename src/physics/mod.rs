@@ -3,5 +3,6 @@
 //! its equation.
 
 pub mod atan;
+pub mod chain;
 pub mod sdof;
 pub mod time;

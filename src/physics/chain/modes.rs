@@ -1,0 +1,274 @@
+//! Natural frequencies and modal damping of a chain.
+//!
+//! **Undamped natural frequencies.** wn_r² are the eigenvalues of the pencil
+//! (K, M), i.e. of the symmetric tridiagonal
+//!
+//! ```text
+//! K̃ = M^{-1/2} K M^{-1/2},   K̃_ii = (k_i + k_{i+1}) / m_i,   K̃_{i,i+1} = −k_{i+1} / sqrt(m_i m_{i+1}),
+//! ```
+//!
+//! found by faer's self-adjoint (tridiagonal QR) eigensolver, ascending.
+//!
+//! **Damped modes.** The 2n poles are the eigenvalues λ of the state matrix
+//! [[0, I], [−M⁻¹K, −M⁻¹C]], i.e. the roots of det(λ² M + λ C + K), found by
+//! faer's general (real Schur) eigensolver on the similar, better scaled
+//! [[0, I], [−K̃/ω₀², −C̃/ω₀]] (C̃ = M^{-1/2} C M^{-1/2}, ω₀² = max_i K̃_ii; its
+//! eigenvalues are λ/ω₀). The poles form n modes:
+//!
+//! - a complex pair λ, λ̄ (Im λ > 0) is one mode with |λ|, ζ = −Re λ / |λ|
+//!   (python-control's `damp`), wd = Im λ;
+//! - the real poles (an even number: 2n minus the complex ones) are sorted by
+//!   value and taken in consecutive pairs (λa, λb), each one mode with
+//!   |λ| := sqrt(λa λb), ζ = −(λa + λb) / (2 sqrt(λa λb)) ≥ 1 and no wd. For
+//!   one mass these are the overdamped poles −wn (ζ ± sqrt(ζ² − 1)), and the
+//!   pair gives back wn and ζ. With several real pairs, adjacent poles pair up
+//!   (there is no unique "physical" pairing of real poles for non-proportional
+//!   damping; adjacent ones is what a sorted `numpy.linalg.eigvals` gives too).
+//!
+//! Modes are ordered by |λ|. The class is the single mass's
+//! ([`DampingClass::classify`]): undamped when every damper is zero (then
+//! ζ = 0 and wd = wn exactly, from the symmetric solver), critically damped
+//! when |ζ − 1| ≤ tol, else under- or overdamped; wd is given for undamped and
+//! underdamped modes only, as for one mass. ζ is clamped at 0 from below
+//! (a passive chain has no pole with Re λ > 0; rounding can make a nearly
+//! undamped one show −1e−17).
+//!
+//! For one mass the closed forms of [`System`] are used, so the values are
+//! those of the single-mass model bit for bit.
+
+use faer::dyn_stack::MemStack;
+use faer::linalg::evd;
+use faer::{Par, Spec};
+
+use super::{Chain, ChainWorkspace, MAX_DOFS};
+use crate::physics::sdof::{DampingClass, System};
+
+/// One damped mode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mode {
+    /// The mode's |λ| (sqrt(λa λb) for a pair of real poles), rad/s.
+    pub magnitude: f64,
+    /// Damping ratio ζ = −Re λ / |λ|.
+    pub zeta: f64,
+    /// Damped frequency |Im λ| for undamped and underdamped modes, else `None`.
+    pub wd: Option<f64>,
+    /// Damping class.
+    pub class: DampingClass,
+}
+
+/// The natural frequencies and damped modes of one chain.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Modes {
+    n: usize,
+    wn: [f64; MAX_DOFS],
+    modes: [Mode; MAX_DOFS],
+}
+
+impl Modes {
+    /// The undamped natural frequencies wn_1..wn_n, ascending, rad/s.
+    pub fn wn(&self) -> &[f64] {
+        &self.wn[..self.n]
+    }
+
+    /// The damped modes, ordered by |λ|.
+    pub fn modes(&self) -> &[Mode] {
+        &self.modes[..self.n]
+    }
+}
+
+const NO_MODE: Mode = Mode {
+    magnitude: f64::NAN,
+    zeta: f64::NAN,
+    wd: None,
+    class: DampingClass::Underdamped,
+};
+
+/// The natural frequencies and damped modes of `chain` (see the module doc).
+///
+/// `tol` is the critical-damping tolerance on |ζ − 1|. Allocates nothing. Should
+/// an eigensolver not converge (faer reports it; it does not happen for finite
+/// inputs), the affected values are NaN.
+pub fn modes(chain: &Chain, tol: f64, ws: &mut ChainWorkspace) -> Modes {
+    let n = chain.n;
+    let mut out = Modes {
+        n,
+        wn: [f64::NAN; MAX_DOFS],
+        modes: [NO_MODE; MAX_DOFS],
+    };
+    if n == 1 {
+        let s = System::new(chain.m[0], chain.k[0], chain.c[0], 1.0, tol);
+        out.wn[0] = s.wn;
+        out.modes[0] = Mode {
+            magnitude: s.wn,
+            zeta: s.zeta,
+            wd: s.wd,
+            class: s.class,
+        };
+        return out;
+    }
+    let ok = natural_frequencies(chain, ws, false, &mut out.wn);
+    if chain.is_undamped() {
+        if ok {
+            for r in 0..n {
+                out.modes[r] = Mode {
+                    magnitude: out.wn[r],
+                    zeta: 0.0,
+                    wd: Some(out.wn[r]),
+                    class: DampingClass::Undamped,
+                };
+            }
+        }
+        return out;
+    }
+    damped_modes(chain, tol, ws, &mut out.modes);
+    out
+}
+
+/// wn_1..wn_n ascending into `wn`; with `vectors`, the orthonormal
+/// eigenvectors of K̃ into the top-left n × n block of `ws.vectors` (column r
+/// for wn_r). Returns false when faer does not converge.
+pub(crate) fn natural_frequencies(
+    chain: &Chain,
+    ws: &mut ChainWorkspace,
+    vectors: bool,
+    wn: &mut [f64; MAX_DOFS],
+) -> bool {
+    let n = chain.n;
+    let mut diag = [0.0; MAX_DOFS];
+    let mut sub = [0.0; MAX_DOFS];
+    for i in 0..n {
+        diag[i] = chain.k_diag(i) / chain.m[i];
+        if i + 1 < n {
+            sub[i] = -chain.k[i + 1] / (chain.m[i] * chain.m[i + 1]).sqrt();
+        }
+    }
+    let mut s = [0.0; MAX_DOFS];
+    let diag = faer::ColRef::from_slice(&diag[..n]);
+    let sub = faer::ColRef::from_slice(&sub[..n]);
+    let u = if vectors {
+        Some(ws.vectors.as_mut().submatrix_mut(0, 0, n, n))
+    } else {
+        None
+    };
+    let res = evd::tridiagonal_self_adjoint_evd(
+        diag.as_diagonal(),
+        sub.as_diagonal(),
+        faer::ColMut::from_slice_mut(&mut s[..n]).as_diagonal_mut(),
+        u,
+        Par::Seq,
+        MemStack::new(&mut ws.buffer),
+        Spec::default(),
+    );
+    for r in 0..n {
+        wn[r] = if res.is_ok() {
+            s[r].max(0.0).sqrt()
+        } else {
+            f64::NAN
+        };
+    }
+    res.is_ok()
+}
+
+/// The damped modes of a chain with some damping, from the state matrix.
+fn damped_modes(chain: &Chain, tol: f64, ws: &mut ChainWorkspace, out: &mut [Mode; MAX_DOFS]) {
+    let n = chain.n;
+    let dim = 2 * n;
+    let mut w0_2 = 0.0f64;
+    for i in 0..n {
+        w0_2 = w0_2.max(chain.k_diag(i) / chain.m[i]);
+    }
+    let w0 = w0_2.sqrt();
+    let mut a = ws.square.as_mut().submatrix_mut(0, 0, dim, dim);
+    a.fill(0.0);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+        a[(n + i, i)] = -(chain.k_diag(i) / chain.m[i]) / w0_2;
+        a[(n + i, n + i)] = -(chain.c_diag(i) / chain.m[i]) / w0;
+        if i + 1 < n {
+            let s = (chain.m[i] * chain.m[i + 1]).sqrt();
+            let k = (chain.k[i + 1] / s) / w0_2;
+            let c = (chain.c[i + 1] / s) / w0;
+            a[(n + i, i + 1)] = k;
+            a[(n + i + 1, i)] = k;
+            a[(n + i, n + i + 1)] = c;
+            a[(n + i + 1, n + i)] = c;
+        }
+    }
+    let mut re = [0.0; 2 * MAX_DOFS];
+    let mut im = [0.0; 2 * MAX_DOFS];
+    let res = evd::evd_real(
+        ws.square.as_ref().submatrix(0, 0, dim, dim),
+        faer::ColMut::from_slice_mut(&mut re[..dim]).as_diagonal_mut(),
+        faer::ColMut::from_slice_mut(&mut im[..dim]).as_diagonal_mut(),
+        None,
+        None,
+        Par::Seq,
+        MemStack::new(&mut ws.buffer),
+        Spec::default(),
+    );
+    if res.is_err() {
+        return;
+    }
+    form_modes(
+        &mut re[..dim],
+        &im[..dim],
+        w0,
+        chain.dampers().iter().sum(),
+        tol,
+        out,
+    );
+}
+
+/// Forms the n modes from the 2n poles (re + i im) · `scale` (see the module doc).
+pub(crate) fn form_modes(
+    re: &mut [f64],
+    im: &[f64],
+    scale: f64,
+    c_sum: f64,
+    tol: f64,
+    out: &mut [Mode; MAX_DOFS],
+) {
+    let n = re.len() / 2;
+    let mut count = 0;
+    let mut reals = [0.0; 2 * MAX_DOFS];
+    let mut nreal = 0;
+    for (&x, &y) in re.iter().zip(im) {
+        if y > 0.0 && count < n {
+            let (x, y) = (x * scale, y * scale);
+            let magnitude = x.hypot(y);
+            let zeta = (-x / magnitude).max(0.0);
+            out[count] = mode(magnitude, zeta, Some(y), c_sum, tol);
+            count += 1;
+        } else if y == 0.0 && nreal < reals.len() {
+            reals[nreal] = x * scale;
+            nreal += 1;
+        }
+    }
+    let reals = &mut reals[..nreal];
+    reals.sort_by(f64::total_cmp);
+    for pair in reals.chunks_exact(2) {
+        if count == n {
+            break;
+        }
+        let (a, b) = (pair[0], pair[1]);
+        let magnitude = (a * b).sqrt();
+        let zeta = -(a + b) / (2.0 * magnitude);
+        out[count] = mode(magnitude, zeta, None, c_sum, tol);
+        count += 1;
+    }
+    out[..count].sort_by(|p, q| p.magnitude.total_cmp(&q.magnitude));
+}
+
+fn mode(magnitude: f64, zeta: f64, wd: Option<f64>, c_sum: f64, tol: f64) -> Mode {
+    let class = DampingClass::classify(c_sum, zeta, tol);
+    let wd = match class {
+        DampingClass::Undamped | DampingClass::Underdamped => wd,
+        _ => None,
+    };
+    Mode {
+        magnitude,
+        zeta,
+        wd,
+        class,
+    }
+}
