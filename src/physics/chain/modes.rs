@@ -89,23 +89,33 @@ const NO_MODE: Mode = Mode {
 /// an eigensolver not converge (faer reports it; it does not happen for finite
 /// inputs), the affected values are NaN.
 pub fn modes(chain: &Chain, tol: f64, ws: &mut ChainWorkspace) -> Modes {
+    if chain.n > 1 {
+        return general(chain, tol, ws);
+    }
+    let s = System::new(chain.m[0], chain.k[0], chain.c[0], 1.0, tol);
+    let mut out = Modes {
+        n: 1,
+        wn: [f64::NAN; MAX_DOFS],
+        modes: [NO_MODE; MAX_DOFS],
+    };
+    out.wn[0] = s.wn;
+    out.modes[0] = Mode {
+        magnitude: s.wn,
+        zeta: s.zeta,
+        wd: s.wd,
+        class: s.class,
+    };
+    out
+}
+
+/// [`modes`] by the eigensolvers, whatever n (the tests run it on one mass too).
+pub(super) fn general(chain: &Chain, tol: f64, ws: &mut ChainWorkspace) -> Modes {
     let n = chain.n;
     let mut out = Modes {
         n,
         wn: [f64::NAN; MAX_DOFS],
         modes: [NO_MODE; MAX_DOFS],
     };
-    if n == 1 {
-        let s = System::new(chain.m[0], chain.k[0], chain.c[0], 1.0, tol);
-        out.wn[0] = s.wn;
-        out.modes[0] = Mode {
-            magnitude: s.wn,
-            zeta: s.zeta,
-            wd: s.wd,
-            class: s.class,
-        };
-        return out;
-    }
     let ok = natural_frequencies(chain, ws, false, &mut out.wn);
     if chain.is_undamped() {
         if ok {

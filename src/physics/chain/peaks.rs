@@ -90,21 +90,30 @@ const SAME_ROOT: f64 = 1e-7;
 
 /// The exact peaks of every mass of `chain` (see the module doc). Allocates nothing.
 pub fn peaks(chain: &Chain, ws: &mut ChainWorkspace) -> Peaks {
+    if chain.n > 1 || chain.excitation == Excitation::Base {
+        return general(chain, ws);
+    }
+    // The tolerance only classifies; the peak does not depend on it.
+    let s = System::new(chain.m[0], chain.k[0], chain.c[0], chain.drive, 1e-9);
+    let mut out = Peaks {
+        n: 1,
+        peaks: [NO_PEAK; MAX_DOFS],
+    };
+    out.peaks[0] = Peak {
+        amplitude: s.peak_amplitude,
+        frequency: s.resonance_frequency,
+        count: u32::from(s.resonance_frequency.is_some()),
+    };
+    out
+}
+
+/// [`peaks`] by the polynomial roots, whatever n (the tests run it on one mass too).
+pub(super) fn general(chain: &Chain, ws: &mut ChainWorkspace) -> Peaks {
     let n = chain.n;
     let mut out = Peaks {
         n,
         peaks: [NO_PEAK; MAX_DOFS],
     };
-    if n == 1 && chain.excitation != Excitation::Base {
-        // The tolerance only classifies; the peak does not depend on it.
-        let s = System::new(chain.m[0], chain.k[0], chain.c[0], chain.drive, 1e-9);
-        out.peaks[0] = Peak {
-            amplitude: s.peak_amplitude,
-            frequency: s.resonance_frequency,
-            count: u32::from(s.resonance_frequency.is_some()),
-        };
-        return out;
-    }
     if chain.is_undamped() {
         undamped(chain, ws, &mut out.peaks);
     } else {
