@@ -9,6 +9,7 @@
 
 use std::ops::Range;
 
+use super::chain::ChainKernel;
 use crate::columns::{Group, MAX_PARAMETERS, METRICS, Metric, Twin};
 use crate::grid::Grid;
 pub use crate::output::{Buffer, Chunk};
@@ -42,14 +43,17 @@ impl Rows {
         let nw = wf_axis.len() as u64;
         let mut params: Vec<Vec<f64>> = chunk.run_params.iter().map(|p| repeat(p)).collect();
         params.push(chunk.points().map(|p| wf_axis[(p % nw) as usize]).collect());
-        let metrics = METRICS
+        // A per-run buffer has a value per run; one per row as many as the
+        // chunk has rows (when the two counts are equal every run has one
+        // row, and repeating is the identity).
+        let metrics = chunk
+            .metrics
             .iter()
-            .map(|s| {
-                let buf = &chunk.metrics[s.metric as usize];
-                if s.constant_along_wf() {
-                    repeat(buf)
-                } else {
+            .map(|buf| {
+                if buf.len() == chunk.len {
                     buf.clone()
+                } else {
+                    repeat(buf)
                 }
             })
             .collect();
@@ -77,9 +81,22 @@ impl Rows {
         self.point.is_empty()
     }
 
-    /// The float buffer of `metric` (empty when its group is not selected).
+    /// The float buffer of `metric` (empty when its group is not selected),
+    /// for the single-oscillator models, whose buffers are their metrics.
     pub fn metric(&self, metric: Metric) -> &[f64] {
         &self.metrics[metric as usize]
+    }
+
+    /// The values of metric column `name` of `grid`'s model (a damping
+    /// class as its code).
+    ///
+    /// # Panics
+    ///
+    /// If the model has no such column among the selected ones.
+    pub fn column(&self, grid: &Grid, name: &str) -> &[f64] {
+        let spec = grid.selected_metrics().into_iter().find(|s| s.name == name);
+        let spec = spec.unwrap_or_else(|| panic!("no selected column {name}"));
+        &self.metrics[spec.slot]
     }
 }
 
@@ -94,8 +111,10 @@ pub struct Kernel<'g> {
     /// Whether the model shows the circuit voltages (computed from the
     /// response columns).
     circuit: bool,
-    /// The oscillator a row's slow parameters describe.
-    twin: fn(&[f64]) -> Twin,
+    /// The oscillator a row's slow parameters describe (`None` for a chain).
+    twin: Option<fn(&[f64]) -> Twin>,
+    /// The chain kernel, for chain models.
+    chain: Option<ChainKernel>,
     /// What each metric buffer holds: every metric of a selected group is
     /// computed (per run when constant along wf), whether or not the model
     /// shows it.
@@ -105,15 +124,10 @@ pub struct Kernel<'g> {
 impl<'g> Kernel<'g> {
     /// A kernel for `grid`'s axes and selected groups.
     pub fn new(grid: &'g Grid) -> Self {
-        Kernel {
-            grid,
-            system: grid.groups.contains(&Group::System),
-            response: grid.groups.contains(&Group::Response),
-            transient: grid.groups.contains(&Group::Transient),
-            step: grid.groups.contains(&Group::Step),
-            circuit: grid.def().shows(Metric::VoutAmplitude),
-            twin: grid.def().twin.expect("an oscillator model"),
-            buffers: METRICS
+        let chain = grid.model.chain().map(|spec| ChainKernel::new(grid, spec));
+        let buffers = match &chain {
+            Some(c) => c.buffers.clone(),
+            None => METRICS
                 .iter()
                 .map(
                     |d| match (grid.groups.contains(&d.group), d.constant_along_wf()) {
@@ -123,6 +137,17 @@ impl<'g> Kernel<'g> {
                     },
                 )
                 .collect(),
+        };
+        Kernel {
+            grid,
+            system: grid.groups.contains(&Group::System),
+            response: grid.groups.contains(&Group::Response),
+            transient: grid.groups.contains(&Group::Transient),
+            step: grid.groups.contains(&Group::Step),
+            circuit: grid.def().shows(Metric::VoutAmplitude),
+            twin: grid.def().twin,
+            chain,
+            buffers,
         }
     }
 
@@ -167,8 +192,16 @@ impl<'g> Kernel<'g> {
         for (buf, &x) in out.run_params.iter_mut().zip(slow) {
             buf.push(x);
         }
-        let [m, k, c, f0, y0, v0] = (self.twin)(slow);
         let tol = self.grid.critical_tolerance;
+        let twin = match (&self.chain, self.twin) {
+            (Some(chain), _) => {
+                chain.push_run(out, slow, &wf_axis[wf], at, tol);
+                return;
+            }
+            (None, Some(twin)) => twin,
+            (None, None) => unreachable!("a model is an oscillator or a chain"),
+        };
+        let [m, k, c, f0, y0, v0] = twin(slow);
         let sys = System::new(m, k, c, f0, tol);
         if self.system {
             push_system(out, &sys);

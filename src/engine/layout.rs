@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use crate::columns::{Kind, POINT};
+use crate::columns::{Kind, Metric, POINT};
 use crate::grid::Grid;
 use crate::output::layout::{Column, Layout, META_GRID, META_VERSION, Source};
 use crate::physics::sdof::DampingClass;
@@ -22,7 +22,10 @@ pub fn metrics(grid: &Grid) -> Layout {
     for s in grid.selected_metrics() {
         let i = s.slot;
         let source = match (s.kind, s.constant_along_wf()) {
-            (Kind::Category, _) => Source::Category(&DampingClass::NAMES),
+            (Kind::Category, _) if s.metric == Metric::DampingClass => {
+                Source::Category(&DampingClass::NAMES)
+            }
+            (Kind::Category, _) => Source::CategoryRun(i, &DampingClass::NAMES),
             (_, true) => Source::RunMetric(i),
             (_, false) => Source::RowMetric(i),
         };
