@@ -56,6 +56,15 @@ const TOKENS: &[&str] = &[
     "R",
     "é",
     "\u{0}",
+    "chain",
+    "dofs = 3",
+    "dofs = 0",
+    "dofs",
+    "forced_mass = 9",
+    "excitation = \"base\"",
+    "m3",
+    "k17",
+    "u0",
 ];
 
 /// Checks one parse: no panic, errors located within the text.
