@@ -1,11 +1,21 @@
 //! Prints the README's column tables from the column registry:
-//! `cargo run --example column_table -- mechanical` (or `electrical`).
+//! `cargo run --example column_table -- mechanical` (or `electrical`, or
+//! `chain`: a 2-mass chain driven by a force).
 
 use msd_sweep::grid::Model;
+use msd_sweep::models::chain::{ChainSpec, Excitation};
+
+/// The chain whose table the README shows.
+pub const README_CHAIN: ChainSpec = ChainSpec {
+    dofs: 2,
+    excitation: Excitation::Force,
+    forced_mass: 1,
+};
 
 fn main() {
     let model = match std::env::args().nth(1).as_deref() {
         Some("electrical") => Model::Electrical,
+        Some("chain") => Model::Chain(README_CHAIN),
         _ => Model::Mechanical,
     };
     print!("{}", model.def().markdown_table());

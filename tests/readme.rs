@@ -1,6 +1,7 @@
 //! The README's column tables are the registry's.
 
 use msd_sweep::grid::Model;
+use msd_sweep::models::chain::{ChainSpec, Excitation};
 
 #[test]
 fn readme_column_tables_match_the_registry() {
@@ -8,6 +9,14 @@ fn readme_column_tables_match_the_registry() {
     for (model, arg) in [
         (Model::Mechanical, "mechanical"),
         (Model::Electrical, "electrical"),
+        (
+            Model::Chain(ChainSpec {
+                dofs: 2,
+                excitation: Excitation::Force,
+                forced_mass: 1,
+            }),
+            "chain",
+        ),
     ] {
         assert!(
             readme.contains(&model.def().markdown_table()),
