@@ -28,6 +28,7 @@ pub mod physics;
 use std::path::{Path, PathBuf};
 
 pub use error::{Error, GridError};
+pub use engine::estimate::SizeEstimate;
 pub use grid::Grid;
 
 /// How to run a sweep, beyond what the grid file says.
@@ -165,24 +166,9 @@ fn sink_error(path: &Path, e: output::SinkError) -> Error {
     }
 }
 
-/// Estimated output size in bytes, from the compressed sizes measured per
-/// column kind: columns constant along wf shrink to almost nothing, per-row
-/// floats stay near 8 bytes.
-pub fn estimated_size(grid: &Grid) -> u64 {
-    let rows = grid.rows as f64;
-    let inner = grid.inner_len() as f64;
-    let constant = grid.slow_len() as f64
-        + grid
-            .selected_metrics()
-            .iter()
-            .filter(|s| s.constant_along_wf())
-            .count() as f64;
-    let per_row = grid
-        .selected_metrics()
-        .iter()
-        .filter(|s| !s.constant_along_wf())
-        .count() as f64
-        + 1.0; // wf
-    let bytes = rows * (1.5 + per_row * 7.5 + constant * (8.0 / inner).max(0.02));
-    bytes as u64 + 4096
+/// The estimated sizes of `grid`'s output files: exact for small tables,
+/// otherwise scaled from a sample of rows written by the real writers in
+/// memory (see [`engine::estimate`]). Nothing is written to disk.
+pub fn estimated_size(grid: &Grid) -> SizeEstimate {
+    engine::estimate::estimate(grid)
 }

@@ -2,6 +2,7 @@
 //! and handed over in order ([`sweep`]); a chunk of points turned into column
 //! buffers by the model's closed forms ([`kernel`]).
 
+pub mod estimate;
 pub mod kernel;
 pub mod layout;
 pub mod sweep;

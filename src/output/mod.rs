@@ -9,6 +9,7 @@
 //! - [`sink`]: the metrics table, streamed through a file thread;
 //! - [`trajectory`]: the trajectory table, through the stock Arrow writer;
 //! - [`commit`]: temporary file → fsync → rename;
+//! - [`measure`]: tables written to a byte counter, for the dry run's estimate;
 //! - [`direct`]: the output file (direct I/O with a writer thread);
 //! - [`parquet`]: the Parquet encoders, float pages and file writer.
 
@@ -16,6 +17,7 @@ pub mod chunk;
 pub mod commit;
 pub mod direct;
 pub mod layout;
+pub mod measure;
 pub mod parquet;
 pub mod row_groups;
 pub mod sink;

@@ -3,7 +3,7 @@
 //! temporary file, fsync and rename as the metrics table.
 
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -56,6 +56,16 @@ impl TableBatch {
     }
 }
 
+/// The stock Arrow writer of a table of `layout` into `out`: the trajectory
+/// file's writer, and the dry run's ([`super::measure`]).
+pub(crate) fn arrow_writer<W: Write + Send>(
+    out: W,
+    layout: &Layout,
+) -> parquet::errors::Result<ArrowWriter<W>> {
+    let options = ArrowWriterOptions::new().with_properties(layout.writer_properties());
+    ArrowWriter::try_new_with_options(out, layout.schema(), options)
+}
+
 /// Streams [`TableBatch`]es into a Parquet file.
 pub struct TrajectoryWriter {
     // Dropped before `temp`.
@@ -69,13 +79,8 @@ impl TrajectoryWriter {
     pub fn create(target: &Path, layout: &Layout) -> Result<Self, SinkError> {
         let schema = layout.schema();
         let (temp, file) = TempFile::create(target)?;
-        let options = ArrowWriterOptions::new().with_properties(layout.writer_properties());
-        let writer = ArrowWriter::try_new_with_options(
-            BufWriter::with_capacity(1 << 20, file),
-            schema.clone(),
-            options,
-        )
-        .map_err(write_err)?;
+        let writer =
+            arrow_writer(BufWriter::with_capacity(1 << 20, file), layout).map_err(write_err)?;
         Ok(TrajectoryWriter {
             writer,
             schema,
