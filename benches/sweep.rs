@@ -43,7 +43,7 @@ fn end_to_end(grid: &Grid, dir: &std::path::Path) {
         overwrite: true,
         ..Default::default()
     };
-    msd_sweep::run(grid, &options, |_| {}).unwrap();
+    msd_sweep::run(grid, &options, |_, _| {}).unwrap();
 }
 
 fn kernel(c: &mut Criterion) {

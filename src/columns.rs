@@ -599,6 +599,22 @@ impl ModelDef {
         cols
     }
 
+    /// Every column of the trajectory table, in file order: `point`, the
+    /// parameter columns (as [`ModelDef::parameter_columns`]), [`T`], the
+    /// model's time-domain columns.
+    pub fn trajectory_columns(&self, aliased: impl Fn(usize) -> bool) -> Vec<ColumnInfo> {
+        let mut cols = vec![POINT];
+        cols.extend(self.parameter_columns(aliased));
+        cols.push(T);
+        cols.extend(self.trajectory.iter().map(|c| ColumnInfo {
+            name: c.name,
+            type_name: "float64",
+            unit: c.unit,
+            doc: "",
+        }));
+        cols
+    }
+
     /// The README's column table (Markdown), generated from the registry.
     pub fn markdown_table(&self) -> String {
         let mut out =
@@ -642,6 +658,14 @@ pub const POINT: ColumnInfo = ColumnInfo {
     type_name: "uint64",
     unit: "",
     doc: "row index in the mixed-radix expansion of the axes",
+};
+
+/// The trajectory table's sample time column, after the parameters.
+pub const T: ColumnInfo = ColumnInfo {
+    name: "t",
+    type_name: "float64",
+    unit: "s",
+    doc: "sample time",
 };
 
 /// Name, unit and meaning of an output column, as listed by `--dry-run` and the README.

@@ -27,8 +27,8 @@ pub mod physics;
 
 use std::path::{Path, PathBuf};
 
-pub use error::{Error, GridError};
 pub use engine::estimate::SizeEstimate;
+pub use error::{Error, GridError};
 pub use grid::Grid;
 
 /// How to run a sweep, beyond what the grid file says.
@@ -73,12 +73,23 @@ pub fn trajectory_path(grid: &Grid, options: &RunOptions) -> Option<PathBuf> {
     )
 }
 
+/// The phase of a run a progress report is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// The metrics table, of [`Grid::rows`] rows.
+    Metrics,
+    /// The trajectory table, of [`grid::Trajectory::rows`] rows, written
+    /// after the metrics table.
+    Trajectory,
+}
+
 /// Runs the whole sweep of `grid` into its Parquet file, calling `progress`
-/// with the number of rows written so far. Uses the current rayon pool.
+/// with the phase and the number of its rows written so far (the metrics
+/// table's, then, from 0, the trajectory table's). Uses the current rayon pool.
 pub fn run(
     grid: &Grid,
     options: &RunOptions,
-    mut progress: impl FnMut(u64) + Send,
+    mut progress: impl FnMut(Phase, u64) + Send,
 ) -> Result<Summary, Error> {
     let path = output_path(grid, options);
     let traj_path = trajectory_path(grid, options);
@@ -103,7 +114,7 @@ pub fn run(
         |chunk, p| {
             sink.write(chunk, p)?;
             done += chunk.len() as u64;
-            progress(done);
+            progress(Phase::Metrics, done);
             Ok(())
         },
     )
@@ -111,7 +122,8 @@ pub fn run(
     let path = sink.finish().map_err(|e| sink_error(&path, e))?;
     let trajectory = match (&grid.trajectory, traj_path) {
         (Some(t), Some(tp)) => {
-            let written = write_trajectory(grid, t, &tp).map_err(|e| sink_error(&tp, e))?;
+            let written = write_trajectory(grid, t, &tp, |done| progress(Phase::Trajectory, done))
+                .map_err(|e| sink_error(&tp, e))?;
             Some((written, t.rows))
         }
         _ => None,
@@ -123,16 +135,22 @@ pub fn run(
     })
 }
 
-/// Computes the trajectory table of `grid` batch by batch and writes it to `path`.
+/// Computes the trajectory table of `grid` batch by batch and writes it to
+/// `path`, calling `progress` with the rows written so far (0 first).
 fn write_trajectory(
     grid: &Grid,
     traj: &grid::Trajectory,
     path: &Path,
+    mut progress: impl FnMut(u64),
 ) -> Result<PathBuf, output::SinkError> {
     let layout = engine::layout::trajectory(grid);
     let mut writer = output::trajectory::TrajectoryWriter::create(path, &layout)?;
+    let (mut done, nt) = (0, traj.t.len() as u64);
+    progress(done);
     for points in engine::trajectory::batches(grid, traj) {
+        done += (points.end - points.start) * nt;
         writer.write(engine::trajectory::evaluate(grid, traj, points))?;
+        progress(done);
     }
     writer.finish()
 }

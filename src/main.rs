@@ -1,20 +1,37 @@
 //! The `msd-sweep` command: parse arguments, run the pipeline, map errors to
 //! the exit codes of SPEC §4.
 
+use std::fmt;
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
 use clap::Parser;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::{ProgressBar, ProgressState, ProgressStyle};
+use msd_sweep::columns::ColumnInfo;
 use msd_sweep::error::exit;
-use msd_sweep::grid::{self, Limits};
-use msd_sweep::{Grid, RunOptions};
+use msd_sweep::grid::{self, Compression, Limits};
+use msd_sweep::{Grid, Phase, RunOptions};
+
+/// What `--help` shows after the options: the exit codes (as in the
+/// README's table) and where the grid format is described.
+const AFTER_HELP: &str = "\
+Exit codes:
+  0   success
+  64  bad command line
+  65  invalid grid file (the message names the key, the value, its line and column)
+  66  grid file not found or unreadable
+  73  output exists (without --overwrite) or cannot be created
+  74  I/O error while writing (nothing is left under the output name)
+
+Grid files (TOML): the format, every key and the ranges are described in the
+\"Grid files\" section of the README; sweeps/ holds examples, from
+sweeps/seed-resonance.toml to sweeps/throughput.toml.";
 
 /// Sweep damped oscillators over a parameter grid into Parquet.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(version, about, after_help = AFTER_HELP)]
 struct Cli {
     /// The grid file (TOML).
     grid: PathBuf,
@@ -84,9 +101,9 @@ fn run(cli: Cli) -> Result<(), msd_sweep::Error> {
         .num_threads(cli.threads.unwrap_or(0))
         .build_global()
         .expect("the thread pool is built once");
-    let bar = progress_bar(grid.rows);
-    let summary = msd_sweep::run(&grid, &options, |done| bar.set_position(done))?;
-    bar.finish_and_clear();
+    let mut progress = progress_bar(&grid);
+    let summary = msd_sweep::run(&grid, &options, |phase, done| progress.update(phase, done))?;
+    progress.bar.finish_and_clear();
     eprintln!(
         "msd-sweep: wrote {} rows to {}",
         summary.rows,
@@ -101,18 +118,148 @@ fn run(cli: Cli) -> Result<(), msd_sweep::Error> {
     Ok(())
 }
 
-/// A progress bar on stderr when it is a terminal, hidden otherwise.
-fn progress_bar(rows: u64) -> ProgressBar {
-    if !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
+/// The progress of a run on stderr when it is a terminal (hidden
+/// otherwise): one line, `metrics` and then `trajectory`, each phase with its
+/// own count, rate and time left.
+struct Progress {
+    bar: ProgressBar,
+    phase: Phase,
+    /// Rows of the trajectory table (0 without one).
+    trajectory_rows: u64,
+}
+
+impl Progress {
+    /// Shows `done` rows of `phase`; the first report of the trajectory
+    /// phase restarts the line for the trajectory table's rows.
+    fn update(&mut self, phase: Phase, done: u64) {
+        if phase != self.phase {
+            self.phase = phase;
+            self.bar.set_prefix(phase_name(phase));
+            self.bar.set_length(self.trajectory_rows);
+            self.bar.reset();
+        }
+        self.bar.set_position(done);
     }
-    let bar = ProgressBar::new(rows);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {human_pos}/{human_len} rows  {per_sec}  eta {eta}")
-            .expect("valid template"),
-    );
-    bar.enable_steady_tick(Duration::from_millis(200));
-    bar
+}
+
+fn phase_name(phase: Phase) -> &'static str {
+    match phase {
+        Phase::Metrics => "metrics",
+        Phase::Trajectory => "trajectory",
+    }
+}
+
+/// The progress line of a run of `grid`.
+fn progress_bar(grid: &Grid) -> Progress {
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = ProgressBar::new(grid.rows).with_style(progress_style());
+        bar.enable_steady_tick(Duration::from_millis(200));
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_prefix(phase_name(Phase::Metrics));
+    Progress {
+        bar,
+        phase: Phase::Metrics,
+        trajectory_rows: grid.trajectory.as_ref().map_or(0, |t| t.rows),
+    }
+}
+
+/// `trajectory ━━━━━━━━━━━━━━━━━━     5.2 M/16.0 M rows 22.2 M rows/s eta 1s`:
+/// the bar takes what the terminal's width leaves (at most 52 columns are
+/// text, so the line fits 60 columns), counts and rate in SI units.
+fn progress_style() -> ProgressStyle {
+    ProgressStyle::with_template("{prefix:10} {wide_bar} {count} {rate} eta {eta}")
+        .expect("valid template")
+        .with_key("count", |s: &ProgressState, w: &mut dyn fmt::Write| {
+            let len = s.len().unwrap_or(s.pos());
+            let _ = write!(w, "{}/{} rows", si(s.pos() as f64), si(len as f64));
+        })
+        .with_key("rate", |s: &ProgressState, w: &mut dyn fmt::Write| {
+            let _ = write!(w, "{}", rate(s.per_sec()));
+        })
+}
+
+/// A count in SI units, three significant digits at most: `950`, `9.5 k`,
+/// `22.2 M`, `123 M`.
+fn si(x: f64) -> String {
+    let (number, prefix) = si_parts(x);
+    if prefix.is_empty() {
+        number
+    } else {
+        format!("{number} {prefix}")
+    }
+}
+
+/// A rate of rows per second: `950 rows/s`, `22.2 M rows/s`.
+fn rate(per_sec: f64) -> String {
+    format!("{} rows/s", si(per_sec))
+}
+
+/// A size in bytes with SI prefixes: `950 B`, `7.4 kB`, `138 MB`.
+fn bytes(n: u64) -> String {
+    let (number, prefix) = si_parts(n as f64);
+    format!("{number} {prefix}B")
+}
+
+/// `x` scaled to below 1000 with its SI prefix: whole below 1000 and from
+/// 100 on, one decimal between (after rounding, so 999.96 is `1.0 k`).
+/// Negative and non-finite values (a rate before any progress) count as 0.
+fn si_parts(x: f64) -> (String, &'static str) {
+    const PREFIXES: [&str; 7] = ["", "k", "M", "G", "T", "P", "E"];
+    let mut v = if x.is_finite() { x.max(0.0) } else { 0.0 };
+    for (i, prefix) in PREFIXES.iter().enumerate() {
+        let number = if i == 0 || v >= 99.95 {
+            format!("{v:.0}")
+        } else {
+            format!("{v:.1}")
+        };
+        if number.parse::<f64>().is_ok_and(|n| n < 1000.0) || i == PREFIXES.len() - 1 {
+            return (number, prefix);
+        }
+        v /= 1000.0;
+    }
+    unreachable!("the last prefix returns")
+}
+
+fn codec_name(codec: Compression) -> &'static str {
+    match codec {
+        Compression::Zstd => "zstd",
+        Compression::Snappy => "snappy",
+        Compression::Lz4 => "lz4",
+        Compression::None => "none",
+    }
+}
+
+/// What happens to `path` if it exists: without `--overwrite` the run stops
+/// with 73 before writing anything; with it, the file is replaced once the
+/// new one is complete.
+fn existing_output_note(path: &Path, overwrite: bool) -> Option<String> {
+    if !path.exists() {
+        return None;
+    }
+    Some(if overwrite {
+        "  exists: --overwrite replaces it once the new file is complete".to_owned()
+    } else {
+        format!(
+            "  exists: the run would fail with exit code {} (--overwrite replaces it)",
+            exit::CANT_CREATE
+        )
+    })
+}
+
+/// Prints `columns` as `name type unit` in aligned columns as wide as the
+/// longest name and type.
+fn print_columns(title: &str, columns: &[ColumnInfo], name_width: usize, type_width: usize) {
+    println!("{title}:");
+    for c in columns {
+        let unit = if c.unit.is_empty() { "-" } else { c.unit };
+        println!(
+            "  {:<name_width$}  {:<type_width$}  {unit}",
+            c.name, c.type_name
+        );
+    }
 }
 
 fn print_dry_run(grid: &Grid, options: &RunOptions) {
@@ -127,6 +274,9 @@ fn print_dry_run(grid: &Grid, options: &RunOptions) {
         .collect();
     println!("axes: {}", sizes.join(" "));
     println!("output: {}", path.display());
+    if let Some(note) = existing_output_note(&path, options.overwrite) {
+        println!("{note}");
+    }
     if let (Some(t), Some(tp)) = (&grid.trajectory, msd_sweep::trajectory_path(grid, options)) {
         println!(
             "trajectory: {} rows ({} times each) to {}",
@@ -134,15 +284,37 @@ fn print_dry_run(grid: &Grid, options: &RunOptions) {
             t.t.len(),
             tp.display()
         );
+        if let Some(note) = existing_output_note(&tp, options.overwrite) {
+            println!("{note}");
+        }
     }
-    println!(
-        "estimated size: {:.1} MB",
-        msd_sweep::estimated_size(grid) as f64 / 1e6
-    );
-    println!("columns:");
-    for c in grid.output_columns() {
-        let unit = if c.unit.is_empty() { "-" } else { c.unit };
-        println!("  {:<24} {:<24} {unit}", c.name, c.type_name);
+    let size = msd_sweep::estimated_size(grid);
+    let how = if size.exact { "exact" } else { "sampled" };
+    let codec = codec_name(grid.compression);
+    match size.trajectory {
+        Some(t) => println!(
+            "estimated size ({codec}, {how}): metrics {}, trajectory {}, total {}",
+            bytes(size.metrics),
+            bytes(t),
+            bytes(size.total())
+        ),
+        None => println!("estimated size ({codec}, {how}): {}", bytes(size.metrics)),
+    }
+    let columns = grid.output_columns();
+    let trajectory = if grid.trajectory.is_some() {
+        grid.trajectory_columns()
+    } else {
+        Vec::new()
+    };
+    let all = || columns.iter().chain(&trajectory);
+    let name_width = all().map(|c| c.name.chars().count()).max().unwrap_or(0);
+    let type_width = all()
+        .map(|c| c.type_name.chars().count())
+        .max()
+        .unwrap_or(0);
+    print_columns("columns", &columns, name_width, type_width);
+    if !trajectory.is_empty() {
+        print_columns("trajectory columns", &trajectory, name_width, type_width);
     }
 }
 
@@ -163,6 +335,114 @@ fn keep_freed_memory() {
         // itself, so only after the first setting took.
         if libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20) == 1 {
             libc::mallopt(libc::M_TRIM_THRESHOLD, 512 << 20);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::io;
+    use std::sync::{Arc, Mutex};
+
+    use indicatif::{ProgressDrawTarget, TermLike};
+
+    use super::*;
+
+    #[test]
+    fn rates_are_whole_or_three_digits_with_si_prefixes() {
+        assert_eq!(rate(22_172_437.9147), "22.2 M rows/s");
+        assert_eq!(rate(950.4), "950 rows/s");
+        assert_eq!(rate(999.6), "1.0 k rows/s");
+        assert_eq!(rate(9_500.0), "9.5 k rows/s");
+        assert_eq!(rate(123_456_789.0), "123 M rows/s");
+        assert_eq!(rate(99_960.0), "100 k rows/s");
+        assert_eq!(rate(1.5e9), "1.5 G rows/s");
+        assert_eq!(rate(0.0), "0 rows/s");
+        assert_eq!(rate(f64::NAN), "0 rows/s");
+        assert_eq!(rate(f64::INFINITY), "0 rows/s");
+        assert_eq!(si(3_707_600.0), "3.7 M");
+        assert_eq!(bytes(7405), "7.4 kB");
+        assert_eq!(bytes(478_525_307), "479 MB");
+        assert_eq!(bytes(950), "950 B");
+    }
+
+    /// A terminal of a fixed width that keeps the lines drawn on it.
+    #[derive(Debug, Clone)]
+    struct Narrow {
+        width: u16,
+        lines: Arc<Mutex<Vec<String>>>,
+    }
+
+    impl TermLike for Narrow {
+        fn width(&self) -> u16 {
+            self.width
+        }
+        fn move_cursor_up(&self, _: usize) -> io::Result<()> {
+            Ok(())
+        }
+        fn move_cursor_down(&self, _: usize) -> io::Result<()> {
+            Ok(())
+        }
+        fn move_cursor_right(&self, _: usize) -> io::Result<()> {
+            Ok(())
+        }
+        fn move_cursor_left(&self, _: usize) -> io::Result<()> {
+            Ok(())
+        }
+        fn write_line(&self, s: &str) -> io::Result<()> {
+            self.lines.lock().unwrap().push(s.to_owned());
+            Ok(())
+        }
+        fn write_str(&self, s: &str) -> io::Result<()> {
+            self.write_line(s)
+        }
+        fn clear_line(&self) -> io::Result<()> {
+            Ok(())
+        }
+        fn flush(&self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn the_progress_line_fits_a_terminal_of_60_columns() {
+        let term = Narrow {
+            width: 60,
+            lines: Arc::default(),
+        };
+        let bar = ProgressBar::with_draw_target(
+            Some(16_000_000),
+            ProgressDrawTarget::term_like(Box::new(term.clone())),
+        )
+        .with_style(progress_style())
+        .with_prefix("trajectory");
+        bar.set_position(5_234_567);
+        bar.tick();
+        let lines = term.lines.lock().unwrap().clone();
+        let line = lines.iter().rev().find(|l| !l.trim().is_empty()).unwrap();
+        let width = line.chars().count();
+        assert!(width <= 60, "{width} columns: {line:?}");
+        // The bar takes the rest of the line: 60 columns, not a fixed 40.
+        assert!(width >= 59, "{width} columns: {line:?}");
+        assert!(line.starts_with("trajectory "), "{line:?}");
+        assert!(line.contains(" 5.2 M/16.0 M rows "), "{line:?}");
+        assert!(line.contains(" rows/s eta "), "{line:?}");
+    }
+
+    #[test]
+    fn help_lists_every_exit_code() {
+        for code in [
+            exit::OK,
+            exit::USAGE,
+            exit::DATA_ERR,
+            exit::NO_INPUT,
+            exit::CANT_CREATE,
+            exit::IO_ERR,
+        ] {
+            assert!(
+                AFTER_HELP.contains(&format!("\n  {code:<2}  ")),
+                "exit code {code} missing"
+            );
         }
     }
 }

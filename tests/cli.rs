@@ -310,3 +310,180 @@ fn a_grid_file_that_is_not_text_is_65_and_a_directory_66() {
         .stderr(predicate::str::contains("UTF-8"));
     msd().arg(dir.path()).arg("--dry-run").assert().code(66);
 }
+
+#[test]
+fn help_shows_the_exit_codes_and_where_the_grid_format_is() {
+    let out = msd().arg("--help").assert().success();
+    let help = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(help.contains("Exit codes:"), "{help}");
+    for (code, meaning) in [
+        ("0", "success"),
+        ("64", "bad command line"),
+        ("65", "invalid grid file"),
+        ("66", "grid file not found or unreadable"),
+        (
+            "73",
+            "output exists (without --overwrite) or cannot be created",
+        ),
+        ("74", "I/O error while writing"),
+    ] {
+        assert!(
+            help.lines()
+                .any(|l| l.trim_start().starts_with(&format!("{code} ")) && l.contains(meaning)),
+            "exit code {code} ({meaning}) missing from:\n{help}"
+        );
+    }
+    assert!(
+        help.contains("\"Grid files\" section of the README"),
+        "{help}"
+    );
+    assert!(help.contains("sweeps/"), "{help}");
+}
+
+/// The `name type unit` lines of the section `title` of a dry run's output.
+fn column_lines<'a>(stdout: &'a str, title: &str) -> Vec<&'a str> {
+    stdout
+        .lines()
+        .skip_while(|l| *l != title)
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .collect()
+}
+
+#[test]
+fn dry_run_lists_the_trajectory_columns_and_estimates_both_tables() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = write(
+        dir.path(),
+        "g.toml",
+        "[parameters]\nm = 1.0\nk = 1.0\nc = [0.1, 0.5]\n[metrics]\ngroups = [\"system\", \"transient\"]\n\
+         [trajectory]\nt = { start = 0.0, stop = 10.0, num = 101 }\n",
+    );
+    let out = msd()
+        .current_dir(dir.path())
+        .arg(&grid)
+        .arg("--dry-run")
+        .assert()
+        .success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let size = stdout
+        .lines()
+        .find(|l| l.starts_with("estimated size"))
+        .unwrap();
+    // A grid this small is written whole into a counter: the sizes are exact.
+    assert!(
+        size.starts_with("estimated size (zstd, exact): metrics ")
+            && size.contains(" kB, trajectory ")
+            && size.contains(" kB, total "),
+        "{size}"
+    );
+    let traj: Vec<Vec<&str>> = column_lines(&stdout, "trajectory columns:")
+        .iter()
+        .map(|l| l.split_whitespace().collect())
+        .collect();
+    let expected = [
+        ["point", "uint64", "-"],
+        ["m", "float64", "kg"],
+        ["k", "float64", "N/m"],
+        ["c", "float64", "N·s/m"],
+        ["f0", "float64", "N"],
+        ["y0", "float64", "m"],
+        ["v0", "float64", "m/s"],
+        ["wf", "float64", "rad/s"],
+        ["t", "float64", "s"],
+        ["y", "float64", "m"],
+        ["v", "float64", "m/s"],
+    ];
+    assert_eq!(traj, expected, "{stdout}");
+    // Without a trajectory table there is no such section.
+    let grid = write(dir.path(), "h.toml", GOOD);
+    msd()
+        .current_dir(dir.path())
+        .arg(&grid)
+        .arg("--dry-run")
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("trajectory").not());
+}
+
+#[test]
+fn dry_run_says_what_happens_to_existing_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = write(
+        dir.path(),
+        "g.toml",
+        "[parameters]\nm = 1.0\nk = 1.0\nc = 0.1\n[trajectory]\nt = [0.0, 1.0]\n",
+    );
+    let dry = |overwrite: bool| {
+        let mut cmd = msd();
+        cmd.current_dir(dir.path()).arg(&grid).arg("--dry-run");
+        if overwrite {
+            cmd.arg("--overwrite");
+        }
+        let out = cmd.assert().success();
+        String::from_utf8(out.get_output().stdout.clone()).unwrap()
+    };
+    assert!(!dry(false).contains("exists"));
+    let fails = "  exists: the run would fail with exit code 73 (--overwrite replaces it)";
+    let replaces = "  exists: --overwrite replaces it once the new file is complete";
+    // Each note follows the line of the output it is about.
+    write(dir.path(), "g-trajectory.parquet", "previous");
+    let stdout = dry(false);
+    let after = |what: &str| {
+        let lines: Vec<&str> = stdout.lines().collect();
+        let i = lines.iter().position(|l| l.starts_with(what)).unwrap();
+        lines.get(i + 1).copied().unwrap_or("")
+    };
+    assert_eq!(after("trajectory:"), fails, "{stdout}");
+    assert_ne!(after("output:"), fails, "{stdout}");
+    write(dir.path(), "g.parquet", "previous");
+    let stdout = dry(false);
+    assert_eq!(stdout.matches(fails).count(), 2, "{stdout}");
+    let stdout = dry(true);
+    assert_eq!(stdout.matches(replaces).count(), 2, "{stdout}");
+    // The dry run wrote nothing, and the run fails as it said.
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("g.parquet")).unwrap(),
+        "previous"
+    );
+    msd().current_dir(dir.path()).arg(&grid).assert().code(73);
+}
+
+#[test]
+fn dry_run_aligns_columns_whatever_the_length_of_the_names() {
+    // The electrical model's longest name, current_resonance_frequency, has
+    // 27 characters.
+    let dir = tempfile::tempdir().unwrap();
+    let grid = write(
+        dir.path(),
+        "rlc.toml",
+        "model = \"electrical\"\n[parameters]\nL = 1.0\nC = 1.0\nR = [0.5, 1.0]\n\
+         f_hz = [0.1, 0.2]\n[trajectory]\nt = [0.0, 1.0]\n",
+    );
+    let out = msd().arg(&grid).arg("--dry-run").assert().success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let mut lines = column_lines(&stdout, "columns:");
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.contains("current_resonance_frequency"))
+    );
+    lines.extend(column_lines(&stdout, "trajectory columns:"));
+    assert!(lines.iter().any(|l| l.trim_start().starts_with("vout ")));
+    // Every line's type and unit start in the same column (in characters,
+    // as units such as Ω are not ASCII), two spaces after the longest. The
+    // fields are two spaces apart or more; a type has single spaces
+    // (`dictionary<int8, utf8>`).
+    let starts = |l: &str| -> Vec<usize> {
+        let chars: Vec<char> = l.chars().collect();
+        (2..chars.len())
+            .filter(|&i| chars[i] != ' ' && chars[i - 1] == ' ' && chars[i - 2] == ' ')
+            .collect()
+    };
+    let first = starts(lines[0]);
+    assert_eq!(first.len(), 3, "{}", lines[0]);
+    for l in &lines {
+        assert_eq!(starts(l), first, "{l:?} is out of line in\n{stdout}");
+    }
+    assert_eq!(first[1], 2 + "current_resonance_frequency".len() + 2);
+}

@@ -166,7 +166,7 @@ fn run_to_file_with(
         buffered_io,
     };
     let summary = pool
-        .install(|| msd_sweep::run(g, &options, |_| {}))
+        .install(|| msd_sweep::run(g, &options, |_, _| {}))
         .unwrap();
     assert_eq!(summary.rows, g.rows);
     std::fs::read(path).unwrap()

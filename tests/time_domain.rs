@@ -249,7 +249,7 @@ fn trajectory_file_is_written_beside_the_metrics_table() {
         overwrite: false,
         ..Default::default()
     };
-    let summary = msd_sweep::run(&g, &options, |_| {}).unwrap();
+    let summary = msd_sweep::run(&g, &options, |_, _| {}).unwrap();
     let (path, rows) = summary.trajectory.unwrap();
     assert_eq!(path, dir.path().join("cases-trajectory.parquet"));
     assert_eq!(rows, 3 * 1001);
@@ -272,11 +272,11 @@ fn trajectory_file_is_written_beside_the_metrics_table() {
     assert_eq!(read, 3003);
     // A second run refuses to replace either table without --overwrite.
     assert!(matches!(
-        msd_sweep::run(&g, &options, |_| {}),
+        msd_sweep::run(&g, &options, |_, _| {}),
         Err(msd_sweep::Error::OutputExists(_))
     ));
     std::fs::remove_file(&out).unwrap();
-    let err = msd_sweep::run(&g, &options, |_| {}).unwrap_err();
+    let err = msd_sweep::run(&g, &options, |_, _| {}).unwrap_err();
     assert!(
         matches!(&err, msd_sweep::Error::OutputExists(p) if *p == path),
         "{err}"

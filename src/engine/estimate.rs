@@ -18,8 +18,10 @@
 //! those of the real file, whatever the codec and the grid. Pieces of the
 //! metrics table are whole chunks of the sweep (so their per-row pages are
 //! the file's own pages); pieces of the trajectory table are whole points
-//! (or, for points of very many times, a slice of one point's times) of at
-//! least a data page of every column.
+//! (or, for points of very many times, a slice of one point's times) of a
+//! batch's rows at least ([`trajectory::BATCH_ROWS`]), half a data page of
+//! each float column: on the grids measured, within 2.5 % of what pieces of
+//! whole pages give, at half their cost.
 
 use std::ops::Range;
 
@@ -43,8 +45,8 @@ pub const PIECES: u64 = 8;
 /// Pieces sampled from a larger trajectory table (whose rows cost more).
 pub const TRAJECTORY_PIECES: u64 = 4;
 
-/// Rows of a trajectory piece: a data page (1 MiB) of every float column.
-pub const TRAJECTORY_PIECE_ROWS: u64 = 1 << 17;
+/// Rows of a trajectory piece, at least: a batch's.
+pub const TRAJECTORY_PIECE_ROWS: u64 = trajectory::BATCH_ROWS as u64;
 
 /// The estimated sizes of a grid's output files, in bytes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -100,11 +102,9 @@ fn metrics(grid: &Grid) -> (u64, bool) {
         return (measure::metrics_file(&layout, out).file, true);
     }
     let chunks = Chunks::new(grid.rows, grid.row_group_rows, CHUNK_ROWS);
-    let picked = spread(chunks.clone().count() as u64, PIECES);
-    let pieces: Vec<Range<u64>> = chunks
-        .enumerate()
-        .filter(|(i, _)| picked.binary_search(&(*i as u64)).is_ok())
-        .map(|(_, r)| r)
+    let pieces: Vec<Range<u64>> = spread(chunks.total(), PIECES)
+        .into_iter()
+        .map(|i| chunks.get(i).expect("a chunk of the sweep"))
         .collect();
     let kernel = Kernel::new(grid);
     let groups = pieces

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use crate::columns::{Kind, POINT};
+use crate::columns::{Kind, POINT, T};
 use crate::grid::Grid;
 use crate::output::layout::{Column, Layout, META_GRID, META_VERSION, Source};
 use crate::physics::sdof::DampingClass;
@@ -47,7 +47,7 @@ pub fn trajectory(grid: &Grid) -> Layout {
         nullable: false,
         source: Source::RowValues,
     };
-    columns.push(unique("t", "s"));
+    columns.push(unique(T.name, T.unit));
     for c in grid.def().trajectory {
         columns.push(unique(c.name, c.unit));
     }

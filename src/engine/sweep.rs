@@ -40,6 +40,33 @@ impl Chunks {
     }
 }
 
+impl Chunks {
+    /// Chunks per full row group.
+    fn per_group(&self) -> u64 {
+        self.row_group_rows.div_ceil(self.chunk_rows)
+    }
+
+    /// The number of chunks of the whole sweep (those already taken too),
+    /// without walking them.
+    pub fn total(&self) -> u64 {
+        let full = self.rows / self.row_group_rows;
+        let rest = self.rows % self.row_group_rows;
+        full * self.per_group() + rest.div_ceil(self.chunk_rows)
+    }
+
+    /// The range of chunk `i` of the whole sweep (counting from the first,
+    /// whatever was taken), without walking the chunks before it.
+    pub fn get(&self, i: u64) -> Option<Range<u64>> {
+        let (group, j) = (i / self.per_group(), i % self.per_group());
+        let group_start = group.checked_mul(self.row_group_rows)?;
+        let start = group_start + j * self.chunk_rows;
+        let end = (start + self.chunk_rows)
+            .min(group_start.saturating_add(self.row_group_rows))
+            .min(self.rows);
+        (start < self.rows).then_some(start..end)
+    }
+}
+
 impl Iterator for Chunks {
     type Item = Range<u64>;
 
@@ -178,6 +205,27 @@ mod tests {
             vec![0..4, 4..8, 8..10, 10..14, 14..18, 18..20, 20..24, 24..25]
         );
         assert_eq!(Chunks::new(0, 10, 4).count(), 0);
+        // Counted and found without walking them, as walked.
+        for (rows, group, chunk) in [
+            (25, 10, 4),
+            (0, 10, 4),
+            (7, 3, 100),
+            (1 << 20, 5000, 1 << 15),
+        ] {
+            let c = Chunks::new(rows, group, chunk);
+            let walked: Vec<_> = c.clone().collect();
+            assert_eq!(c.total(), walked.len() as u64);
+            for (i, r) in walked.iter().enumerate() {
+                assert_eq!(c.get(i as u64).as_ref(), Some(r));
+            }
+            assert_eq!(c.get(walked.len() as u64), None);
+        }
+        let huge = Chunks::new(1 << 60, 1 << 20, 1 << 15);
+        assert_eq!(huge.total(), 1 << 45);
+        assert_eq!(
+            huge.get((1 << 45) - 1),
+            Some((1 << 60) - (1 << 15)..1 << 60)
+        );
         assert_eq!(
             Chunks::new(7, 3, 100).collect::<Vec<_>>(),
             vec![0..3, 3..6, 6..7]

@@ -144,6 +144,11 @@ impl Grid {
             .output_columns(&self.groups, |i| self.has_alias_column(i))
     }
 
+    /// Every column of the trajectory table (when the grid has one), in file order.
+    pub fn trajectory_columns(&self) -> Vec<ColumnInfo> {
+        self.def().trajectory_columns(|i| self.has_alias_column(i))
+    }
+
     /// Whether parameter `i` has its alias's column beside it.
     pub fn has_alias_column(&self, i: usize) -> bool {
         i == self.slow_len() && self.fast_alias.is_some()
