@@ -350,7 +350,7 @@ mod tests {
 
     #[test]
     fn rates_are_whole_or_three_digits_with_si_prefixes() {
-        assert_eq!(rate(22_172_437.9147), "22.2 M rows/s");
+        assert_eq!(rate(22_172_437.914_7), "22.2 M rows/s");
         assert_eq!(rate(950.4), "950 rows/s");
         assert_eq!(rate(999.6), "1.0 k rows/s");
         assert_eq!(rate(9_500.0), "9.5 k rows/s");

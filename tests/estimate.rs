@@ -31,69 +31,103 @@ fn size(path: &Path) -> u64 {
     std::fs::metadata(path).unwrap().len()
 }
 
+/// The estimate and the files written for `path` with `codec`, as a row of
+/// ratios, and the tables outside the tolerance.
+fn compare(path: &Path, codec_name: &str, codec: Compression, dir: &Path) -> (String, Vec<String>) {
+    let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+    let mut grid = load(path, Limits::default()).unwrap();
+    grid.compression = codec;
+    // Beside the metrics table, in the temporary directory.
+    if let Some(t) = grid.trajectory.as_mut() {
+        t.output = None;
+    }
+    let estimate = msd_sweep::estimated_size(&grid);
+    let options = RunOptions {
+        output: Some(dir.join(format!("{name}-{codec_name}.parquet"))),
+        buffered_io: true,
+        ..Default::default()
+    };
+    let summary = msd_sweep::run(&grid, &options, |_, _| {}).unwrap();
+    let metrics = size(&summary.path);
+    let trajectory = summary.trajectory.as_ref().map(|(p, _)| size(p));
+    std::fs::remove_file(&summary.path).unwrap();
+    if let Some((p, _)) = &summary.trajectory {
+        std::fs::remove_file(p).unwrap();
+    }
+    assert_eq!(
+        estimate.trajectory.is_some(),
+        trajectory.is_some(),
+        "{name} {codec_name}: a trajectory estimate exactly when there is a table"
+    );
+    let mut row = format!("{name:20} {codec_name:6}");
+    let mut outside = Vec::new();
+    let pairs = [
+        ("metrics", Some(estimate.metrics), Some(metrics)),
+        ("trajectory", estimate.trajectory, trajectory),
+        (
+            "total",
+            Some(estimate.total()),
+            Some(metrics + trajectory.unwrap_or(0)),
+        ),
+    ];
+    for (table, estimated, real) in pairs {
+        let (Some(estimated), Some(real)) = (estimated, real) else {
+            row.push_str("      -");
+            continue;
+        };
+        let ratio = estimated as f64 / real as f64;
+        row.push_str(&format!(" {ratio:6.3}"));
+        if (ratio - 1.0).abs() > TOLERANCE {
+            outside.push(format!(
+                "{name} {codec_name} {table}: estimated {estimated}, wrote {real} ({ratio:.3})"
+            ));
+        }
+        if estimate.exact {
+            assert_eq!(estimated, real, "{name} {codec_name} {table}: exact");
+        }
+    }
+    (row, outside)
+}
+
 #[test]
 fn estimates_are_within_20_percent_for_every_sweep_and_codec() {
     let sweeps = sweeps();
     assert!(sweeps.len() >= 10, "the sweeps are there: {sweeps:?}");
     let dir = tempfile::tempdir().unwrap();
+    let cases: Vec<(usize, &Path, &str, Compression)> = sweeps
+        .iter()
+        .flat_map(|p| CODECS.iter().map(move |&(n, c)| (p.as_path(), n, c)))
+        .enumerate()
+        .map(|(i, (p, n, c))| (i, p, n, c))
+        .collect();
+    // Two at a time: a run alone leaves a core idle much of the time (the
+    // trajectory's writer and the row groups' assembly run on one thread).
+    let queue = std::sync::Mutex::new(cases.clone());
+    let results = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|| {
+                loop {
+                    // The queue's lock is released before the case runs.
+                    let next = queue.lock().unwrap().pop();
+                    let Some((i, path, codec_name, codec)) = next else {
+                        break;
+                    };
+                    let result = compare(path, codec_name, codec, dir.path());
+                    results.lock().unwrap().push((i, result));
+                }
+            });
+        }
+    });
+    let mut results = results.into_inner().unwrap();
+    assert_eq!(results.len(), cases.len());
+    results.sort_by_key(|(i, _)| *i);
     let mut report = String::from("estimate / real: metrics, trajectory, total\n");
     let mut outside = Vec::new();
-    for path in &sweeps {
-        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
-        for (codec_name, codec) in CODECS {
-            let mut grid = load(path, Limits::default()).unwrap();
-            grid.compression = codec;
-            // Beside the metrics table, in the temporary directory.
-            if let Some(t) = grid.trajectory.as_mut() {
-                t.output = None;
-            }
-            let estimate = msd_sweep::estimated_size(&grid);
-            let options = RunOptions {
-                output: Some(dir.path().join(format!("{name}.parquet"))),
-                buffered_io: true,
-                ..Default::default()
-            };
-            let summary = msd_sweep::run(&grid, &options, |_, _| {}).unwrap();
-            let metrics = size(&summary.path);
-            let trajectory = summary.trajectory.as_ref().map(|(p, _)| size(p));
-            std::fs::remove_file(&summary.path).unwrap();
-            if let Some((p, _)) = &summary.trajectory {
-                std::fs::remove_file(p).unwrap();
-            }
-            assert_eq!(
-                estimate.trajectory.is_some(),
-                trajectory.is_some(),
-                "{name} {codec_name}: a trajectory estimate exactly when there is a table"
-            );
-            let mut row = format!("{name:20} {codec_name:6}");
-            let pairs = [
-                ("metrics", Some(estimate.metrics), Some(metrics)),
-                ("trajectory", estimate.trajectory, trajectory),
-                (
-                    "total",
-                    Some(estimate.total()),
-                    Some(metrics + trajectory.unwrap_or(0)),
-                ),
-            ];
-            for (table, estimated, real) in pairs {
-                let (Some(estimated), Some(real)) = (estimated, real) else {
-                    row.push_str("      -");
-                    continue;
-                };
-                let ratio = estimated as f64 / real as f64;
-                row.push_str(&format!(" {ratio:6.3}"));
-                if (ratio - 1.0).abs() > TOLERANCE {
-                    outside.push(format!(
-                        "{name} {codec_name} {table}: estimated {estimated}, wrote {real} ({ratio:.3})"
-                    ));
-                }
-                if estimate.exact {
-                    assert_eq!(estimated, real, "{name} {codec_name} {table}: exact");
-                }
-            }
-            report.push_str(&row);
-            report.push('\n');
-        }
+    for (_, (row, out)) in results {
+        report.push_str(&row);
+        report.push('\n');
+        outside.extend(out);
     }
     eprintln!("{report}");
     assert!(outside.is_empty(), "outside ±20 %:\n{}", outside.join("\n"));
