@@ -167,3 +167,36 @@ fn run_reports_the_metrics_phase_then_the_trajectory_phase() {
         ]
     );
 }
+
+#[test]
+fn estimates_hold_for_small_row_groups_and_points_of_many_times() {
+    // Sampled, not exact: a metrics table in 56 row groups of 5000 rows
+    // (pieces of a row group each), and a trajectory table of two points of
+    // 150 001 times each (pieces are slices of a point's times), in row
+    // groups that end inside a point.
+    let dir = tempfile::tempdir().unwrap();
+    let grids = [
+        "[parameters]\nm = [1.0, 2.0]\nk = 1.0\nc = [0.2, 0.5]\n\
+         wf = { start = 0.0, stop = 3.0, num = 70000 }\n\
+         [metrics]\ngroups = [\"system\", \"response\", \"step\"]\n\
+         [output]\nrow_group_rows = 5000\n",
+        "[parameters]\nm = 1.0\nk = 1.0\nc = [0.1, 0.7]\nwf = 0.9\n\
+         [trajectory]\nt = { start = 0.0, stop = 60.0, num = 150001 }\n\
+         [output]\nrow_group_rows = 100000\n",
+    ];
+    for (i, text) in grids.iter().enumerate() {
+        let path = dir.path().join(format!("g{i}.toml"));
+        std::fs::write(&path, text).unwrap();
+        for (codec_name, codec) in [CODECS[0], CODECS[1]] {
+            let grid = {
+                let mut g = load(&path, Limits::default()).unwrap();
+                g.compression = codec;
+                g
+            };
+            assert!(!msd_sweep::estimated_size(&grid).exact);
+            let (row, outside) = compare(&path, codec_name, codec, dir.path());
+            eprintln!("{row}");
+            assert!(outside.is_empty(), "outside ±20 %:\n{}", outside.join("\n"));
+        }
+    }
+}
