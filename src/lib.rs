@@ -33,6 +33,7 @@ pub mod physics;
 
 use std::path::{Path, PathBuf};
 
+pub use engine::estimate::SizeEstimate;
 pub use error::{Error, GridError, GridErrors};
 pub use grid::Grid;
 pub use output::commit::remove_temp_files_on_signals;
@@ -90,6 +91,16 @@ pub fn trajectory_path(grid: &Grid, options: &RunOptions) -> Option<PathBuf> {
     )
 }
 
+/// The phase of a run a progress report is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// The metrics table, of [`Grid::rows`] rows.
+    Metrics,
+    /// The trajectory table, of [`grid::Trajectory::rows`] rows, written
+    /// after the metrics table.
+    Trajectory,
+}
+
 /// Checks, before anything is written, that the outputs of `grid` under
 /// `options` can be written: a trajectory path only for a grid with a
 /// trajectory table, the two tables on different files, and each output
@@ -127,11 +138,12 @@ pub fn check_outputs(grid: &Grid, options: &RunOptions) -> Result<(), Error> {
 }
 
 /// Runs the whole sweep of `grid` into its Parquet file, calling `progress`
-/// with the number of rows written so far. Uses the current rayon pool.
+/// with the phase and the number of its rows written so far (the metrics
+/// table's, then, from 0, the trajectory table's). Uses the current rayon pool.
 pub fn run(
     grid: &Grid,
     options: &RunOptions,
-    mut progress: impl FnMut(u64) + Send,
+    mut progress: impl FnMut(Phase, u64) + Send,
 ) -> Result<Summary, Error> {
     check_outputs(grid, options)?;
     let path = output_path(grid, options);
@@ -147,7 +159,7 @@ pub fn run(
         |chunk, p| {
             sink.write(chunk, p)?;
             done += chunk.len() as u64;
-            progress(done);
+            progress(Phase::Metrics, done);
             Ok(())
         },
     )
@@ -157,7 +169,10 @@ pub fn run(
     let mut sealed = vec![sink.seal().map_err(|e| sink_error(&path, e))?];
     let trajectory = match (&grid.trajectory, traj_path) {
         (Some(t), Some(tp)) => {
-            sealed.push(write_trajectory(grid, t, &tp).map_err(|e| sink_error(&tp, e))?);
+            let sealed_trajectory =
+                write_trajectory(grid, t, &tp, |done| progress(Phase::Trajectory, done))
+                    .map_err(|e| sink_error(&tp, e))?;
+            sealed.push(sealed_trajectory);
             Some((tp, t.rows))
         }
         _ => None,
@@ -171,16 +186,22 @@ pub fn run(
 }
 
 /// Computes the trajectory table of `grid` batch by batch and writes it
-/// beside `path`, sealed for the commit.
+/// beside `path`, sealed for the commit, calling `progress` with the rows
+/// written so far (0 first).
 fn write_trajectory(
     grid: &Grid,
     traj: &grid::Trajectory,
     path: &Path,
+    mut progress: impl FnMut(u64),
 ) -> Result<output::commit::Sealed, output::SinkError> {
     let layout = engine::layout::trajectory(grid);
     let mut writer = output::trajectory::TrajectoryWriter::create(path, &layout)?;
+    let (mut done, nt) = (0, traj.t.len() as u64);
+    progress(done);
     for points in engine::trajectory::batches(grid, traj) {
+        done += (points.end - points.start) * nt;
         writer.write(engine::trajectory::evaluate(grid, traj, points))?;
+        progress(done);
     }
     writer.seal()
 }
@@ -214,24 +235,9 @@ fn sink_error(path: &Path, e: output::SinkError) -> Error {
     }
 }
 
-/// Estimated output size in bytes, from the compressed sizes measured per
-/// column kind: columns constant along wf shrink to almost nothing, per-row
-/// floats stay near 8 bytes.
-pub fn estimated_size(grid: &Grid) -> u64 {
-    let rows = grid.rows as f64;
-    let inner = grid.inner_len() as f64;
-    let constant = grid.slow_len() as f64
-        + grid
-            .selected_metrics()
-            .iter()
-            .filter(|s| s.constant_along_wf())
-            .count() as f64;
-    let per_row = grid
-        .selected_metrics()
-        .iter()
-        .filter(|s| !s.constant_along_wf())
-        .count() as f64
-        + 1.0; // wf
-    let bytes = rows * (1.5 + per_row * 7.5 + constant * (8.0 / inner).max(0.02));
-    bytes as u64 + 4096
+/// The estimated sizes of `grid`'s output files: exact for small tables,
+/// otherwise scaled from a sample of rows written by the real writers in
+/// memory (see [`engine::estimate`]). Nothing is written to disk.
+pub fn estimated_size(grid: &Grid) -> SizeEstimate {
+    engine::estimate::estimate(grid)
 }

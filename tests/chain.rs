@@ -105,7 +105,7 @@ fn a_base_excited_chain_writes_every_column_with_its_unit() {
         output: Some(dir.path().join("c.parquet")),
         ..RunOptions::default()
     };
-    let summary = run(&g, &options, |_| {}).unwrap();
+    let summary = run(&g, &options, |_, _| {}).unwrap();
     assert_eq!(summary.rows, 1002);
     let batches = read(&summary.path);
     let schema = batches[0].schema();

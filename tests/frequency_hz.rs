@@ -93,7 +93,7 @@ fn the_file_has_f_hz_beside_wf_with_its_unit() {
         output: Some(dir.path().join("hz.parquet")),
         ..RunOptions::default()
     };
-    let summary = run(&g, &options, |_| {}).unwrap();
+    let summary = run(&g, &options, |_, _| {}).unwrap();
     let batches = read(&summary.path);
     let schema = batches[0].schema();
     let names: Vec<_> = schema.fields().iter().map(|f| f.name().as_str()).collect();

@@ -167,7 +167,7 @@ fn run_to_file_with(
         ..Default::default()
     };
     let summary = pool
-        .install(|| msd_sweep::run(g, &options, |_| {}))
+        .install(|| msd_sweep::run(g, &options, |_, _| {}))
         .unwrap();
     assert_eq!(summary.rows, g.rows);
     std::fs::read(path).unwrap()

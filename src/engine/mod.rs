@@ -3,6 +3,7 @@
 //! buffers by the model's closed forms ([`kernel`]).
 
 mod chain;
+pub mod estimate;
 pub mod kernel;
 pub mod layout;
 pub mod sweep;

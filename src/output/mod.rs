@@ -13,6 +13,7 @@
 //! - `commit`: temporary file → fsync → rename, and the cleanup of temporary
 //!   files on signals and after a crash;
 //! - [`target`]: what an output path may be (nothing, or a regular file);
+//! - `measure`: tables written to a byte counter, for the dry run's estimate;
 //! - `direct`: the output file (direct I/O with a writer thread);
 //! - `parquet`: the Parquet encoders, float pages and file writer, with the
 //!   parquet-crate items each of its workarounds stands in for.
@@ -21,6 +22,7 @@ pub(crate) mod chunk;
 pub(crate) mod commit;
 pub(crate) mod direct;
 pub mod layout;
+pub(crate) mod measure;
 pub(crate) mod parquet;
 pub(crate) mod row_groups;
 pub(crate) mod sink;
