@@ -4,6 +4,8 @@
 //! - `end_to_end`: grid → complete Parquet file on disk (zstd), all cores.
 //! - `time_domain`: the `transient` group (rows/s) and the `step` group (systems/s).
 //! - `smoke`: kernel and end-to-end on a small grid, sized for CI (`cargo bench --bench sweep -- smoke`).
+//! - `chain`: the n-mass chain's physics on one core: modes + exact peaks
+//!   (systems/s) and the response rows (rows/s), for n = 2 and n = 8.
 //!
 //! Compare against a saved baseline:
 //! `cargo bench --bench sweep -- --save-baseline main`, then after a change
@@ -16,6 +18,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use msd_sweep::RunOptions;
 use msd_sweep::engine::sweep;
 use msd_sweep::grid::{Grid, Limits, parse};
+use msd_sweep::physics::chain;
 
 /// The peers' comparison grid (40 × 40 × 40 systems × 250 frequencies), with
 /// the wf axis shortened to `nw` points.
@@ -107,5 +110,65 @@ fn smoke(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, kernel, e2e, time_domain, smoke);
+/// Systems of the peers' two-mass grid (a structure with an absorber: m2, k2
+/// and c2 swept, c1 = 0), `count` of them spread over its axes; for n = 8 a
+/// lightly damped chain with every parameter varied.
+fn chain_systems(n: usize, count: usize) -> Vec<chain::Chain> {
+    (0..count)
+        .map(|i| {
+            let t = |p: usize| ((i * p) % count) as f64 / count as f64;
+            if n == 2 {
+                let (m2, k2, c2) = (0.01 + 0.19 * t(7), 0.005 + 0.195 * t(13), 0.05 * t(3));
+                chain::Chain::new(&[1.0, m2], &[1.0, k2], &[0.0, c2], chain::Excitation::Force { mass: 1 }, 1.0)
+            } else {
+                let m: Vec<f64> = (0..n).map(|j| 1.0 + 0.5 * t(j + 2)).collect();
+                let k: Vec<f64> = (0..n).map(|j| 1.0 + 0.5 * t(2 * j + 3)).collect();
+                let c: Vec<f64> = (0..n).map(|j| 0.01 + 0.04 * t(j + 5)).collect();
+                chain::Chain::new(&m, &k, &c, chain::Excitation::Force { mass: n }, 1.0)
+            }
+        })
+        .collect()
+}
+
+fn chain_physics(c: &mut Criterion) {
+    let mut g = c.benchmark_group("chain");
+    g.sample_size(10);
+    g.measurement_time(Duration::from_secs(5));
+    let mut ws = chain::ChainWorkspace::new();
+    for n in [2, 8] {
+        let systems = chain_systems(n, if n == 2 { 4000 } else { 200 });
+        g.throughput(Throughput::Elements(systems.len() as u64));
+        g.bench_function(format!("modes+peaks n={n} (systems)"), |b| {
+            b.iter(|| {
+                let mut sum = 0.0;
+                for s in &systems {
+                    let m = chain::modes(s, 1e-9, &mut ws);
+                    let p = chain::peaks(s, &mut ws);
+                    sum += m.modes()[0].zeta + p.peaks()[0].amplitude.min(1e300);
+                }
+                black_box(sum)
+            })
+        });
+        let rows = 100_000;
+        let wf: Vec<f64> = (0..rows).map(|i| 2.0 * i as f64 / rows as f64).collect();
+        let (mut amp, mut phase) = (vec![0.0; n * rows], vec![0.0; n * rows]);
+        let system = systems[systems.len() / 3];
+        g.throughput(Throughput::Elements(rows as u64));
+        g.bench_function(format!("response n={n} (rows)"), |b| {
+            b.iter(|| {
+                let mut out = chain::ResponseRows {
+                    stride: rows,
+                    amplitude: &mut amp,
+                    phase: &mut phase,
+                    transmissibility: None,
+                };
+                system.response_rows(black_box(&wf), &mut out);
+                black_box(amp[rows / 2])
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, kernel, e2e, time_domain, smoke, chain_physics);
 criterion_main!(benches);

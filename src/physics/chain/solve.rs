@@ -270,11 +270,24 @@ pub struct ResponseRows<'a> {
     pub transmissibility: Option<&'a mut [f64]>,
 }
 
-/// Rows solved side by side: every step is the same arithmetic on each lane,
-/// with the pivot choice a select, so the compiler makes SIMD code of it.
-const LANES: usize = 4;
+/// Rows solved together: each elimination step is one loop over the rows of
+/// a chunk, with the pivot choice a select, so the compiler makes SIMD code of
+/// it (as of the single mass's response loop).
+const CHUNK: usize = 32;
 
-type V = [f64; LANES];
+type Rows = [f64; CHUNK];
+
+/// The U rows of every step for a chunk: 1/pivot, U_{i,i+1}, U_{i,i+2}, y_i.
+struct Steps {
+    inv_re: [Rows; MAX_DOFS],
+    inv_im: [Rows; MAX_DOFS],
+    u1_re: [Rows; MAX_DOFS],
+    u1_im: [Rows; MAX_DOFS],
+    u2_re: [Rows; MAX_DOFS],
+    u2_im: [Rows; MAX_DOFS],
+    y_re: [Rows; MAX_DOFS],
+    y_im: [Rows; MAX_DOFS],
+}
 
 impl Chain {
     /// The steady state of mass j = 0..n at forcing frequency `w`:
@@ -325,156 +338,165 @@ impl Chain {
     }
 }
 
-/// The lane kernel of [`Chain::response_rows`], compiled for AVX2 and AVX-512
-/// too and chosen at run time (no FMA contraction: the same bits everywhere).
+/// The kernel of [`Chain::response_rows`], compiled for AVX2 and AVX-512 too
+/// and chosen at run time (no FMA contraction: the same bits everywhere).
+/// Returns whether a row hit a singular Z (its amplitudes are then NaN).
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512dq+avx512vl", "x86_64+avx2"))]
 fn response_rows_simd(chain: &Chain, wf: &[f64], out: &mut ResponseRows<'_>) -> bool {
-    let mut nan = false;
-    let mut start = 0;
-    while start < wf.len() {
-        let len = (wf.len() - start).min(LANES);
-        // A short last block repeats its last frequency in the spare lanes.
-        let w: V = std::array::from_fn(|l| wf[start + l.min(len - 1)]);
-        nan |= block(chain, &w, start, len, out);
-        start += len;
+    let zero = [0.0; CHUNK];
+    let mut steps = Steps {
+        inv_re: [zero; MAX_DOFS],
+        inv_im: [zero; MAX_DOFS],
+        u1_re: [zero; MAX_DOFS],
+        u1_im: [zero; MAX_DOFS],
+        u2_re: [zero; MAX_DOFS],
+        u2_im: [zero; MAX_DOFS],
+        y_re: [zero; MAX_DOFS],
+        y_im: [zero; MAX_DOFS],
+    };
+    let mut singular = false;
+    for (c, w) in wf.chunks(CHUNK).enumerate() {
+        singular |= chunk(chain, w, c * CHUNK, &mut steps, out);
     }
-    nan
+    singular
 }
 
+/// Solves the rows of `w` (at most [`CHUNK`]) and stores them from row `start`:
+/// first X̂ itself (re in `amplitude`, im in `phase`), then, mass by mass,
+/// amplitude and phase in place. Returns whether a last pivot was zero.
 #[inline(always)]
-fn lanes(f: impl Fn(usize) -> f64) -> V {
-    std::array::from_fn(f)
-}
-
-/// Solves LANES rows at once and writes the first `len` of them at row `start`.
-/// A singular row leaves NaN amplitudes, which [`Chain::response_rows`] redoes:
-/// returns whether there is one.
-#[inline(always)]
-fn block(chain: &Chain, w: &V, start: usize, len: usize, out: &mut ResponseRows<'_>) -> bool {
-    let mut nan = false;
+fn chunk(chain: &Chain, w: &[f64], start: usize, st: &mut Steps, out: &mut ResponseRows<'_>) -> bool {
     let n = chain.n;
-    let zero: V = [0.0; LANES];
-    // U rows: 1/pivot, U_{i,i+1}, U_{i,i+2}, and y, for every step.
-    let mut inv_re = [zero; MAX_DOFS];
-    let mut inv_im = [zero; MAX_DOFS];
-    let mut u1_re = [zero; MAX_DOFS];
-    let mut u1_im = [zero; MAX_DOFS];
-    let mut u2_re = [zero; MAX_DOFS];
-    let mut u2_im = [zero; MAX_DOFS];
-    let mut y_re = [zero; MAX_DOFS];
-    let mut y_im = [zero; MAX_DOFS];
-    let diag = |i: usize| -> (V, V) {
-        let (kd, cd, m) = (chain.k_diag(i), chain.c_diag(i), chain.m[i]);
-        (lanes(|l| kd - m * w[l] * w[l]), lanes(|l| cd * w[l]))
-    };
-    let off = |i: usize| -> (V, V) {
-        if i + 1 < n {
-            let (k, c) = (chain.k[i + 1], chain.c[i + 1]);
-            (lanes(|_| -k), lanes(|l| -(c * w[l])))
-        } else {
-            (zero, zero)
+    let len = w.len();
+    let w = &w[..len.min(CHUNK)];
+    let forced = chain.driven();
+    let base = chain.excitation == Excitation::Base;
+    // The current row i: a (column i), b (column i + 1), rhs r.
+    let (mut a_re, mut a_im, mut b_re, mut b_im) = ([0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK]);
+    let (mut r_re, mut r_im) = ([0.0; CHUNK], [0.0; CHUNK]);
+    {
+        let (kd, cd, m) = (chain.k_diag(0), chain.c_diag(0), chain.m[0]);
+        let (ko, co) = if n > 1 { (chain.k[1], chain.c[1]) } else { (0.0, 0.0) };
+        let (f_re, f_c) = if base { (chain.k[0], chain.c[0]) } else if forced == 0 { (1.0, 0.0) } else { (0.0, 0.0) };
+        for (r, &w) in w.iter().enumerate() {
+            a_re[r] = kd - m * w * w;
+            a_im[r] = cd * w;
+            b_re[r] = -ko;
+            b_im[r] = -(co * w);
+            r_re[r] = f_re;
+            r_im[r] = f_c * w;
         }
-    };
-    let rhs = |i: usize| -> (V, V) {
-        match chain.excitation {
-            Excitation::Force { mass } if mass - 1 == i => (lanes(|_| 1.0), zero),
-            Excitation::Base if i == 0 => {
-                let (k, c) = (chain.k[0], chain.c[0]);
-                (lanes(|_| k), lanes(|l| c * w[l]))
-            }
-            _ => (zero, zero),
-        }
-    };
-    let (mut a_re, mut a_im) = diag(0);
-    let (mut b_re, mut b_im) = off(0);
-    let (mut r_re, mut r_im) = rhs(0);
+    }
     for i in 0..n - 1 {
-        let (s_re, s_im) = off(i);
-        let (d_re, d_im) = diag(i + 1);
-        let (o_re, o_im) = off(i + 1);
-        let (f_re, f_im) = rhs(i + 1);
-        for l in 0..LANES {
-            let swap = cabs1(s_re[l], s_im[l]) > cabs1(a_re[l], a_im[l]);
+        // Z_{i+1,i} = s, row i + 1 = (s, d, o) with rhs f.
+        let (sk, sc) = (chain.k[i + 1], chain.c[i + 1]);
+        let (kd, cd, m) = (chain.k_diag(i + 1), chain.c_diag(i + 1), chain.m[i + 1]);
+        let (ok, oc) = if i + 2 < n { (chain.k[i + 2], chain.c[i + 2]) } else { (0.0, 0.0) };
+        let f_re = if !base && forced == i + 1 { 1.0 } else { 0.0 };
+        let (inv_re, inv_im) = (&mut st.inv_re[i], &mut st.inv_im[i]);
+        let (u1_re, u1_im) = (&mut st.u1_re[i], &mut st.u1_im[i]);
+        let (u2_re, u2_im) = (&mut st.u2_re[i], &mut st.u2_im[i]);
+        let (y_re, y_im) = (&mut st.y_re[i], &mut st.y_im[i]);
+        for (r, &w) in w.iter().enumerate() {
+            let (s_re, s_im) = (-sk, -(sc * w));
+            let (d_re, d_im) = (kd - m * w * w, cd * w);
+            let (o_re, o_im) = (-ok, -(oc * w));
+            let swap = cabs1(s_re, s_im) > cabs1(a_re[r], a_im[r]);
             let sel = |x: f64, y: f64| if swap { x } else { y };
             // Pivot row p and the other row q, as in `Lu::new`.
-            let (p0r, p0i) = (sel(s_re[l], a_re[l]), sel(s_im[l], a_im[l]));
-            let (p1r, p1i) = (sel(d_re[l], b_re[l]), sel(d_im[l], b_im[l]));
-            let (p2r, p2i) = (sel(o_re[l], 0.0), sel(o_im[l], 0.0));
-            let (p3r, p3i) = (sel(f_re[l], r_re[l]), sel(f_im[l], r_im[l]));
-            let (q0r, q0i) = (sel(a_re[l], s_re[l]), sel(a_im[l], s_im[l]));
-            let (q1r, q1i) = (sel(b_re[l], d_re[l]), sel(b_im[l], d_im[l]));
-            let (q2r, q2i) = (sel(0.0, o_re[l]), sel(0.0, o_im[l]));
-            let (q3r, q3i) = (sel(r_re[l], f_re[l]), sel(r_im[l], f_im[l]));
+            let (p0r, p0i) = (sel(s_re, a_re[r]), sel(s_im, a_im[r]));
+            let (p1r, p1i) = (sel(d_re, b_re[r]), sel(d_im, b_im[r]));
+            let (p2r, p2i) = (sel(o_re, 0.0), sel(o_im, 0.0));
+            let (p3r, p3i) = (sel(f_re, r_re[r]), sel(0.0, r_im[r]));
+            let (q0r, q0i) = (sel(a_re[r], s_re), sel(a_im[r], s_im));
+            let (q1r, q1i) = (sel(b_re[r], d_re), sel(b_im[r], d_im));
+            let (q2r, q2i) = (sel(0.0, o_re), sel(0.0, o_im));
+            let (q3r, q3i) = (sel(r_re[r], f_re), sel(r_im[r], 0.0));
             let rn = 1.0 / (p0r * p0r + p0i * p0i);
             let (ir, ii) = (p0r * rn, -(p0i * rn));
             let (lr, li) = (q0r * ir - q0i * ii, q0r * ii + q0i * ir);
-            inv_re[i][l] = ir;
-            inv_im[i][l] = ii;
-            u1_re[i][l] = p1r;
-            u1_im[i][l] = p1i;
-            u2_re[i][l] = p2r;
-            u2_im[i][l] = p2i;
-            y_re[i][l] = p3r;
-            y_im[i][l] = p3i;
-            a_re[l] = q1r - (lr * p1r - li * p1i);
-            a_im[l] = q1i - (lr * p1i + li * p1r);
-            b_re[l] = q2r - (lr * p2r - li * p2i);
-            b_im[l] = q2i - (lr * p2i + li * p2r);
-            r_re[l] = q3r - (lr * p3r - li * p3i);
-            r_im[l] = q3i - (lr * p3i + li * p3r);
+            inv_re[r] = ir;
+            inv_im[r] = ii;
+            u1_re[r] = p1r;
+            u1_im[r] = p1i;
+            u2_re[r] = p2r;
+            u2_im[r] = p2i;
+            y_re[r] = p3r;
+            y_im[r] = p3i;
+            a_re[r] = q1r - (lr * p1r - li * p1i);
+            a_im[r] = q1i - (lr * p1i + li * p1r);
+            b_re[r] = q2r - (lr * p2r - li * p2i);
+            b_im[r] = q2i - (lr * p2i + li * p2r);
+            r_re[r] = q3r - (lr * p3r - li * p3i);
+            r_im[r] = q3i - (lr * p3i + li * p3r);
         }
     }
-    let drive = chain.drive.abs();
-    let transmit = chain.excitation == Excitation::Base;
-    // Back substitution, last mass first, writing each mass as it is known.
-    let (mut x1r, mut x1i) = (zero, zero); // x_{i+1}
-    let (mut x2r, mut x2i) = (zero, zero); // x_{i+2}
-    for i in (0..n).rev() {
-        let mut xr = zero;
-        let mut xi = zero;
-        for l in 0..LANES {
-            let (ir, ii) = if i == n - 1 {
-                let rn = 1.0 / (a_re[l] * a_re[l] + a_im[l] * a_im[l]);
-                (a_re[l] * rn, -(a_im[l] * rn))
-            } else {
-                (inv_re[i][l], inv_im[i][l])
-            };
-            let (tr, ti) = if i == n - 1 {
-                (r_re[l], r_im[l])
-            } else {
-                let tr = y_re[i][l] - (u1_re[i][l] * x1r[l] - u1_im[i][l] * x1i[l]);
-                let ti = y_im[i][l] - (u1_re[i][l] * x1i[l] + u1_im[i][l] * x1r[l]);
-                (
-                    tr - (u2_re[i][l] * x2r[l] - u2_im[i][l] * x2i[l]),
-                    ti - (u2_re[i][l] * x2i[l] + u2_im[i][l] * x2r[l]),
-                )
-            };
-            xr[l] = tr * ir - ti * ii;
-            xi[l] = tr * ii + ti * ir;
+    // The last pivot; zero exactly when Z is singular.
+    let mut singular = false;
+    for r in 0..len {
+        let rn = 1.0 / (a_re[r] * a_re[r] + a_im[r] * a_im[r]);
+        singular |= !rn.is_finite();
+        let (ir, ii) = (a_re[r] * rn, -(a_im[r] * rn));
+        let (tr, ti) = (r_re[r], r_im[r]);
+        // x_{n−1}, kept in a/b from here on: a = x_{i+1}, b = x_{i+2}.
+        a_re[r] = tr * ir - ti * ii;
+        a_im[r] = tr * ii + ti * ir;
+    }
+    let at = (n - 1) * out.stride + start;
+    out.amplitude[at..at + len].copy_from_slice(&a_re[..len]);
+    out.phase[at..at + len].copy_from_slice(&a_im[..len]);
+    b_re = [0.0; CHUNK];
+    b_im = [0.0; CHUNK];
+    for i in (0..n - 1).rev() {
+        let (inv_re, inv_im) = (&st.inv_re[i], &st.inv_im[i]);
+        let (u1_re, u1_im) = (&st.u1_re[i], &st.u1_im[i]);
+        let (u2_re, u2_im) = (&st.u2_re[i], &st.u2_im[i]);
+        let (y_re, y_im) = (&st.y_re[i], &st.y_im[i]);
+        for r in 0..len {
+            let tr = y_re[r] - (u1_re[r] * a_re[r] - u1_im[r] * a_im[r]);
+            let ti = y_im[r] - (u1_re[r] * a_im[r] + u1_im[r] * a_re[r]);
+            let tr = tr - (u2_re[r] * b_re[r] - u2_im[r] * b_im[r]);
+            let ti = ti - (u2_re[r] * b_im[r] + u2_im[r] * b_re[r]);
+            b_re[r] = a_re[r];
+            b_im[r] = a_im[r];
+            a_re[r] = tr * inv_re[r] - ti * inv_im[r];
+            a_im[r] = tr * inv_im[r] + ti * inv_re[r];
         }
         let at = i * out.stride + start;
-        for l in 0..len {
-            let mag = (xr[l] * xr[l] + xi[l] * xi[l]).sqrt();
-            nan |= mag.is_nan();
-            out.amplitude[at + l] = if drive == 0.0 && !mag.is_nan() {
-                0.0
-            } else {
-                drive * mag
-            };
-            let p = atan2(-xi[l], xr[l]);
-            out.phase[at + l] = if p == -PI { PI } else { p };
-        }
-        if transmit && let Some(t) = out.transmissibility.as_deref_mut() {
-            for l in 0..len {
-                t[at + l] = (xr[l] * xr[l] + xi[l] * xi[l]).sqrt();
+        out.amplitude[at..at + len].copy_from_slice(&a_re[..len]);
+        out.phase[at..at + len].copy_from_slice(&a_im[..len]);
+    }
+    // X̂ → amplitude, phase (and transmissibility), in place.
+    let drive = chain.drive.abs();
+    for j in 0..n {
+        let at = j * out.stride + start;
+        let amp = &mut out.amplitude[at..at + len];
+        let phase = &mut out.phase[at..at + len];
+        match out.transmissibility.as_deref_mut() {
+            Some(t) if base => {
+                for ((a, p), t) in amp.iter_mut().zip(phase.iter_mut()).zip(&mut t[at..at + len]) {
+                    (*a, *p, *t) = polar(*a, *p, drive);
+                }
+            }
+            _ => {
+                for (a, p) in amp.iter_mut().zip(phase.iter_mut()) {
+                    (*a, *p, _) = polar(*a, *p, drive);
+                }
             }
         }
-        x2r = x1r;
-        x2i = x1i;
-        x1r = xr;
-        x1i = xi;
     }
-    nan
+    singular
+}
+
+/// (|drive| |x|, −arg x in (−π, π], |x|) for x = re + i im.
+#[inline(always)]
+fn polar(re: f64, im: f64, drive: f64) -> (f64, f64, f64) {
+    let mag = (re * re + im * im).sqrt();
+    // As for one mass: without a drive nothing moves, even at a resonance;
+    // a NaN (a singular row) is kept for the caller to see.
+    let amp = if drive == 0.0 && !mag.is_nan() { 0.0 } else { drive * mag };
+    let p = atan2(-im, re);
+    (amp, if p == -PI { PI } else { p }, mag)
 }
 
 /// One row at which Z(w) is singular (an undamped resonance): see the module doc.

@@ -877,3 +877,97 @@ fn response_matches_a_dense_solve() {
         }
     }
 }
+
+// ------------------------------------------------------------- allocations
+
+/// Counts the allocations made by the current thread (other tests run on
+/// other threads and do not disturb it).
+mod counting {
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::cell::Cell;
+
+    thread_local! {
+        static COUNT: Cell<u64> = const { Cell::new(0) };
+    }
+
+    struct Counting;
+
+    // SAFETY: every call is forwarded unchanged to the system allocator; the
+    // counter is a const-initialised thread local without a destructor, so
+    // touching it never allocates.
+    unsafe impl GlobalAlloc for Counting {
+        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+            COUNT.with(|c| c.set(c.get() + 1));
+            // SAFETY: the caller's contract is passed on as is.
+            unsafe { System.alloc(layout) }
+        }
+        unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+            COUNT.with(|c| c.set(c.get() + 1));
+            // SAFETY: as above.
+            unsafe { System.alloc_zeroed(layout) }
+        }
+        unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+            COUNT.with(|c| c.set(c.get() + 1));
+            // SAFETY: as above.
+            unsafe { System.realloc(ptr, layout, new_size) }
+        }
+        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+            // SAFETY: as above.
+            unsafe { System.dealloc(ptr, layout) }
+        }
+    }
+
+    #[global_allocator]
+    static ALLOCATOR: Counting = Counting;
+
+    /// Allocations made by this thread so far.
+    pub fn allocations() -> u64 {
+        COUNT.with(Cell::get)
+    }
+}
+
+#[test]
+fn the_per_system_work_allocates_nothing() {
+    let mut rng = Rng(11);
+    let mut chains = Vec::new();
+    for n in 1..=MAX_DOFS {
+        for case in 0..4 {
+            let mut chain = random_chain(&mut rng, n, case % 2 == 0, (1e-3, 3.0));
+            if case == 3 {
+                chain.c = [0.0; MAX_DOFS];
+            }
+            chains.push(chain);
+        }
+    }
+    let w: Vec<f64> = (0..1000).map(|i| 0.003 * i as f64).collect();
+    let mut amp = vec![0.0; MAX_DOFS * w.len()];
+    let mut phase = vec![0.0; MAX_DOFS * w.len()];
+    let mut tr = vec![0.0; MAX_DOFS * w.len()];
+    let mut ws = ChainWorkspace::new();
+    let mut work = |ws: &mut ChainWorkspace, chain: &Chain| {
+        let md = modes(chain, TOL, ws);
+        let pk = peaks(chain, ws);
+        chain.response_rows(&w, &mut ResponseRows {
+            stride: w.len(),
+            amplitude: &mut amp,
+            phase: &mut phase,
+            transmissibility: Some(&mut tr),
+        });
+        (md.wn()[0], pk.peaks()[0].amplitude)
+    };
+    // Warm up: whatever faer sets up once per thread.
+    work(&mut ws, &chains[chains.len() - 1]);
+    let before = counting::allocations();
+    let mut sum = 0.0;
+    for chain in &chains {
+        let (a, b) = work(&mut ws, chain);
+        sum += a + b.min(1e300);
+    }
+    let made = counting::allocations() - before;
+    assert!(sum > 0.0);
+    assert_eq!(made, 0, "{made} allocations in {} systems", chains.len());
+    // The counter counts: a Vec allocates.
+    let v = std::hint::black_box(vec![1u8; 16]);
+    assert_eq!(counting::allocations() - before, 1 + made);
+    drop(v);
+}
