@@ -120,32 +120,32 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
             leak(format!("mass {i}")),
         ));
     }
+    // What link i joins: the ground and mass 1, or masses i − 1 and i.
+    let between = |i: usize| match i {
+        1 => "the ground and mass 1".to_owned(),
+        _ => format!("mass {} and mass {i}", i - 1),
+    };
     for i in 1..=n {
-        let between = if i == 1 {
-            "the ground and mass 1".to_owned()
-        } else {
-            format!("mass {} and mass {i}", i - 1)
-        };
+        let doc = format!("spring stiffness between {}", between(i));
+        let name = leak(format!("k{i}"));
         parameters.push(ParameterSpec::new(
-            leak(format!("k{i}")),
+            name,
             "N/m",
             None,
             Rule::Positive,
-            leak(format!("spring stiffness between {between}")),
+            leak(doc),
         ));
     }
     for i in 1..=n {
-        let between = if i == 1 {
-            "the ground and mass 1".to_owned()
-        } else {
-            format!("mass {} and mass {i}", i - 1)
-        };
+        let doc = format!("viscous damping between {}", between(i));
+        let name = leak(format!("c{i}"));
+        let rule = Rule::NonNegative;
         parameters.push(ParameterSpec::new(
-            leak(format!("c{i}")),
+            name,
             "N·s/m",
             Some(0.0),
-            Rule::NonNegative,
-            leak(format!("viscous damping between {between}")),
+            rule,
+            leak(doc),
         ));
     }
     parameters.push(if base {

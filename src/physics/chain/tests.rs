@@ -947,12 +947,15 @@ fn the_per_system_work_allocates_nothing() {
     let mut work = |ws: &mut ChainWorkspace, chain: &Chain| {
         let md = modes(chain, TOL, ws);
         let pk = peaks(chain, ws);
-        chain.response_rows(&w, &mut ResponseRows {
-            stride: w.len(),
-            amplitude: &mut amp,
-            phase: &mut phase,
-            transmissibility: Some(&mut tr),
-        });
+        chain.response_rows(
+            &w,
+            &mut ResponseRows {
+                stride: w.len(),
+                amplitude: &mut amp,
+                phase: &mut phase,
+                transmissibility: Some(&mut tr),
+            },
+        );
         (md.wn()[0], pk.peaks()[0].amplitude)
     };
     // Warm up: whatever faer sets up once per thread.
