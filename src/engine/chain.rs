@@ -7,7 +7,6 @@
 //! nothing.
 
 use std::cell::RefCell;
-use std::ops::Range;
 
 use crate::columns::{Group, Metric, ModelDef};
 use crate::grid::Grid;
@@ -157,22 +156,20 @@ impl ChainKernel {
             transmissibility: b.transmissibility.map(|_| transmissibility),
         };
         chain.response_rows(wf, &mut rows);
-        let rows: Range<usize> = at..at + len;
+        let (amplitude, rest) = scratch.split_at(n * len);
+        let (phase, transmissibility) = rest.split_at(n * len);
+        let rows = at..at + len;
         for j in 0..n {
             let mass = j * len..(j + 1) * len;
-            out.metrics[b.amplitude + j][rows.clone()]
-                .copy_from_slice(&rows_of(&scratch[..], 0, n, len)[mass.clone()]);
-            out.metrics[b.phase + j][rows.clone()]
-                .copy_from_slice(&rows_of(&scratch[..], 1, n, len)[mass.clone()]);
+            out.metrics[b.amplitude + j][rows.clone()].copy_from_slice(&amplitude[mass.clone()]);
+            // A lag of −0 is a lag of 0 (the single oscillator's atan2 gives +0).
+            let lag = out.metrics[b.phase + j][rows.clone()].iter_mut();
+            for (out, &p) in lag.zip(&phase[mass.clone()]) {
+                *out = p + 0.0;
+            }
             if let Some(t) = b.transmissibility {
-                out.metrics[t + j][rows.clone()]
-                    .copy_from_slice(&rows_of(&scratch[..], 2, n, len)[mass]);
+                out.metrics[t + j][rows.clone()].copy_from_slice(&transmissibility[mass]);
             }
         }
     }
-}
-
-/// Part `part` (amplitude, phase, transmissibility) of the scratch.
-fn rows_of(scratch: &[f64], part: usize, n: usize, len: usize) -> &[f64] {
-    &scratch[part * n * len..(part + 1) * n * len]
 }
