@@ -45,7 +45,7 @@ pub struct RunOptions {
     pub output: Option<PathBuf>,
     /// The trajectory table's path; `None` uses the grid's `[trajectory]
     /// output`, else the default beside the output
-    /// ([`output::trajectory::default_path`]). Only for a grid with a
+    /// (`output::trajectory::default_path`). Only for a grid with a
     /// trajectory table.
     pub trajectory_output: Option<PathBuf>,
     /// The grid file the grid was read from, when there is one: no output
@@ -79,7 +79,7 @@ pub fn output_path(grid: &Grid, options: &RunOptions) -> PathBuf {
 
 /// The trajectory table's path, when the grid has one: the option's
 /// `trajectory_output`, else its own `output`, else the metrics output's name
-/// followed by `-trajectory` ([`output::trajectory::default_path`]).
+/// followed by `-trajectory` (`output::trajectory::default_path`).
 pub fn trajectory_path(grid: &Grid, options: &RunOptions) -> Option<PathBuf> {
     let t = grid.trajectory.as_ref()?;
     Some(

@@ -70,7 +70,12 @@ fn a_one_mass_chain_is_the_mechanical_model() {
     // The phase: the mechanical lag in [0, π] is the chain's in (−π, π];
     // at wf = 0 it is +0, as atan2 gives it, not −0.
     let (p, q) = (a.column(&chain, "phase_1"), b.metric(Metric::Phase));
-    assert_eq!(p[0].to_bits(), 0.0f64.to_bits(), "phase at wf = 0: {}", p[0]);
+    assert_eq!(
+        p[0].to_bits(),
+        0.0f64.to_bits(),
+        "phase at wf = 0: {}",
+        p[0]
+    );
     for (i, (&x, &y)) in p.iter().zip(q).enumerate() {
         let y = if y > std::f64::consts::PI {
             y - std::f64::consts::TAU

@@ -3,7 +3,7 @@
 //! A table of up to [`EXACT_ROWS`] rows is computed and written whole, into
 //! a byte counter: its size is exact. A larger one is sampled: a few pieces
 //! from across the table are computed and written by the real writers
-//! ([`crate::output::measure`]), each piece its own row group, and what they
+//! (the output layer's byte counter), each piece its own row group, and what they
 //! measure is scaled to the whole table:
 //!
 //! ```text

@@ -31,6 +31,10 @@
 //! faer matrices and scratch memory, allocated once per thread, so that the
 //! per-system work allocates nothing.
 
+// Index loops over the masses read as the equations they implement; a
+// negated comparison is how a NaN is turned away with the values it guards.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 mod modes;
 mod peaks;
 mod poly;

@@ -260,7 +260,7 @@ impl Scratch {
         // P = A' B − A B' (the same with N, D when undamped).
         let deg = alen + blen - 3;
         let p = &mut self.p;
-        p[..=deg.max(0)].fill(0.0);
+        p[..=deg].fill(0.0);
         for i in 1..alen {
             for k in 0..blen {
                 p[i - 1 + k] += i as f64 * self.a[i] * self.b[k];
