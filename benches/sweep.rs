@@ -119,7 +119,13 @@ fn chain_systems(n: usize, count: usize) -> Vec<chain::Chain> {
             let t = |p: usize| ((i * p) % count) as f64 / count as f64;
             if n == 2 {
                 let (m2, k2, c2) = (0.01 + 0.19 * t(7), 0.005 + 0.195 * t(13), 0.05 * t(3));
-                chain::Chain::new(&[1.0, m2], &[1.0, k2], &[0.0, c2], chain::Excitation::Force { mass: 1 }, 1.0)
+                chain::Chain::new(
+                    &[1.0, m2],
+                    &[1.0, k2],
+                    &[0.0, c2],
+                    chain::Excitation::Force { mass: 1 },
+                    1.0,
+                )
             } else {
                 let m: Vec<f64> = (0..n).map(|j| 1.0 + 0.5 * t(j + 2)).collect();
                 let k: Vec<f64> = (0..n).map(|j| 1.0 + 0.5 * t(2 * j + 3)).collect();
@@ -143,7 +149,7 @@ fn chain_physics(c: &mut Criterion) {
                 let mut sum = 0.0;
                 for s in &systems {
                     let m = chain::modes(s, 1e-9, &mut ws);
-                    let p = chain::peaks(s, &mut ws);
+                    let p = chain::peaks(s, &m, &mut ws);
                     sum += m.modes()[0].zeta + p.peaks()[0].amplitude.min(1e300);
                 }
                 black_box(sum)

@@ -1,19 +1,40 @@
 //! Exact resonance peaks of each mass: the maximum over w ≥ 0 of |X_j(w)|.
 //!
 //! |X_j(w)|² is a ratio of polynomials in s = w², so its stationary points on
-//! w > 0 are the positive real roots of one polynomial ([`super::poly`]). Each
-//! root of its companion matrix with a positive real part and an imaginary
-//! part at most half its modulus (a real root that rounding pushed off the
-//! axis, as a close pair of peaks can be) starts a Newton iteration in s on
+//! w > 0 are the positive real roots of one polynomial, P_j ([`super::poly`]).
+//! Every stationary point is found by Newton's method on the derivative of
+//! |X_j|² computed through the tridiagonal solve and its derivatives
+//! ([`super::solve`]), which is accurate where the polynomial's monomial
+//! coefficients are not:
 //!
 //! ```text
-//! h(s) = d|X_j|²/ds = g(w) / (2w),   g(w) = d|X_j|²/dw = 2 Re(conj(X_j) X_j'),
-//! h'(s) = (g'(w) w − g(w)) / (4w³),  g'(w) = 2 |X_j'|² + 2 Re(conj(X_j) X_j''),
+//! g(w) = d|X_j|²/dw = 2 Re(conj(X_j) X_j'),   g'(w) = 2 |X_j'|² + 2 Re(conj(X_j) X_j''),
+//! h(s) = d|X_j|²/ds = g/(2w),                 Newton in s: Δs = −h/h' = −2w² g / (g' w − g).
 //! ```
 //!
-//! with X, X', X'' from the tridiagonal solve and its derivatives
-//! ([`super::solve`]): accurate where the monomial coefficients are not. A
-//! converged root with g' < 0 is a local maximum. Then, per mass j:
+//! The iterations start from three sources, and a point counts once however
+//! many reach it:
+//!
+//! 1. **The roots of P_j**: the eigenvalues of its companion matrix with a
+//!    positive real part and |Im| ≤ 1e−4 Re (rounding moves a close pair of
+//!    real roots off the axis). They are exact where the roots are well
+//!    conditioned: every stationary point of a moderately or heavily damped
+//!    chain.
+//! 2. **Around each underdamped mode** (pole w = wd + iζ|λ| from [`Modes`]):
+//!    near a lightly damped mode X_j ≈ a + b/(w − p) next to a zero q, a
+//!    resonance and an antiresonance within a few ζ|λ| of each other, where
+//!    the roots of P_j form a cluster of that diameter which no root finder
+//!    resolves from rounded monomial coefficients. There g is sampled at 25
+//!    points from −10 to +10 half-widths ζ|λ| about wd (denser near wd: wd +
+//!    ζ|λ| tan θ, θ evenly spaced), one factorisation per point serving every
+//!    mass, and each change of sign from + to − of g brackets a maximum, found
+//!    by Newton kept inside the bracket (bisection where it would leave it).
+//! 3. **The stationary points of the undamped X_j** (the roots of Q_j, real,
+//!    of half P_j's degree): a lightly damped X_j has its other maxima (the
+//!    shallow ones between resonances of a transfer response) near those.
+//!
+//! A converged point with g' < 0 (or a bracket) is a local maximum. Then, per
+//! mass j:
 //!
 //! - `amplitude` = max(|X_j(0)|, the local maxima) · |drive|: the value is the
 //!   response at that frequency, so |X_j(frequency)| equals it;
@@ -40,14 +61,14 @@
 //! **One mass, force.** The closed forms of [`System`]: bit for bit the single
 //! mass's peak_amplitude and resonance_frequency.
 //!
-//! Per-system cost: one companion eigenproblem of degree ≤ 4n − 3 per mass
-//! plus a few O(n) solves per root; nothing is allocated.
+//! Should no eigensolver converge on a companion matrix (not seen for finite
+//! inputs), that mass's amplitude is NaN. Nothing is allocated.
 
 use faer::c64;
 
 use super::modes::natural_frequencies;
 use super::solve::{Lu, unit_rhs, with_derivatives};
-use super::{Chain, ChainWorkspace, Excitation, MAX_DOFS, MAX_PEAK_DEGREE, poly};
+use super::{Chain, ChainWorkspace, Excitation, MAX_DOFS, MAX_PEAK_DEGREE, Modes, poly};
 use crate::physics::sdof::System;
 
 /// The resonance peak of one mass.
@@ -85,13 +106,33 @@ const NO_PEAK: Peak = Peak {
 /// Newton iterations before a start is given up.
 const MAX_ITERATIONS: usize = 60;
 
+/// A companion root r with |Im r| ≤ this · Re r may be a real root that
+/// rounding moved off the axis (a near double root comes out as a complex
+/// pair ~sqrt(ε) off it) and starts a Newton iteration; a genuinely complex
+/// one that close to the axis makes Newton wander and fail, which costs
+/// iterations but never a wrong result.
+const NEAR_REAL: f64 = 1e-4;
+
 /// Two maxima closer than this (relative) are one.
 const SAME_ROOT: f64 = 1e-7;
 
-/// The exact peaks of every mass of `chain` (see the module doc). Allocates nothing.
-pub fn peaks(chain: &Chain, ws: &mut ChainWorkspace) -> Peaks {
+/// Samples of g per mode window, and the window's half-width in ζ|λ|.
+const WINDOW_POINTS: usize = 25;
+const WINDOW_WIDTHS: f64 = 10.0;
+
+/// The most starts of one mass of each kind: roots of Q_j (≤ 2n − 2) and
+/// brackets (a maximum and, rarely, a second one per mode window).
+const SEEDS: usize = 2 * MAX_DOFS;
+const BRACKETS: usize = 4 * MAX_DOFS;
+
+/// The most local maxima collected for one mass before deduplication.
+const MAX_FOUND: usize = MAX_PEAK_DEGREE + SEEDS + BRACKETS;
+
+/// The exact peaks of every mass of `chain` (see the module doc); `modes`
+/// are the chain's own, from [`super::modes`]. Allocates nothing.
+pub fn peaks(chain: &Chain, modes: &Modes, ws: &mut ChainWorkspace) -> Peaks {
     if chain.n > 1 || chain.excitation == Excitation::Base {
-        return general(chain, ws);
+        return general(chain, modes, ws);
     }
     // The tolerance only classifies; the peak does not depend on it.
     let s = System::new(chain.m[0], chain.k[0], chain.c[0], chain.drive, 1e-9);
@@ -107,8 +148,8 @@ pub fn peaks(chain: &Chain, ws: &mut ChainWorkspace) -> Peaks {
     out
 }
 
-/// [`peaks`] by the polynomial roots, whatever n (the tests run it on one mass too).
-pub(super) fn general(chain: &Chain, ws: &mut ChainWorkspace) -> Peaks {
+/// [`peaks`] by the general method, whatever n (the tests run it on one mass too).
+pub(super) fn general(chain: &Chain, modes: &Modes, ws: &mut ChainWorkspace) -> Peaks {
     let n = chain.n;
     let mut out = Peaks {
         n,
@@ -117,7 +158,7 @@ pub(super) fn general(chain: &Chain, ws: &mut ChainWorkspace) -> Peaks {
     if chain.is_undamped() {
         undamped(chain, ws, &mut out.peaks);
     } else {
-        damped(chain, ws, &mut out.peaks);
+        damped(chain, modes, ws, &mut out.peaks);
     }
     let drive = chain.drive.abs();
     for p in &mut out.peaks[..n] {
@@ -137,13 +178,17 @@ fn magnitude(z: c64) -> f64 {
     (z.re * z.re + z.im * z.im).sqrt()
 }
 
-/// X̂_j, X̂_j', X̂_j'' at w = sqrt(s) (`None` where Z is singular).
-fn at(chain: &Chain, j: usize, s: f64) -> Option<(f64, c64, c64, c64)> {
+/// X̂_j, X̂_j', X̂_j'' at w (`None` where Z is singular).
+fn at(chain: &Chain, j: usize, w: f64) -> Option<(c64, c64, c64)> {
     let zero = c64::new(0.0, 0.0);
     let (mut x, mut dx, mut ddx) = ([zero; MAX_DOFS], [zero; MAX_DOFS], [zero; MAX_DOFS]);
-    let w = s.sqrt();
     with_derivatives(chain, w, &mut x, &mut dx, &mut ddx)?;
-    Some((w, x[j], dx[j], ddx[j]))
+    Some((x[j], dx[j], ddx[j]))
+}
+
+/// g(w) = d|X_j|²/dw.
+fn slope(x: c64, dx: c64) -> f64 {
+    2.0 * (x.conj() * dx).re
 }
 
 /// g'(w) = d²|X_j|²/dw².
@@ -151,31 +196,55 @@ fn curvature(x: c64, dx: c64, ddx: c64) -> f64 {
     2.0 * dx.norm_sqr() + 2.0 * (x.conj() * ddx).re
 }
 
-/// A stationary point of |X_j|² reached by Newton from s0 = w0²:
+/// A stationary point of |X_j|² reached by Newton in s from s0 = w0²:
 /// (w, |X̂_j(w)|, whether a local maximum).
 fn newton(chain: &Chain, j: usize, s0: f64) -> Option<(f64, f64, bool)> {
     let mut s = s0;
-    let mut converged = false;
     for _ in 0..MAX_ITERATIONS {
-        let (w, x, dx, ddx) = at(chain, j, s)?;
-        let g = 2.0 * (x.conj() * dx).re;
-        // Δs = −h/h' = −2w² g / (g' w − g), kept within [−s/2, s] so that
-        // s stays positive and a far start cannot jump across the axis.
-        let step = (-2.0 * s * g / (curvature(x, dx, ddx) * w - g)).clamp(-0.5 * s, s);
+        let w = s.sqrt();
+        let (x, dx, ddx) = at(chain, j, w)?;
+        let g = slope(x, dx);
+        let curv = curvature(x, dx, ddx);
+        // Kept within [−s/2, s] so that s stays positive and a far start
+        // cannot jump across the axis.
+        let step = (-2.0 * s * g / (curv * w - g)).clamp(-0.5 * s, s);
         if !step.is_finite() {
             return None;
         }
-        s += step;
         if step.abs() <= 1e-13 * s {
-            converged = true;
-            break;
+            // Converged: report the point just evaluated (the next step is
+            // below its rounding), so that |X̂_j(w)| is the value at w.
+            return Some((w, magnitude(x), curv < 0.0));
         }
+        s += step;
     }
-    if !converged {
-        return None;
+    None
+}
+
+/// The maximum of |X_j| in (lo, hi), where g(lo) > 0 ≥ g(hi): Newton in w,
+/// bisecting whenever its step would leave the bracket. (w, |X̂_j(w)|).
+fn bracketed(chain: &Chain, j: usize, mut lo: f64, mut hi: f64) -> Option<(f64, f64)> {
+    let mut w = 0.5 * (lo + hi);
+    for _ in 0..4 * MAX_ITERATIONS {
+        let (x, dx, ddx) = at(chain, j, w)?;
+        let g = slope(x, dx);
+        if g > 0.0 {
+            lo = w;
+        } else {
+            hi = w;
+        }
+        let newton = w - g / curvature(x, dx, ddx);
+        let next = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if g == 0.0 || (next - w).abs() <= 1e-13 * w || hi - lo <= 1e-15 * w {
+            return Some((w, magnitude(x)));
+        }
+        w = next;
     }
-    let (w, x, dx, ddx) = at(chain, j, s)?;
-    Some((w, magnitude(x), curvature(x, dx, ddx) < 0.0))
+    None
 }
 
 /// The unit static response |X̂_j(0)| of every mass.
@@ -186,59 +255,137 @@ fn static_response(chain: &Chain) -> [f64; MAX_DOFS] {
     x.map(magnitude)
 }
 
-/// The local maxima of mass j on w > 0 found from the roots of its peak
-/// polynomial, into `maxima` as (w, |X̂_j|), distinct and ascending in w; `near_pole`
-/// rejects the roots at an undamped pole. Returns how many.
-fn local_maxima(
-    chain: &Chain,
-    ws: &mut ChainWorkspace,
-    j: usize,
-    near_pole: impl Fn(f64) -> bool,
-    maxima: &mut [(f64, f64); MAX_PEAK_DEGREE],
-) -> usize {
-    ws.poly.peak_polynomial(chain, j);
-    let roots = poly::roots(ws);
-    let w2 = ws.poly.w2;
-    let mut count = 0;
-    for r in 0..roots {
-        let (re, im) = (ws.poly.roots_re[r], ws.poly.roots_im[r]);
-        if !(re > 0.0) || im.abs() > 0.5 * re.hypot(im) {
-            continue;
-        }
-        if let Some((w, value, true)) = newton(chain, j, re * w2)
-            && !near_pole(w)
-            && value.is_finite()
-        {
-            maxima[count] = (w, value);
-            count += 1;
-        }
-    }
-    let found = &mut maxima[..count];
-    found.sort_by(|a, b| a.0.total_cmp(&b.0));
-    // Several starts can reach the same maximum.
-    let mut distinct = 0;
-    for i in 0..count {
-        if distinct > 0 && found[i].0 - found[distinct - 1].0 <= SAME_ROOT * found[i].0 {
-            continue;
-        }
-        found[distinct] = found[i];
-        distinct += 1;
-    }
-    distinct
+/// Up to N values of f64 (or pairs), without allocation.
+#[derive(Clone, Copy)]
+struct List<T: Copy, const N: usize> {
+    items: [T; N],
+    len: usize,
 }
 
-fn damped(chain: &Chain, ws: &mut ChainWorkspace, out: &mut [Peak; MAX_DOFS]) {
-    ws.poly.build(chain);
+impl<T: Copy, const N: usize> List<T, N> {
+    fn new(fill: T) -> Self {
+        List {
+            items: [fill; N],
+            len: 0,
+        }
+    }
+
+    fn push(&mut self, x: T) {
+        if self.len < N {
+            self.items[self.len] = x;
+            self.len += 1;
+        }
+    }
+
+    fn as_slice(&self) -> &[T] {
+        &self.items[..self.len]
+    }
+}
+
+/// The positive, (nearly) real roots of `ws.poly.p`, in s = w², to `out`.
+/// `None` when no eigensolver converged on the companion matrix.
+fn positive_roots(ws: &mut ChainWorkspace, mut out: impl FnMut(f64)) -> Option<()> {
+    let roots = poly::roots(ws)?;
+    for r in 0..roots {
+        let (re, im) = (ws.poly.roots_re[r], ws.poly.roots_im[r]);
+        if re > 0.0 && im.abs() <= NEAR_REAL * re {
+            out(re * ws.poly.w2);
+        }
+    }
+    Some(())
+}
+
+/// The brackets of maxima of every mass in the window of each underdamped
+/// mode (module doc, source 2).
+fn mode_windows(
+    chain: &Chain,
+    modes: &Modes,
+    brackets: &mut [List<(f64, f64), BRACKETS>; MAX_DOFS],
+) {
+    let n = chain.n;
+    let zero = c64::new(0.0, 0.0);
+    let (mut x, mut dx, mut ddx) = ([zero; MAX_DOFS], [zero; MAX_DOFS], [zero; MAX_DOFS]);
+    let theta = WINDOW_WIDTHS.atan();
+    for mode in modes.modes() {
+        let Some(wd) = mode.wd else { continue };
+        let width = mode.zeta * mode.magnitude;
+        if !(width > 0.0 && wd > 0.0) {
+            continue;
+        }
+        let mut prev = [(0.0, 0.0); MAX_DOFS];
+        let mut have_prev = false;
+        for k in 0..WINDOW_POINTS {
+            let t = -theta + 2.0 * theta * k as f64 / (WINDOW_POINTS - 1) as f64;
+            let w = wd + width * t.tan();
+            if w <= 0.0 || with_derivatives(chain, w, &mut x, &mut dx, &mut ddx).is_none() {
+                have_prev = false;
+                continue;
+            }
+            for j in 0..n {
+                let g = slope(x[j], dx[j]);
+                if have_prev && prev[j].1 > 0.0 && g <= 0.0 {
+                    brackets[j].push((prev[j].0, w));
+                }
+                prev[j] = (w, g);
+            }
+            have_prev = true;
+        }
+    }
+}
+
+/// Distinct maxima (ascending in w) of the `found` ones.
+fn distinct(found: &mut [(f64, f64)]) -> usize {
+    found.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut count = 0;
+    for i in 0..found.len() {
+        if count > 0 && found[i].0 - found[count - 1].0 <= SAME_ROOT * found[i].0 {
+            continue;
+        }
+        found[count] = found[i];
+        count += 1;
+    }
+    count
+}
+
+fn damped(chain: &Chain, modes: &Modes, ws: &mut ChainWorkspace, out: &mut [Peak; MAX_DOFS]) {
+    let n = chain.n;
+    let mut seeds = [List::<f64, SEEDS>::new(0.0); MAX_DOFS];
+    ws.poly.build(chain, true);
+    for (j, seed) in seeds[..n].iter_mut().enumerate() {
+        ws.poly.peak_polynomial(chain, j);
+        // A failed eigensolver only costs these seeds.
+        let _ = positive_roots(ws, |s| seed.push(s));
+    }
+    let mut brackets = [List::<(f64, f64), BRACKETS>::new((0.0, 0.0)); MAX_DOFS];
+    mode_windows(chain, modes, &mut brackets);
+    ws.poly.build(chain, false);
     let x0 = static_response(chain);
-    let mut maxima = [(0.0, 0.0); MAX_PEAK_DEGREE];
-    for j in 0..chain.n {
-        let count = local_maxima(chain, ws, j, |_| false, &mut maxima);
+    for j in 0..n {
+        let mut found = List::<(f64, f64), MAX_FOUND>::new((0.0, 0.0));
+        let mut start = |s: f64| {
+            if let Some((w, value, true)) = newton(chain, j, s)
+                && value.is_finite()
+            {
+                found.push((w, value));
+            }
+        };
+        ws.poly.peak_polynomial(chain, j);
+        if positive_roots(ws, &mut start).is_none() {
+            continue; // NaN: no eigensolver converged
+        }
+        seeds[j].as_slice().iter().for_each(|&s| start(s));
+        for &(lo, hi) in brackets[j].as_slice() {
+            if let Some(max) = bracketed(chain, j, lo, hi) {
+                found.push(max);
+            }
+        }
+        let count = distinct(&mut found.items[..found.len]);
         let mut peak = Peak {
             amplitude: x0[j],
             frequency: None,
             count: count as u32,
         };
-        for &(w, value) in &maxima[..count] {
+        for &(w, value) in &found.items[..count] {
             if value > peak.amplitude {
                 peak.amplitude = value;
                 peak.frequency = Some(w);
@@ -257,21 +404,33 @@ fn undamped(chain: &Chain, ws: &mut ChainWorkspace, out: &mut [Peak; MAX_DOFS]) 
     let f = chain.driven();
     // Whether mode r has a node at mass i.
     let mut node = [[false; MAX_DOFS]; MAX_DOFS];
-    for r in 0..n {
+    for (r, node) in node[..n].iter_mut().enumerate() {
         let v = ws.vectors.col(r);
         let largest = (0..n).map(|i| v[i].abs()).fold(0.0, f64::max);
-        for i in 0..n {
-            node[r][i] = v[i].abs() <= 1e-10 * largest;
+        for (i, node) in node[..n].iter_mut().enumerate() {
+            *node = v[i].abs() <= 1e-10 * largest;
         }
     }
-    ws.poly.build(chain);
-    let mut maxima = [(0.0, 0.0); MAX_PEAK_DEGREE];
+    ws.poly.build(chain, false);
+    let near_pole = |w: f64| wn[..n].iter().any(|&p| (w - p).abs() <= 1e-9 * p);
     for j in 0..n {
         let poles = (0..n)
             .filter(|&r| r == 0 || !(node[r][j] || node[r][f]))
             .count();
-        let near_pole = |w: f64| wn[..n].iter().any(|&p| (w - p).abs() <= 1e-9 * p);
-        let finite = local_maxima(chain, ws, j, near_pole, &mut maxima);
+        let mut found = List::<(f64, f64), MAX_FOUND>::new((0.0, 0.0));
+        ws.poly.peak_polynomial(chain, j);
+        let roots = positive_roots(ws, |s| {
+            if let Some((w, value, true)) = newton(chain, j, s)
+                && !near_pole(w)
+                && value.is_finite()
+            {
+                found.push((w, value));
+            }
+        });
+        if roots.is_none() {
+            continue;
+        }
+        let finite = distinct(&mut found.items[..found.len]);
         out[j] = Peak {
             amplitude: f64::INFINITY,
             frequency: Some(wn[0]),

@@ -39,9 +39,15 @@
 //!
 //! Roots: the eigenvalues of the companion matrix, balanced (LAPACK's `gebal`
 //! diagonal scaling by powers of 2, which improves the roots without rounding
-//! the matrix), by faer's general eigensolver. [`super::peaks`] then polishes
+//! the matrix), by the Francis double-shift QR iteration on that Hessenberg
+//! matrix ([`hqr`]; faer's general eigensolver, which computes the same
+//! eigenvalues at several times the cost for these sizes, is the fallback
+//! should it not converge). [`super::peaks`] then polishes
 //! each root by Newton on the derivative of |X_j|² computed through the
 //! tridiagonal solve, not through these coefficients.
+
+// Matrix and polynomial algorithms read best with their indices.
+#![allow(clippy::needless_range_loop)]
 
 use faer::dyn_stack::MemStack;
 use faer::linalg::evd;
@@ -67,6 +73,8 @@ pub(crate) struct Scratch {
     pub(crate) p: [f64; MAX_PEAK_DEGREE + 1],
     /// Degree of `p`.
     pub(crate) p_deg: usize,
+    /// The companion matrix of `p`.
+    pub(crate) hess: Hessenberg,
     /// The roots of `p`: real parts, imaginary parts (in t).
     pub(crate) roots_re: [f64; MAX_PEAK_DEGREE],
     pub(crate) roots_im: [f64; MAX_PEAK_DEGREE],
@@ -84,6 +92,7 @@ impl Default for Scratch {
             a: [0.0; MINOR],
             p: [0.0; MAX_PEAK_DEGREE + 1],
             p_deg: 0,
+            hess: [[0.0; MAX_PEAK_DEGREE]; MAX_PEAK_DEGREE],
             roots_re: [0.0; MAX_PEAK_DEGREE],
             roots_im: [0.0; MAX_PEAK_DEGREE],
             w2: 1.0,
@@ -132,8 +141,8 @@ fn abs2_on_axis(p: &[f64], out: &mut [f64]) {
 
 impl Scratch {
     /// The continuants of `chain` (module doc): θ and φ in μ (damped) or in t
-    /// (undamped), and B = |D|² or D.
-    pub(crate) fn build(&mut self, chain: &Chain) {
+    /// (undamped, also when asked to leave the dampers out), and B = |D|² or D.
+    pub(crate) fn build(&mut self, chain: &Chain, without_dampers: bool) {
         let n = chain.n;
         let mut w2 = 0.0;
         for i in 0..n {
@@ -142,7 +151,7 @@ impl Scratch {
         let w2 = (w2 / n as f64).exp();
         let w = w2.sqrt();
         self.w2 = w2;
-        let undamped = chain.is_undamped();
+        let undamped = without_dampers || chain.is_undamped();
         self.undamped = undamped;
         // d̂_i and ê_i² as small polynomials (in μ, or in t when undamped).
         let d = |i: usize| -> [f64; 3] {
@@ -260,7 +269,7 @@ impl Scratch {
         // P = A' B − A B' (the same with N, D when undamped).
         let deg = alen + blen - 3;
         let p = &mut self.p;
-        p[..=deg.max(0)].fill(0.0);
+        p[..=deg].fill(0.0);
         for i in 1..alen {
             for k in 0..blen {
                 p[i - 1 + k] += i as f64 * self.a[i] * self.b[k];
@@ -279,27 +288,41 @@ impl Scratch {
     }
 }
 
+/// An upper Hessenberg matrix of the largest companion degree, row-major.
+pub(crate) type Hessenberg = [[f64; MAX_PEAK_DEGREE]; MAX_PEAK_DEGREE];
+
 /// The roots of `ws.poly.p` (degree `ws.poly.p_deg`) into `roots_re/roots_im`,
-/// from the balanced companion matrix. Returns how many, 0 when faer does not
-/// converge.
-pub(crate) fn roots(ws: &mut ChainWorkspace) -> usize {
+/// as the eigenvalues of its balanced companion matrix: by [`hqr`], or, should
+/// that not converge, by faer's general eigensolver. Returns how many (`None`
+/// when neither converges).
+pub(crate) fn roots(ws: &mut ChainWorkspace) -> Option<usize> {
     let s = &mut *ws.poly;
     let d = s.p_deg;
     if d == 0 {
-        return 0;
+        return Some(0);
     }
-    let lead = s.p[d];
+    companion(&s.p[..=d], &mut s.hess);
+    balance(&mut s.hess, d);
+    if hqr(&mut s.hess, d, &mut s.roots_re, &mut s.roots_im) {
+        return Some(d);
+    }
+    roots_by_faer(ws)
+}
+
+/// The roots of `ws.poly.p` by faer's general eigensolver on the balanced
+/// companion matrix.
+pub(crate) fn roots_by_faer(ws: &mut ChainWorkspace) -> Option<usize> {
+    let s = &mut *ws.poly;
+    let d = s.p_deg;
+    companion(&s.p[..=d], &mut s.hess);
+    balance(&mut s.hess, d);
     let mut a = ws.square.as_mut().submatrix_mut(0, 0, d, d);
-    a.fill(0.0);
-    // Frobenius form: first row −p_{d−1..0}/p_d, ones below the diagonal.
-    for k in 0..d {
-        a[(0, k)] = -s.p[d - 1 - k] / lead;
-        if k + 1 < d {
-            a[(k + 1, k)] = 1.0;
+    for i in 0..d {
+        for j in 0..d {
+            a[(i, j)] = s.hess[i][j];
         }
     }
-    balance(a);
-    let res = evd::evd_real(
+    evd::evd_real(
         ws.square.as_ref().submatrix(0, 0, d, d),
         faer::ColMut::from_slice_mut(&mut s.roots_re[..d]).as_diagonal_mut(),
         faer::ColMut::from_slice_mut(&mut s.roots_im[..d]).as_diagonal_mut(),
@@ -308,17 +331,33 @@ pub(crate) fn roots(ws: &mut ChainWorkspace) -> usize {
         Par::Seq,
         MemStack::new(&mut ws.buffer),
         Spec::default(),
-    );
-    if res.is_err() { 0 } else { d }
+    )
+    .ok()
+    .map(|()| d)
 }
 
-/// LAPACK `gebal`'s scaling (no permutations): D⁻¹ A D with D a diagonal of
-/// powers of 2 making each row and column of similar 1-norm. Exact in
-/// floating point, it leaves the eigenvalues alone and makes them better
-/// conditioned.
-fn balance(mut a: faer::MatMut<'_, f64>) {
-    let d = a.nrows();
-    let radix = 2.0f64;
+/// The Frobenius companion matrix of p (low order first, degree d = len − 1)
+/// into a[..d][..d]: first row −p_{d−1..0}/p_d, ones below the diagonal.
+pub(crate) fn companion(p: &[f64], a: &mut Hessenberg) {
+    let d = p.len() - 1;
+    let lead = p[d];
+    for row in &mut a[..d] {
+        row[..d].fill(0.0);
+    }
+    for k in 0..d {
+        a[0][k] = -p[d - 1 - k] / lead;
+        if k + 1 < d {
+            a[k + 1][k] = 1.0;
+        }
+    }
+}
+
+/// LAPACK `gebal`'s scaling (no permutations) of a[..d][..d]: D⁻¹ A D with D
+/// a diagonal of powers of 2 that gives each row and column a similar 1-norm.
+/// Exact in floating point, it leaves the eigenvalues alone and makes them
+/// better conditioned (a companion matrix's rows and columns differ by many
+/// orders of magnitude).
+pub(crate) fn balance(a: &mut Hessenberg, d: usize) {
     for _ in 0..100 {
         let mut changed = false;
         for i in 0..d {
@@ -326,8 +365,8 @@ fn balance(mut a: faer::MatMut<'_, f64>) {
             let mut row = 0.0;
             for k in 0..d {
                 if k != i {
-                    col += a[(k, i)].abs();
-                    row += a[(i, k)].abs();
+                    col += a[k][i].abs();
+                    row += a[i][k].abs();
                 }
             }
             if col == 0.0 || row == 0.0 {
@@ -336,21 +375,22 @@ fn balance(mut a: faer::MatMut<'_, f64>) {
             let total = col + row;
             let mut f = 1.0;
             let (mut c, mut r) = (col, row);
-            while c < r / radix {
-                c *= radix;
-                r /= radix;
-                f *= radix;
+            while c < r / 2.0 {
+                c *= 2.0;
+                r /= 2.0;
+                f *= 2.0;
             }
-            while c >= r * radix {
-                c /= radix;
-                r *= radix;
-                f /= radix;
+            while c >= r * 2.0 {
+                c /= 2.0;
+                r *= 2.0;
+                f /= 2.0;
             }
             if c + r < 0.95 * total {
                 changed = true;
+                let g = 1.0 / f; // a power of 2: exact
                 for k in 0..d {
-                    a[(i, k)] /= f;
-                    a[(k, i)] *= f;
+                    a[i][k] *= g;
+                    a[k][i] *= f;
                 }
             }
         }
@@ -358,4 +398,189 @@ fn balance(mut a: faer::MatMut<'_, f64>) {
             break;
         }
     }
+}
+
+/// The eigenvalues of the upper Hessenberg a[..d][..d] (overwritten) into
+/// wr, wi, by the implicit Francis double-shift QR iteration without the
+/// Schur vectors (EISPACK's `hqr`): deflation when a subdiagonal entry is
+/// negligible next to its diagonal neighbours, a double step from the
+/// bottom 2 × 2 block's eigenvalues started where two consecutive
+/// subdiagonals are small, and ad hoc shifts after 10 and 20 idle iterations.
+/// Complex pairs come out as (re, +im), (re, −im); real eigenvalues with im
+/// exactly 0. Returns false when an eigenvalue takes more than 60 iterations.
+///
+/// faer's general eigensolver computes the same eigenvalues (the tests check
+/// it), but for these small matrices its per-call overhead is most of the cost
+/// of a system: about 4 µs for d = 5 and 130 µs for d = 29 against a
+/// fraction of that here.
+pub(crate) fn hqr(a: &mut Hessenberg, d: usize, wr: &mut [f64], wi: &mut [f64]) -> bool {
+    let mut norm = 0.0;
+    for i in 0..d {
+        for j in i.saturating_sub(1)..d {
+            norm += a[i][j].abs();
+        }
+    }
+    let sign = |x: f64, of: f64| if of >= 0.0 { x.abs() } else { -x.abs() };
+    // The active block is rows/columns l..=nn; t accumulates ad hoc shifts.
+    let mut nn = d;
+    let mut t = 0.0;
+    while nn > 0 {
+        let e = nn - 1; // the last index of the active block
+        let mut its = 0;
+        loop {
+            // The lowest l ≤ e with a negligible a[l][l−1] (or l = 0).
+            let mut l = e;
+            while l > 0 {
+                let mut s = a[l - 1][l - 1].abs() + a[l][l].abs();
+                if s == 0.0 {
+                    s = norm;
+                }
+                if a[l][l - 1].abs() + s == s {
+                    a[l][l - 1] = 0.0;
+                    break;
+                }
+                l -= 1;
+            }
+            let mut x = a[e][e];
+            if l == e {
+                // A 1 × 1 block: one real eigenvalue.
+                wr[e] = x + t;
+                wi[e] = 0.0;
+                nn -= 1;
+                break;
+            }
+            let mut y = a[e - 1][e - 1];
+            let mut w = a[e][e - 1] * a[e - 1][e];
+            if l + 1 == e {
+                // A 2 × 2 block: a real pair or a complex pair.
+                let p = 0.5 * (y - x);
+                let q = p * p + w;
+                let z = q.abs().sqrt();
+                x += t;
+                if q >= 0.0 {
+                    let z = p + sign(z, p);
+                    wr[e - 1] = x + z;
+                    wr[e] = if z != 0.0 { x - w / z } else { x + z };
+                    wi[e - 1] = 0.0;
+                    wi[e] = 0.0;
+                } else {
+                    wr[e - 1] = x + p;
+                    wr[e] = x + p;
+                    wi[e - 1] = z;
+                    wi[e] = -z;
+                }
+                nn -= 2;
+                break;
+            }
+            if its == 60 {
+                return false;
+            }
+            if its == 10 || its == 20 || its == 30 || its == 40 || its == 50 {
+                // An ad hoc shift, to break a cycle.
+                t += x;
+                for i in 0..=e {
+                    a[i][i] -= x;
+                }
+                let s = a[e][e - 1].abs() + a[e - 1][e - 2].abs();
+                x = 0.75 * s;
+                y = x;
+                w = -0.4375 * s * s;
+            }
+            its += 1;
+            // Where to start the double step: two consecutive small subdiagonals.
+            let mut m = e - 2;
+            let (mut p, mut q, mut r);
+            loop {
+                let z = a[m][m];
+                let r0 = x - z;
+                let s0 = y - z;
+                p = (r0 * s0 - w) / a[m + 1][m] + a[m][m + 1];
+                q = a[m + 1][m + 1] - z - r0 - s0;
+                r = a[m + 2][m + 1];
+                let inv = 1.0 / (p.abs() + q.abs() + r.abs());
+                p *= inv;
+                q *= inv;
+                r *= inv;
+                if m == l {
+                    break;
+                }
+                let u = a[m][m - 1].abs() * (q.abs() + r.abs());
+                let v = p.abs() * (a[m - 1][m - 1].abs() + z.abs() + a[m + 1][m + 1].abs());
+                if u + v == v {
+                    break;
+                }
+                m -= 1;
+            }
+            for i in m + 2..=e {
+                a[i][i - 2] = 0.0;
+                if i != m + 2 {
+                    a[i][i - 3] = 0.0;
+                }
+            }
+            // The double QR step on rows l..=e and columns m..=e.
+            for k in m..e {
+                if k != m {
+                    p = a[k][k - 1];
+                    q = a[k + 1][k - 1];
+                    r = if k + 1 != e { a[k + 2][k - 1] } else { 0.0 };
+                    x = p.abs() + q.abs() + r.abs();
+                    if x != 0.0 {
+                        let inv = 1.0 / x;
+                        p *= inv;
+                        q *= inv;
+                        r *= inv;
+                    }
+                }
+                let s = sign((p * p + q * q + r * r).sqrt(), p);
+                if s == 0.0 {
+                    continue;
+                }
+                if k == m {
+                    if l != m {
+                        a[k][k - 1] = -a[k][k - 1];
+                    }
+                } else {
+                    a[k][k - 1] = -s * x;
+                }
+                p += s;
+                let inv_s = 1.0 / s;
+                x = p * inv_s;
+                y = q * inv_s;
+                let z = r * inv_s;
+                let inv_p = 1.0 / p;
+                q *= inv_p;
+                r *= inv_p;
+                // Rows k, k+1 (and k+2): a loop over whole rows, SIMD code.
+                let (upper, lower) = a.split_at_mut(k + 1);
+                let row0 = &mut upper[k][k..=e];
+                let (row1, lower) = lower.split_first_mut().expect("k + 1 ≤ e");
+                let row1 = &mut row1[k..=e];
+                if k + 1 != e {
+                    let row2 = &mut lower[0][k..=e];
+                    for ((a0, a1), a2) in row0.iter_mut().zip(row1).zip(row2) {
+                        let h = *a0 + q * *a1 + r * *a2;
+                        *a2 -= h * z;
+                        *a1 -= h * y;
+                        *a0 -= h * x;
+                    }
+                } else {
+                    for (a0, a1) in row0.iter_mut().zip(row1) {
+                        let h = *a0 + q * *a1;
+                        *a1 -= h * y;
+                        *a0 -= h * x;
+                    }
+                }
+                for i in l..=e.min(k + 3) {
+                    let mut h = x * a[i][k] + y * a[i][k + 1];
+                    if k + 1 != e {
+                        h += z * a[i][k + 2];
+                        a[i][k + 2] -= h * r;
+                    }
+                    a[i][k + 1] -= h * q;
+                    a[i][k] -= h;
+                }
+            }
+        }
+    }
+    true
 }

@@ -237,8 +237,8 @@ pub(crate) fn with_derivatives(
         }
         t
     };
-    for i in 0..n {
-        dx[i] = c(0.0, 0.0) - dz(x, i);
+    for (i, d) in dx[..n].iter_mut().enumerate() {
+        *d = c(0.0, 0.0) - dz(x, i);
     }
     if chain.excitation == Excitation::Base {
         dx[0] += c(0.0, chain.c[0]);
@@ -365,19 +365,36 @@ fn response_rows_simd(chain: &Chain, wf: &[f64], out: &mut ResponseRows<'_>) -> 
 /// first X̂ itself (re in `amplitude`, im in `phase`), then, mass by mass,
 /// amplitude and phase in place. Returns whether a last pivot was zero.
 #[inline(always)]
-fn chunk(chain: &Chain, w: &[f64], start: usize, st: &mut Steps, out: &mut ResponseRows<'_>) -> bool {
+fn chunk(
+    chain: &Chain,
+    w: &[f64],
+    start: usize,
+    st: &mut Steps,
+    out: &mut ResponseRows<'_>,
+) -> bool {
     let n = chain.n;
     let len = w.len();
     let w = &w[..len.min(CHUNK)];
     let forced = chain.driven();
     let base = chain.excitation == Excitation::Base;
     // The current row i: a (column i), b (column i + 1), rhs r.
-    let (mut a_re, mut a_im, mut b_re, mut b_im) = ([0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK]);
+    let (mut a_re, mut a_im, mut b_re, mut b_im) =
+        ([0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK]);
     let (mut r_re, mut r_im) = ([0.0; CHUNK], [0.0; CHUNK]);
     {
         let (kd, cd, m) = (chain.k_diag(0), chain.c_diag(0), chain.m[0]);
-        let (ko, co) = if n > 1 { (chain.k[1], chain.c[1]) } else { (0.0, 0.0) };
-        let (f_re, f_c) = if base { (chain.k[0], chain.c[0]) } else if forced == 0 { (1.0, 0.0) } else { (0.0, 0.0) };
+        let (ko, co) = if n > 1 {
+            (chain.k[1], chain.c[1])
+        } else {
+            (0.0, 0.0)
+        };
+        let (f_re, f_c) = if base {
+            (chain.k[0], chain.c[0])
+        } else if forced == 0 {
+            (1.0, 0.0)
+        } else {
+            (0.0, 0.0)
+        };
         for (r, &w) in w.iter().enumerate() {
             a_re[r] = kd - m * w * w;
             a_im[r] = cd * w;
@@ -391,7 +408,11 @@ fn chunk(chain: &Chain, w: &[f64], start: usize, st: &mut Steps, out: &mut Respo
         // Z_{i+1,i} = s, row i + 1 = (s, d, o) with rhs f.
         let (sk, sc) = (chain.k[i + 1], chain.c[i + 1]);
         let (kd, cd, m) = (chain.k_diag(i + 1), chain.c_diag(i + 1), chain.m[i + 1]);
-        let (ok, oc) = if i + 2 < n { (chain.k[i + 2], chain.c[i + 2]) } else { (0.0, 0.0) };
+        let (ok, oc) = if i + 2 < n {
+            (chain.k[i + 2], chain.c[i + 2])
+        } else {
+            (0.0, 0.0)
+        };
         let f_re = if !base && forced == i + 1 { 1.0 } else { 0.0 };
         let (inv_re, inv_im) = (&mut st.inv_re[i], &mut st.inv_im[i]);
         let (u1_re, u1_im) = (&mut st.u1_re[i], &mut st.u1_im[i]);
@@ -474,7 +495,11 @@ fn chunk(chain: &Chain, w: &[f64], start: usize, st: &mut Steps, out: &mut Respo
         let phase = &mut out.phase[at..at + len];
         match out.transmissibility.as_deref_mut() {
             Some(t) if base => {
-                for ((a, p), t) in amp.iter_mut().zip(phase.iter_mut()).zip(&mut t[at..at + len]) {
+                for ((a, p), t) in amp
+                    .iter_mut()
+                    .zip(phase.iter_mut())
+                    .zip(&mut t[at..at + len])
+                {
                     (*a, *p, *t) = polar(*a, *p, drive);
                 }
             }
@@ -494,7 +519,11 @@ fn polar(re: f64, im: f64, drive: f64) -> (f64, f64, f64) {
     let mag = (re * re + im * im).sqrt();
     // As for one mass: without a drive nothing moves, even at a resonance;
     // a NaN (a singular row) is kept for the caller to see.
-    let amp = if drive == 0.0 && !mag.is_nan() { 0.0 } else { drive * mag };
+    let amp = if drive == 0.0 && !mag.is_nan() {
+        0.0
+    } else {
+        drive * mag
+    };
     let p = atan2(-im, re);
     (amp, if p == -PI { PI } else { p }, mag)
 }

@@ -4,6 +4,9 @@
 //! characteristic polynomial and faer's dense LU. Random inputs come from a
 //! seeded splitmix64 stream, so any failure reproduces.
 
+// Tests index masses and rows side by side.
+#![allow(clippy::needless_range_loop)]
+
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use faer::c64;
@@ -64,6 +67,12 @@ fn random_chain(rng: &mut Rng, n: usize, base: bool, eta: (f64, f64)) -> Chain {
         }
     };
     Chain::new(&m, &k, &c, excitation, rng.uniform(0.1, 3.0))
+}
+
+/// The peaks of `chain`, with its modes.
+fn peaks_of(chain: &Chain, ws: &mut ChainWorkspace) -> Peaks {
+    let md = modes(chain, TOL, ws);
+    peaks(chain, &md, ws)
 }
 
 /// One row of the response: (amplitude, phase, transmissibility) per mass.
@@ -152,7 +161,7 @@ fn one_mass_reproduces_the_single_mass_model() {
         assert_eq!(mode.class, s.class, "m {m} k {k} c {c}");
         assert_eq!(mode.zeta, s.zeta);
         assert_eq!(mode.wd, s.wd);
-        let pk = peaks(&chain, &mut ws).peaks()[0];
+        let pk = peaks_of(&chain, &mut ws).peaks()[0];
         assert_eq!(pk.amplitude, s.peak_amplitude);
         assert_eq!(pk.frequency, s.resonance_frequency);
         assert_eq!(pk.count, u32::from(s.resonance_frequency.is_some()));
@@ -191,7 +200,7 @@ fn one_mass_general_path_agrees_with_the_closed_forms() {
         close(mode.zeta, s.zeta, 1e-12, "zeta");
         close(mode.wd.unwrap(), s.wd.unwrap(), 1e-12, "wd");
         assert_eq!(mode.class, s.class);
-        let pk = peaks::general(&chain, &mut ws).peaks()[0];
+        let pk = peaks::general(&chain, &modes::general(&chain, TOL, &mut ws), &mut ws).peaks()[0];
         close(pk.amplitude, s.peak_amplitude, 1e-12, "peak");
         close(
             pk.frequency.unwrap(),
@@ -208,7 +217,7 @@ fn one_mass_general_path_agrees_with_the_closed_forms() {
     close(mode.magnitude, s.wn, 1e-13, "|λ| of the real pair");
     close(mode.zeta, s.zeta, 1e-13, "ζ of the real pair");
     assert_eq!((mode.class, mode.wd), (DampingClass::Overdamped, None));
-    let pk = peaks::general(&chain, &mut ws).peaks()[0];
+    let pk = peaks::general(&chain, &modes::general(&chain, TOL, &mut ws), &mut ws).peaks()[0];
     assert_eq!((pk.frequency, pk.count), (None, 0));
     close(pk.amplitude, 1.0 / 3.0, 1e-15, "static peak");
 }
@@ -232,7 +241,7 @@ fn one_mass_ground_motion_peaks_at_the_transmissibility_maximum() {
             let q = 4.0 * zeta * zeta * r2;
             ((1.0 + q) / ((1.0 - r2) * (1.0 - r2) + q)).sqrt()
         };
-        let pk = peaks(&chain, &mut ws).peaks()[0];
+        let pk = peaks_of(&chain, &mut ws).peaks()[0];
         close(pk.amplitude, u0 * t(r2), 1e-12, "peak transmissibility");
         close(pk.frequency.unwrap(), wn * r2.sqrt(), 1e-9, "where");
         assert_eq!(pk.count, 1);
@@ -480,10 +489,12 @@ fn frf_matches_a_time_integration_of_the_ode() {
 
 // ------------------------------------------------------------------ peaks
 
-/// The largest |X_j| on a scan of `points` over [0, top], each local maximum
-/// refined by golden section; and the number of well-separated local maxima on
-/// w > 0 (None when two are not well separated: a dip of less than 1e−4).
-fn scan(chain: &Chain, j: usize, top: f64, points: usize) -> (f64, Option<u32>) {
+/// For every mass: the largest |X_j| on a scan of `points` over [0, top],
+/// each local maximum refined by golden section; and the number of local
+/// maxima on w > 0 when they are well separated (None when two are not: a
+/// dip between them of less than 1e−4 relative, a maximum at the end, or one
+/// below `floor` times the peak).
+fn scan(chain: &Chain, top: f64, points: usize, floor: f64) -> Vec<(f64, Option<u32>)> {
     let n = chain.dofs();
     let w: Vec<f64> = (0..points)
         .map(|i| top * i as f64 / (points - 1) as f64)
@@ -497,122 +508,141 @@ fn scan(chain: &Chain, j: usize, top: f64, points: usize) -> (f64, Option<u32>) 
         transmissibility: None,
     };
     chain.response_rows(&w, &mut out);
-    let a = &amp[j * points..(j + 1) * points];
-    let at = |x: f64| row(chain, x).0[j];
-    let mut best = a[0];
-    let mut maxima: Vec<f64> = Vec::new();
-    let mut separated = true;
-    let mut dip = f64::INFINITY;
-    for i in 1..points - 1 {
-        dip = dip.min(a[i]);
-        if a[i] > a[i - 1] && a[i] >= a[i + 1] {
-            // Golden section on [w_{i−1}, w_{i+1}].
-            let (mut lo, mut hi) = (w[i - 1], w[i + 1]);
-            let g = 0.5 * (5f64.sqrt() - 1.0);
-            for _ in 0..80 {
-                let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-                if at(x1) >= at(x2) {
-                    hi = x2;
-                } else {
-                    lo = x1;
+    (0..n)
+        .map(|j| {
+            let a = &amp[j * points..(j + 1) * points];
+            let at = |x: f64| row(chain, x).0[j];
+            let mut best = a[0];
+            let mut maxima: Vec<f64> = Vec::new();
+            let mut separated = true;
+            let mut dip = f64::INFINITY;
+            for i in 1..points - 1 {
+                dip = dip.min(a[i]);
+                if a[i] > a[i - 1] && a[i] >= a[i + 1] {
+                    // Golden section on [w_{i−1}, w_{i+1}].
+                    let (mut lo, mut hi) = (w[i - 1], w[i + 1]);
+                    let g = 0.5 * (5f64.sqrt() - 1.0);
+                    for _ in 0..80 {
+                        let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+                        if at(x1) >= at(x2) {
+                            hi = x2;
+                        } else {
+                            lo = x1;
+                        }
+                    }
+                    let top = at(0.5 * (lo + hi)).max(a[i]);
+                    best = best.max(top);
+                    if let Some(&prev) = maxima.last() {
+                        separated &= dip <= (1.0 - 1e-4) * prev.min(top);
+                    }
+                    maxima.push(top);
+                    dip = f64::INFINITY;
                 }
             }
-            let top = at(0.5 * (lo + hi)).max(a[i]);
-            best = best.max(top);
-            if let Some(&prev) = maxima.last() {
-                separated &= dip <= (1.0 - 1e-4) * prev.min(top);
+            separated &= a[points - 1] < a[points - 2];
+            // A maximum eleven orders of magnitude below the peak is no
+            // resonance to count (and beyond what the starts resolve).
+            separated &= floor == 0.0 || maxima.iter().all(|&m| m >= floor * best);
+            (best, separated.then_some(maxima.len() as u32))
+        })
+        .collect()
+}
+
+/// Checks the peaks of `chain` against a scan up to `span` times its highest
+/// frequency; returns (masses whose count was compared, masses whose maximum
+/// is at w = 0).
+fn check_against_scan(
+    chain: &Chain,
+    ws: &mut ChainWorkspace,
+    points: usize,
+    span: f64,
+) -> (usize, usize) {
+    let n = chain.dofs();
+    let md = modes(chain, TOL, ws);
+    let top = span * md.wn()[n - 1].max(md.modes()[n - 1].magnitude);
+    let pk = peaks(chain, &md, ws);
+    let (mut counted, mut at_zero) = (0, 0);
+    for (j, (best, count)) in scan(chain, top, points, 1e-11).into_iter().enumerate() {
+        let p = pk.peaks()[j];
+        assert!(
+            best <= p.amplitude * (1.0 + 1e-9),
+            "{chain:?} mass {j}: scan {best} > {p:?}"
+        );
+        close(best, p.amplitude, 1e-9, "the scan reaches the peak");
+        match p.frequency {
+            Some(w) => {
+                let x = dense_solve(chain, w)[j].norm();
+                close(x, p.amplitude, 1e-12, "attained at its frequency");
             }
-            maxima.push(top);
-            dip = f64::INFINITY;
+            None => {
+                at_zero += 1;
+                let x = dense_solve(chain, 0.0)[j].norm();
+                close(x, p.amplitude, 1e-12, "static peak");
+            }
+        }
+        if let Some(count) = count {
+            assert_eq!(p.count, count, "{chain:?} mass {j}: {p:?}");
+            counted += 1;
         }
     }
-    // A maximum at the end of the scan would be cut off.
-    separated &= a[points - 1] < a[points - 2];
-    (best, separated.then_some(maxima.len() as u32))
+    (counted, at_zero)
 }
 
 #[test]
 fn peaks_match_a_dense_scan() {
     let mut rng = Rng(7);
     let mut ws = ChainWorkspace::new();
-    let mut counted = 0;
     let mut systems = Vec::new();
     for case in 0..24 {
         let n = [2, 2, 3, 3, 4, 5, 6, 8][case % 8];
         systems.push(random_chain(&mut rng, n, case % 3 == 2, (3e-3, 1.0)));
     }
     // A tuned absorber (two close peaks), heavily damped chains (a peak at 0).
-    let den_hartog = 0.05f64;
-    let f = 1.0 / (1.0 + den_hartog);
-    let zeta = (3.0 * den_hartog / (8.0 * (1.0 + den_hartog).powi(3))).sqrt();
-    let (m2, k2) = (den_hartog, den_hartog * f * f);
-    systems.push(Chain::new(
-        &[1.0, m2],
-        &[1.0, k2],
-        &[0.0, 2.0 * zeta * (k2 * m2).sqrt()],
-        Excitation::Force { mass: 1 },
-        1.0,
-    ));
+    let mu = 0.05f64;
+    let f = 1.0 / (1.0 + mu);
+    let zeta = (3.0 * mu / (8.0 * (1.0 + mu).powi(3))).sqrt();
+    let (m2, k2) = (mu, mu * f * f);
+    let c2 = 2.0 * zeta * (k2 * m2).sqrt();
+    let force = Excitation::Force { mass: 1 };
+    systems.push(Chain::new(&[1.0, m2], &[1.0, k2], &[0.0, c2], force, 1.0));
     systems.push(Chain::new(
         &[1.0, 0.05],
         &[1.0, 0.045],
         &[0.001, 0.0005],
-        Excitation::Force { mass: 1 },
+        force,
         1.0,
     ));
-    systems.push(Chain::new(
-        &[1.0, 2.0, 0.5],
-        &[1.0, 2.0, 3.0],
-        &[4.0, 5.0, 3.0],
-        Excitation::Force { mass: 2 },
-        1.0,
-    ));
-    systems.push(Chain::new(
-        &[1.0, 2.0, 0.5],
-        &[1.0, 2.0, 3.0],
-        &[4.0, 5.0, 3.0],
-        Excitation::Base,
-        0.5,
-    ));
-    let mut at_zero = 0;
+    let (m, k, c) = ([1.0, 2.0, 0.5], [1.0, 2.0, 3.0], [4.0, 5.0, 3.0]);
+    systems.push(Chain::new(&m, &k, &c, Excitation::Force { mass: 2 }, 1.0));
+    systems.push(Chain::new(&m, &k, &c, Excitation::Base, 0.5));
+    let (mut counted, mut at_zero) = (0, 0);
     for chain in &systems {
-        let n = chain.dofs();
-        let md = modes(chain, TOL, &mut ws);
-        let top = 3.0 * md.wn()[n - 1].max(md.modes()[n - 1].magnitude);
-        let pk = peaks(chain, &mut ws);
-        for j in 0..n {
-            let p = pk.peaks()[j];
-            let (best, count) = scan(chain, j, top, 200_001);
-            assert!(
-                best <= p.amplitude * (1.0 + 1e-9),
-                "{chain:?} mass {j}: scan {best} > {p:?}"
-            );
-            close(best, p.amplitude, 1e-9, "the scan reaches the peak");
-            match p.frequency {
-                Some(w) => {
-                    let x = dense_solve(chain, w)[j].norm();
-                    close(x, p.amplitude, 1e-12, "attained at its frequency");
-                }
-                None => {
-                    at_zero += 1;
-                    close(
-                        dense_solve(chain, 0.0)[j].norm(),
-                        p.amplitude,
-                        1e-12,
-                        "static peak",
-                    );
-                }
-            }
-            if let Some(count) = count {
-                assert_eq!(p.count, count, "{chain:?} mass {j}: {p:?}");
-                counted += 1;
-            }
-        }
+        let (c, z) = check_against_scan(chain, &mut ws, 200_001, 3.0);
+        counted += c;
+        at_zero += z;
     }
     assert!(
         at_zero > 0 && counted > 60,
         "at 0: {at_zero}, counted: {counted}"
     );
+}
+
+#[test]
+fn peaks_of_lightly_damped_chains_match_a_dense_scan() {
+    // ζ from 1e−4 to 1e−2 and up to 16 masses: resonances next to
+    // antiresonances, close modes, shallow maxima between resonances; the
+    // roots of the peak polynomial alone miss many of these.
+    let mut rng = Rng(14);
+    let mut ws = ChainWorkspace::new();
+    let (mut counted, mut masses) = (0, 0);
+    for case in 0..40 {
+        let n = [2, 3, 4, 6, 8, 10, 12, 16][case % 8];
+        let chain = random_chain(&mut rng, n, case % 3 == 2, (1e-4, 1e-2));
+        counted += check_against_scan(&chain, &mut ws, 400_001, 1.5).0;
+        masses += n;
+    }
+    // Most masses have only well-separated maxima (here 248 of 305).
+    assert!(counted * 4 >= masses * 3, "counted {counted} of {masses}");
 }
 
 #[test]
@@ -626,20 +656,20 @@ fn undamped_chains_have_infinite_peaks_at_every_mode() {
         for excitation in [Excitation::Force { mass: n }, Excitation::Base] {
             let chain = Chain::new(&m, &k, &vec![0.0; n], excitation, 2.0);
             let md = modes(&chain, TOL, &mut ws);
-            for (j, p) in peaks(&chain, &mut ws).peaks().iter().enumerate() {
+            for (j, p) in peaks_of(&chain, &mut ws).peaks().iter().enumerate() {
                 assert_eq!(p.amplitude, f64::INFINITY);
                 assert_eq!(p.frequency, Some(md.wn()[0]));
                 // Driven at an end, every mode reaches every mass: the scan
                 // sees each pole as a spike, and the finite maxima between
                 // poles that a transfer response can have.
-                let (_, count) = scan(&chain, j, 1.5 * md.wn()[n - 1], 20_001);
+                let (_, count) = scan(&chain, 1.5 * md.wn()[n - 1], 20_001, 0.0)[j];
                 assert_eq!(Some(p.count), count, "n {n} mass {j}");
                 assert!(p.count >= n as u32);
                 finite_maxima += p.count - n as u32;
             }
             let zero = Chain::new(&m, &k, &vec![0.0; n], excitation, 0.0);
             assert!(
-                peaks(&zero, &mut ws)
+                peaks_of(&zero, &mut ws)
                     .peaks()
                     .iter()
                     .all(|p| p.amplitude == 0.0)
@@ -656,7 +686,7 @@ fn undamped_chains_have_infinite_peaks_at_every_mode() {
         Excitation::Force { mass: 3 },
         1.0,
     );
-    let p = peaks(&chain, &mut ws).peaks()[2];
+    let p = peaks_of(&chain, &mut ws).peaks()[2];
     assert_eq!(p.count, 3);
 }
 
@@ -946,17 +976,23 @@ fn the_per_system_work_allocates_nothing() {
     let mut ws = ChainWorkspace::new();
     let mut work = |ws: &mut ChainWorkspace, chain: &Chain| {
         let md = modes(chain, TOL, ws);
-        let pk = peaks(chain, ws);
-        chain.response_rows(&w, &mut ResponseRows {
-            stride: w.len(),
-            amplitude: &mut amp,
-            phase: &mut phase,
-            transmissibility: Some(&mut tr),
-        });
+        let pk = peaks(chain, &md, ws);
+        chain.response_rows(
+            &w,
+            &mut ResponseRows {
+                stride: w.len(),
+                amplitude: &mut amp,
+                phase: &mut phase,
+                transmissibility: Some(&mut tr),
+            },
+        );
         (md.wn()[0], pk.peaks()[0].amplitude)
     };
-    // Warm up: whatever faer sets up once per thread.
-    work(&mut ws, &chains[chains.len() - 1]);
+    // Warm up: what is set up once per process (the cache sizes that faer's
+    // matrix products ask gemm for, from its multishift QR on, dimension ≥ 15).
+    for chain in &chains[chains.len() - 4..] {
+        work(&mut ws, chain);
+    }
     let before = counting::allocations();
     let mut sum = 0.0;
     for chain in &chains {
@@ -970,4 +1006,120 @@ fn the_per_system_work_allocates_nothing() {
     let v = std::hint::black_box(vec![1u8; 16]);
     assert_eq!(counting::allocations() - before, 1 + made);
     drop(v);
+}
+
+// --------------------------------------------------------------- root finder
+
+/// p(z) and Σ |p_k| |z|^k (the scale of its rounding) by Horner.
+fn horner(p: &[f64], z: c64) -> (c64, f64) {
+    let mut v = c64::new(0.0, 0.0);
+    let mut scale = 0.0;
+    for &c in p.iter().rev() {
+        v = v * z + c;
+        scale = scale * z.norm() + c.abs();
+    }
+    (v, scale)
+}
+
+#[test]
+fn companion_roots_of_known_polynomials() {
+    let mut rng = Rng(12);
+    let mut ws = ChainWorkspace::new();
+    for case in 0..300 {
+        let d = 1 + case % 24;
+        // Roots 10% apart at least: real ones and complex pairs, magnitudes in [0.1, 10].
+        let mut roots: Vec<c64> = Vec::new();
+        while roots.len() < d {
+            let r = rng.log_uniform(0.1, 10.0);
+            let new: Vec<c64> = if roots.len() + 2 <= d && rng.below(2) == 0 {
+                let a = rng.uniform(0.05, PI - 0.05);
+                vec![c64::from_polar(r, a), c64::from_polar(r, -a)]
+            } else {
+                vec![c64::new(if rng.below(2) == 0 { r } else { -r }, 0.0)]
+            };
+            if new.iter().all(|z| {
+                roots
+                    .iter()
+                    .all(|q| (z - q).norm() > 0.1 * z.norm().max(q.norm()))
+            }) {
+                roots.extend(new);
+            }
+        }
+        // p = lead · Π (t − root), real coefficients.
+        let mut p = vec![c64::new(rng.uniform(0.5, 2.0), 0.0)];
+        for z in &roots {
+            let mut next = vec![c64::new(0.0, 0.0); p.len() + 1];
+            for (k, &c) in p.iter().enumerate() {
+                next[k + 1] += c;
+                next[k] -= c * z;
+            }
+            p = next;
+        }
+        ws.poly.p[..=d].copy_from_slice(&p.iter().map(|c| c.re).collect::<Vec<_>>());
+        ws.poly.p_deg = d;
+        for by_faer in [false, true] {
+            let found = if by_faer {
+                poly::roots_by_faer(&mut ws)
+            } else {
+                poly::roots(&mut ws)
+            };
+            assert_eq!(found, Some(d));
+            for z in &roots {
+                let best = (0..d)
+                    .map(|r| (c64::new(ws.poly.roots_re[r], ws.poly.roots_im[r]) - z).norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    best <= 1e-8 * z.norm(),
+                    "case {case} d {d} faer {by_faer}: {z} off by {best:e}"
+                );
+            }
+            // Real roots come out exactly real, as the peak search expects.
+            let real = roots.iter().filter(|z| z.im == 0.0).count();
+            let exact = (0..d).filter(|&r| ws.poly.roots_im[r] == 0.0).count();
+            assert_eq!(real, exact, "case {case}");
+        }
+    }
+}
+
+#[test]
+fn companion_roots_of_peak_polynomials_are_backward_stable() {
+    // The peak polynomials of random chains, up to degree 4·16 − 2: every root
+    // the QR iteration gives (and faer's, alike) is a root of a polynomial
+    // within a few ulp of P_j. (The roots themselves can be far less
+    // accurate: close ones are ill-conditioned in the monomial basis, which is
+    // why the peaks polish them on the solve and add starts near the modes.)
+    let mut rng = Rng(13);
+    let mut ws = ChainWorkspace::new();
+    for n in 1..=MAX_DOFS {
+        for case in 0..3 {
+            let chain = random_chain(&mut rng, n, case == 0, (1e-3, 2.0));
+            for without_dampers in [false, true] {
+                ws.poly.build(&chain, without_dampers);
+                for j in 0..n {
+                    ws.poly.peak_polynomial(&chain, j);
+                    let d = ws.poly.p_deg;
+                    let p = ws.poly.p[..=d].to_vec();
+                    for by_faer in [false, true] {
+                        let found = if by_faer {
+                            poly::roots_by_faer(&mut ws)
+                        } else {
+                            poly::roots(&mut ws)
+                        };
+                        assert_eq!(found, Some(d));
+                        for r in 0..d {
+                            let z = c64::new(ws.poly.roots_re[r], ws.poly.roots_im[r]);
+                            // t is in units of ω²: the frequencies of the
+                            // chain are near 1, roots far off are no peaks.
+                            if !(1e-3..=1e3).contains(&z.norm()) {
+                                continue;
+                            }
+                            let (v, scale) = horner(&p, z);
+                            let what = format!("n {n} mass {j} faer {by_faer}: {z}");
+                            assert!(v.norm() <= 1e-12 * d as f64 * scale, "{what}");
+                        }
+                    }
+                }
+            }
+        }
+    }
 }
