@@ -149,7 +149,7 @@ fn chain_physics(c: &mut Criterion) {
                 let mut sum = 0.0;
                 for s in &systems {
                     let m = chain::modes(s, 1e-9, &mut ws);
-                    let p = chain::peaks(s, &mut ws);
+                    let p = chain::peaks(s, &m, &mut ws);
                     sum += m.modes()[0].zeta + p.peaks()[0].amplitude.min(1e300);
                 }
                 black_box(sum)

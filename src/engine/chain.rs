@@ -126,7 +126,7 @@ impl ChainKernel {
             out.metrics[b.wd + r].push(mode.wd.unwrap_or(f64::NAN));
             out.metrics[b.class + r].push(f64::from(mode.class as u8));
         }
-        let peaks = chain::peaks(chain, ws);
+        let peaks = chain::peaks(chain, &modes, ws);
         for (j, p) in peaks.peaks().iter().enumerate() {
             out.metrics[b.peak + j].push(p.amplitude);
             out.metrics[b.frequency + j].push(p.frequency.unwrap_or(f64::NAN));

@@ -237,8 +237,8 @@ pub(crate) fn with_derivatives(
         }
         t
     };
-    for i in 0..n {
-        dx[i] = c(0.0, 0.0) - dz(x, i);
+    for (i, d) in dx[..n].iter_mut().enumerate() {
+        *d = c(0.0, 0.0) - dz(x, i);
     }
     if chain.excitation == Excitation::Base {
         dx[0] += c(0.0, chain.c[0]);
