@@ -3,14 +3,20 @@
 //! |X_j(w)|² is a ratio of polynomials in s = w², so its stationary points on
 //! w > 0 are the positive real roots of one polynomial, P_j ([`super::poly`]).
 //! Every stationary point is found by Newton's method on the derivative of
-//! |X_j|² computed through the tridiagonal solve and its derivatives
+//! u = |X_j|² computed through the tridiagonal solve and its derivatives
 //! ([`super::solve`]), which is accurate where the polynomial's monomial
 //! coefficients are not:
 //!
 //! ```text
-//! g(w) = d|X_j|²/dw = 2 Re(conj(X_j) X_j'),   g'(w) = 2 |X_j'|² + 2 Re(conj(X_j) X_j''),
-//! h(s) = d|X_j|²/ds = g/(2w),                 Newton in s: Δs = −h/h' = −2w² g / (g' w − g).
+//! g(w) = du/dw = 2 Re(conj(X_j) X_j'),   g'(w) = 2 |X_j'|² + 2 Re(conj(X_j) X_j''),
+//! u_s = du/ds = g/(2w),                  u_ss = (g' w − g)/(4w³),
+//! Newton on d(1/u)/ds = 0:               Δs = u_s u / (2 u_s² − u_ss u).
 //! ```
+//!
+//! Newton runs on the reciprocal because near a resonance u is nearly a
+//! Lorentzian, whose reciprocal is a parabola: one step lands on the peak
+//! from anywhere in its window, where Newton on u_s itself converges only
+//! within about a third of a half-width (the stationary points are the same).
 //!
 //! The iterations start from three sources, and a point counts once however
 //! many reach it:
@@ -67,7 +73,7 @@
 use faer::c64;
 
 use super::modes::natural_frequencies;
-use super::solve::{Lu, unit_rhs, with_derivatives};
+use super::solve::{Lu, Probe, unit_rhs};
 use super::{Chain, ChainWorkspace, Excitation, MAX_DOFS, MAX_PEAK_DEGREE, Modes, poly};
 use crate::physics::sdof::System;
 
@@ -179,11 +185,10 @@ fn magnitude(z: c64) -> f64 {
 }
 
 /// X̂_j, X̂_j', X̂_j'' at w (`None` where Z is singular).
-fn at(chain: &Chain, j: usize, w: f64) -> Option<(c64, c64, c64)> {
-    let zero = c64::new(0.0, 0.0);
-    let (mut x, mut dx, mut ddx) = ([zero; MAX_DOFS], [zero; MAX_DOFS], [zero; MAX_DOFS]);
-    with_derivatives(chain, w, &mut x, &mut dx, &mut ddx)?;
-    Some((x[j], dx[j], ddx[j]))
+fn at(chain: &Chain, probe: &mut Probe, j: usize, w: f64) -> Option<(c64, c64, c64)> {
+    probe
+        .eval(chain, w, true)
+        .then(|| (probe.x[j], probe.dx[j], probe.ddx[j]))
 }
 
 /// g(w) = d|X_j|²/dw.
@@ -196,18 +201,32 @@ fn curvature(x: c64, dx: c64, ddx: c64) -> f64 {
     2.0 * dx.norm_sqr() + 2.0 * (x.conj() * ddx).re
 }
 
+/// The Newton step towards a stationary point of u = |X̂_j|² in some
+/// variable t, from u, u_t and u_tt: Newton on d(1/u)/dt = 0, not on
+/// du/dt = 0. Near a resonance u is close to a Lorentzian A / (1 + (t − t0)²/γ²),
+/// whose reciprocal is a parabola, so this step lands on the peak from
+/// anywhere in the window, where Newton on du/dt converges only within about
+/// γ/√3 of it. The stationary points are the same (u > 0).
+#[inline]
+fn reciprocal_step(u: f64, ut: f64, utt: f64) -> f64 {
+    ut * u / (2.0 * ut * ut - utt * u)
+}
+
 /// A stationary point of |X_j|² reached by Newton in s from s0 = w0²:
 /// (w, |X̂_j(w)|, whether a local maximum).
-fn newton(chain: &Chain, j: usize, s0: f64) -> Option<(f64, f64, bool)> {
+fn newton(chain: &Chain, probe: &mut Probe, j: usize, s0: f64) -> Option<(f64, f64, bool)> {
     let mut s = s0;
     for _ in 0..MAX_ITERATIONS {
         let w = s.sqrt();
-        let (x, dx, ddx) = at(chain, j, w)?;
+        let (x, dx, ddx) = at(chain, probe, j, w)?;
         let g = slope(x, dx);
         let curv = curvature(x, dx, ddx);
+        // Newton on d(1/u)/ds = 0, u = |X̂_j|² (see `reciprocal_step`), in s.
         // Kept within [−s/2, s] so that s stays positive and a far start
         // cannot jump across the axis.
-        let step = (-2.0 * s * g / (curv * w - g)).clamp(-0.5 * s, s);
+        let u = x.norm_sqr();
+        let (us, uss) = (g / (2.0 * w), (curv * w - g) / (4.0 * w * w * w));
+        let step = reciprocal_step(u, us, uss).clamp(-0.5 * s, s);
         if !step.is_finite() {
             return None;
         }
@@ -223,23 +242,33 @@ fn newton(chain: &Chain, j: usize, s0: f64) -> Option<(f64, f64, bool)> {
 
 /// The maximum of |X_j| in (lo, hi), where g(lo) > 0 ≥ g(hi): Newton in w,
 /// bisecting whenever its step would leave the bracket. (w, |X̂_j(w)|).
-fn bracketed(chain: &Chain, j: usize, mut lo: f64, mut hi: f64) -> Option<(f64, f64)> {
+fn bracketed(
+    chain: &Chain,
+    probe: &mut Probe,
+    j: usize,
+    mut lo: f64,
+    mut hi: f64,
+) -> Option<(f64, f64)> {
     let mut w = 0.5 * (lo + hi);
     for _ in 0..4 * MAX_ITERATIONS {
-        let (x, dx, ddx) = at(chain, j, w)?;
+        let (x, dx, ddx) = at(chain, probe, j, w)?;
         let g = slope(x, dx);
         if g > 0.0 {
             lo = w;
         } else {
             hi = w;
         }
-        let newton = w - g / curvature(x, dx, ddx);
+        let newton = w + reciprocal_step(x.norm_sqr(), g, curvature(x, dx, ddx));
         let next = if newton > lo && newton < hi {
             newton
         } else {
             0.5 * (lo + hi)
         };
-        if g == 0.0 || (next - w).abs() <= 1e-13 * w || hi - lo <= 1e-15 * w {
+        // Converged when Newton's own step is below rounding, wherever it
+        // points: at the maximum the computed g has a random sign, so one of
+        // the ends sits on it and the step would otherwise be replaced by
+        // bisections that creep up to it.
+        if g == 0.0 || (newton - w).abs() <= 1e-13 * w || hi - lo <= 1e-15 * w {
             return Some((w, magnitude(x)));
         }
         w = next;
@@ -300,11 +329,10 @@ fn positive_roots(ws: &mut ChainWorkspace, mut out: impl FnMut(f64)) -> Option<(
 fn mode_windows(
     chain: &Chain,
     modes: &Modes,
+    probe: &mut Probe,
     brackets: &mut [List<(f64, f64), BRACKETS>; MAX_DOFS],
 ) {
     let n = chain.n;
-    let zero = c64::new(0.0, 0.0);
-    let (mut x, mut dx, mut ddx) = ([zero; MAX_DOFS], [zero; MAX_DOFS], [zero; MAX_DOFS]);
     let theta = WINDOW_WIDTHS.atan();
     for mode in modes.modes() {
         let Some(wd) = mode.wd else { continue };
@@ -317,12 +345,13 @@ fn mode_windows(
         for k in 0..WINDOW_POINTS {
             let t = -theta + 2.0 * theta * k as f64 / (WINDOW_POINTS - 1) as f64;
             let w = wd + width * t.tan();
-            if w <= 0.0 || with_derivatives(chain, w, &mut x, &mut dx, &mut ddx).is_none() {
+            // The slope needs no X̂''.
+            if w <= 0.0 || !probe.eval(chain, w, false) {
                 have_prev = false;
                 continue;
             }
             for j in 0..n {
-                let g = slope(x[j], dx[j]);
+                let g = slope(probe.x[j], probe.dx[j]);
                 if have_prev && prev[j].1 > 0.0 && g <= 0.0 {
                     brackets[j].push((prev[j].0, w));
                 }
@@ -356,14 +385,15 @@ fn damped(chain: &Chain, modes: &Modes, ws: &mut ChainWorkspace, out: &mut [Peak
         // A failed eigensolver only costs these seeds.
         let _ = positive_roots(ws, |s| seed.push(s));
     }
+    let mut probe = Probe::new(chain);
     let mut brackets = [List::<(f64, f64), BRACKETS>::new((0.0, 0.0)); MAX_DOFS];
-    mode_windows(chain, modes, &mut brackets);
+    mode_windows(chain, modes, &mut probe, &mut brackets);
     ws.poly.build(chain, false);
     let x0 = static_response(chain);
     for j in 0..n {
         let mut found = List::<(f64, f64), MAX_FOUND>::new((0.0, 0.0));
         let mut start = |s: f64| {
-            if let Some((w, value, true)) = newton(chain, j, s)
+            if let Some((w, value, true)) = newton(chain, &mut probe, j, s)
                 && value.is_finite()
             {
                 found.push((w, value));
@@ -375,7 +405,7 @@ fn damped(chain: &Chain, modes: &Modes, ws: &mut ChainWorkspace, out: &mut [Peak
         }
         seeds[j].as_slice().iter().for_each(|&s| start(s));
         for &(lo, hi) in brackets[j].as_slice() {
-            if let Some(max) = bracketed(chain, j, lo, hi) {
+            if let Some(max) = bracketed(chain, &mut probe, j, lo, hi) {
                 found.push(max);
             }
         }
@@ -412,6 +442,7 @@ fn undamped(chain: &Chain, ws: &mut ChainWorkspace, out: &mut [Peak; MAX_DOFS]) 
         }
     }
     ws.poly.build(chain, false);
+    let mut probe = Probe::new(chain);
     let near_pole = |w: f64| wn[..n].iter().any(|&p| (w - p).abs() <= 1e-9 * p);
     for j in 0..n {
         let poles = (0..n)
@@ -420,7 +451,7 @@ fn undamped(chain: &Chain, ws: &mut ChainWorkspace, out: &mut [Peak; MAX_DOFS]) 
         let mut found = List::<(f64, f64), MAX_FOUND>::new((0.0, 0.0));
         ws.poly.peak_polynomial(chain, j);
         let roots = positive_roots(ws, |s| {
-            if let Some((w, value, true)) = newton(chain, j, s)
+            if let Some((w, value, true)) = newton(chain, &mut probe, j, s)
                 && !near_pole(w)
                 && value.is_finite()
             {

@@ -298,8 +298,17 @@ pub(crate) type Hessenberg = [[f64; MAX_PEAK_DEGREE]; MAX_PEAK_DEGREE];
 pub(crate) fn roots(ws: &mut ChainWorkspace) -> Option<usize> {
     let s = &mut *ws.poly;
     let d = s.p_deg;
-    if d == 0 {
-        return Some(0);
+    match d {
+        0 => return Some(0),
+        1 => {
+            (s.roots_re[0], s.roots_im[0]) = (-s.p[0] / s.p[1], 0.0);
+            return Some(1);
+        }
+        2 => {
+            quadratic(s.p[2], s.p[1], s.p[0], &mut s.roots_re, &mut s.roots_im);
+            return Some(2);
+        }
+        _ => {}
     }
     companion(&s.p[..=d], &mut s.hess);
     balance(&mut s.hess, d);
@@ -307,6 +316,21 @@ pub(crate) fn roots(ws: &mut ChainWorkspace) -> Option<usize> {
         return Some(d);
     }
     roots_by_faer(ws)
+}
+
+/// The roots of a x² + b x + c (a ≠ 0) into re[..2], im[..2], without the
+/// cancellation of the textbook formula: q = −(b + sign(b) sqrt(b² − 4ac))/2,
+/// x = q/a and c/q for real roots; −b/2a ± i sqrt(4ac − b²)/2|a| otherwise.
+fn quadratic(a: f64, b: f64, c: f64, re: &mut [f64], im: &mut [f64]) {
+    let disc = b * b - 4.0 * a * c;
+    if disc >= 0.0 {
+        let q = -0.5 * (b + b.signum() * disc.sqrt());
+        let (x1, x2) = (q / a, if q == 0.0 { 0.0 } else { c / q });
+        (re[0], re[1], im[0], im[1]) = (x1, x2, 0.0, 0.0);
+    } else {
+        let (mid, half) = (-b / (2.0 * a), (-disc).sqrt() / (2.0 * a.abs()));
+        (re[0], re[1], im[0], im[1]) = (mid, mid, half, -half);
+    }
 }
 
 /// The roots of `ws.poly.p` by faer's general eigensolver on the balanced

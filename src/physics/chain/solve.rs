@@ -102,10 +102,9 @@ fn sub(a: c64, b: c64) -> c64 {
 impl Lu {
     /// Factors Z(w) of `chain`.
     pub(crate) fn new(chain: &Chain, w: f64) -> Lu {
-        let n = chain.n;
         let zero = c(0.0, 0.0);
         let mut lu = Lu {
-            n,
+            n: chain.n,
             l: [zero; MAX_DOFS],
             swap: [false; MAX_DOFS],
             inv: [zero; MAX_DOFS],
@@ -113,6 +112,18 @@ impl Lu {
             u2: [zero; MAX_DOFS],
             singular: false,
         };
+        lu.factor(chain, w);
+        lu
+    }
+
+    /// Factors Z(w) of `chain` in place of the current factors (the peak
+    /// search reuses one `Lu` for every frequency it tries).
+    #[inline]
+    pub(crate) fn factor(&mut self, chain: &Chain, w: f64) {
+        let n = chain.n;
+        let zero = c(0.0, 0.0);
+        let lu = self;
+        lu.n = n;
         let diag = |i: usize| c(chain.k_diag(i) - chain.m[i] * w * w, chain.c_diag(i) * w);
         let off = |i: usize| {
             if i + 1 < n {
@@ -144,12 +155,12 @@ impl Lu {
         }
         lu.singular = a.re == 0.0 && a.im == 0.0;
         lu.inv[n - 1] = recip(a);
-        lu
     }
 
     /// Solves Z x = rhs in place (rhs becomes x). For a singular Z, the
     /// particular solution with x_{n−1} = 0; returns the residual y_{n−1} of
     /// the forward sweep (zero exactly when rhs is in the range of Z).
+    #[inline]
     pub(crate) fn solve(&self, x: &mut [c64]) -> c64 {
         let n = self.n;
         // Forward: replay the row operations on the rhs.
@@ -178,6 +189,7 @@ impl Lu {
     }
 
     /// Back substitution of U x = y (y in `x`) with x_{n−1} given.
+    #[inline]
     fn back(&self, x: &mut [c64], last: c64) {
         let n = self.n;
         x[n - 1] = last;
@@ -207,52 +219,75 @@ pub(crate) fn unit_rhs(chain: &Chain, w: f64, x: &mut [c64]) {
     }
 }
 
-/// X̂(w), X̂'(w), X̂''(w) (derivatives in w) for the unit drive, from one
-/// factorisation: Z X' = F' − Z' X and Z X'' = F'' − Z'' X − 2 Z' X', with
-/// Z' = −2w M + i C, Z'' = −2M, F' = i c_1 e_1 (ground motion, else 0), F'' = 0.
-///
-/// Returns `None` when Z(w) is singular.
-pub(crate) fn with_derivatives(
-    chain: &Chain,
-    w: f64,
-    x: &mut [c64; MAX_DOFS],
-    dx: &mut [c64; MAX_DOFS],
-    ddx: &mut [c64; MAX_DOFS],
-) -> Option<()> {
-    let n = chain.n;
-    let lu = Lu::new(chain, w);
-    if lu.singular {
-        return None;
-    }
-    unit_rhs(chain, w, x);
-    lu.solve(&mut x[..n]);
-    // Z' y for tridiagonal Z' (diag −2w m_i + i c_ii, off −i c_{i+1}).
-    let dz = |y: &[c64; MAX_DOFS], i: usize| {
-        let mut t = mul(c(-2.0 * w * chain.m[i], chain.c_diag(i)), y[i]);
-        if i > 0 {
-            t = sub(t, mul(c(0.0, chain.c[i]), y[i - 1]));
+/// X̂(w), X̂'(w) and X̂''(w) (derivatives in w) of the unit drive at one w,
+/// with the factors that gave them: the scratch of the peak search, reused
+/// for every frequency it tries so that no evaluation initialises memory.
+#[derive(Clone, Debug)]
+pub(crate) struct Probe {
+    lu: Lu,
+    /// X̂(w).
+    pub(crate) x: [c64; MAX_DOFS],
+    /// X̂'(w).
+    pub(crate) dx: [c64; MAX_DOFS],
+    /// X̂''(w) (when asked for).
+    pub(crate) ddx: [c64; MAX_DOFS],
+}
+
+impl Probe {
+    /// A probe of `chain` (at w = 0 until [`Probe::eval`]).
+    pub(crate) fn new(chain: &Chain) -> Probe {
+        let zero = c(0.0, 0.0);
+        Probe {
+            lu: Lu::new(chain, 0.0),
+            x: [zero; MAX_DOFS],
+            dx: [zero; MAX_DOFS],
+            ddx: [zero; MAX_DOFS],
         }
-        if i + 1 < n {
-            t = sub(t, mul(c(0.0, chain.c[i + 1]), y[i + 1]));
+    }
+
+    /// X̂, X̂' and, when `second`, X̂'' at w, from one factorisation:
+    /// Z X' = F' − Z' X and Z X'' = F'' − Z'' X − 2 Z' X', with
+    /// Z' = −2w M + i C, Z'' = −2M, F' = i c_1 e_1 (ground motion, else 0),
+    /// F'' = 0. False (and the values undefined) when Z(w) is singular.
+    pub(crate) fn eval(&mut self, chain: &Chain, w: f64, second: bool) -> bool {
+        let n = chain.n;
+        let Probe { lu, x, dx, ddx } = self;
+        lu.factor(chain, w);
+        if lu.singular {
+            return false;
         }
-        t
-    };
-    for (i, d) in dx[..n].iter_mut().enumerate() {
-        *d = c(0.0, 0.0) - dz(x, i);
+        unit_rhs(chain, w, x);
+        lu.solve(&mut x[..n]);
+        // Z' y for tridiagonal Z' (diag −2w m_i + i c_ii, off −i c_{i+1}).
+        let dz = |y: &[c64; MAX_DOFS], i: usize| {
+            let mut t = mul(c(-2.0 * w * chain.m[i], chain.c_diag(i)), y[i]);
+            if i > 0 {
+                t = sub(t, mul(c(0.0, chain.c[i]), y[i - 1]));
+            }
+            if i + 1 < n {
+                t = sub(t, mul(c(0.0, chain.c[i + 1]), y[i + 1]));
+            }
+            t
+        };
+        for (i, d) in dx[..n].iter_mut().enumerate() {
+            *d = c(0.0, 0.0) - dz(x, i);
+        }
+        if chain.excitation == Excitation::Base {
+            dx[0] += c(0.0, chain.c[0]);
+        }
+        lu.solve(&mut dx[..n]);
+        if second {
+            for i in 0..n {
+                let t = dz(dx, i);
+                ddx[i] = c(
+                    2.0 * chain.m[i] * x[i].re - 2.0 * t.re,
+                    2.0 * chain.m[i] * x[i].im - 2.0 * t.im,
+                );
+            }
+            lu.solve(&mut ddx[..n]);
+        }
+        true
     }
-    if chain.excitation == Excitation::Base {
-        dx[0] += c(0.0, chain.c[0]);
-    }
-    lu.solve(&mut dx[..n]);
-    for i in 0..n {
-        let t = dz(dx, i);
-        ddx[i] = c(
-            2.0 * chain.m[i] * x[i].re - 2.0 * t.re,
-            2.0 * chain.m[i] * x[i].im - 2.0 * t.im,
-        );
-    }
-    lu.solve(&mut ddx[..n]);
-    Some(())
 }
 
 /// Output buffers of [`Chain::response_rows`], mass-major: the value of mass j
