@@ -72,12 +72,16 @@ pub enum Metric {
     QFactor,
     Bandwidth,
     ModeWn,
+    ModeFnHz,
     ModeZeta,
     ModeWd,
     ModeClass,
     MassPeakAmplitude,
     MassResonanceFrequency,
     MassResonanceCount,
+    PeakAmplification,
+    PeakAcceleration,
+    PeakAccelerationFrequency,
     Amplitude,
     Phase,
     VelocityAmplitude,
@@ -90,6 +94,9 @@ pub enum Metric {
     MassAmplitude,
     MassPhase,
     MassTransmissibility,
+    RelativeTravel,
+    GroundDeflection,
+    GroundLoad,
     PeakDisplacement,
     PeakTime,
     SettlingTime,
@@ -259,6 +266,12 @@ pub const METRICS: &[MetricDef] = &[
         kind: Kind::Float64,
     },
     MetricDef {
+        metric: Metric::ModeFnHz,
+        group: Group::System,
+        nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
         metric: Metric::ModeZeta,
         group: Group::System,
         nullable: false,
@@ -292,6 +305,24 @@ pub const METRICS: &[MetricDef] = &[
         metric: Metric::MassResonanceCount,
         group: Group::System,
         nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
+        metric: Metric::PeakAmplification,
+        group: Group::System,
+        nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
+        metric: Metric::PeakAcceleration,
+        group: Group::System,
+        nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
+        metric: Metric::PeakAccelerationFrequency,
+        group: Group::System,
+        nullable: true,
         kind: Kind::Float64,
     },
     MetricDef {
@@ -367,6 +398,24 @@ pub const METRICS: &[MetricDef] = &[
         kind: Kind::Float64,
     },
     MetricDef {
+        metric: Metric::RelativeTravel,
+        group: Group::Response,
+        nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
+        metric: Metric::GroundDeflection,
+        group: Group::Response,
+        nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
+        metric: Metric::GroundLoad,
+        group: Group::Response,
+        nullable: false,
+        kind: Kind::Float64,
+    },
+    MetricDef {
         metric: Metric::PeakDisplacement,
         group: Group::Transient,
         nullable: false,
@@ -430,6 +479,9 @@ pub struct MetricView {
     /// single oscillator's metrics; a model with a column per mode or per
     /// mass numbers its buffers itself).
     pub slot: usize,
+    /// Which mode or mass (0-based) a per-mode or per-mass metric is of; 0
+    /// for the others.
+    pub index: usize,
     /// Its column in this model.
     pub view: View,
 }
@@ -444,6 +496,7 @@ pub const fn view(
     MetricView {
         metric,
         slot: metric as usize,
+        index: 0,
         view: View { name, unit, doc },
     }
 }
@@ -573,6 +626,10 @@ pub struct AxesProblem {
 /// the stack).
 pub const MAX_PARAMETERS: usize = 64;
 
+/// A named view's mapping of a row's slow parameters onto its chain's
+/// (see [`ModelDef::to_chain`]).
+pub type ToChain = fn(&[f64], &mut [f64]);
+
 /// Everything the rest of the program knows of a model: its parameters, in
 /// row order, and its columns. The last parameter is the fastest axis (the
 /// forcing frequency), along which the `system` and `step` metrics are
@@ -593,6 +650,10 @@ pub struct ModelDef {
     /// models that are one oscillator seen in their own terms; `None` for
     /// the models the kernel evaluates otherwise (chains).
     pub twin: Option<fn(&[f64]) -> Twin>,
+    /// For a named view of a chain (the absorber, the quarter car): the
+    /// chain's slow parameters (m_1..m_n, k_1..k_n, c_1..c_n, drive) from a
+    /// row's slow parameters. `None` for the chain itself and the oscillators.
+    pub to_chain: Option<ToChain>,
     /// Number of chunk buffers the kernel fills (one past the largest
     /// [`MetricView::slot`]).
     pub slots: usize,

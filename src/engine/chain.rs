@@ -1,18 +1,28 @@
-//! The kernel of chain models: a run of the wf axis is one chain, whose
+//! The kernel of chain models and of the named views of a chain (the
+//! absorber, the quarter car): a run of the wf axis is one chain, whose
 //! modes and exact peaks are computed once ([`crate::physics::chain`]), and
 //! whose steady state is solved at each forcing frequency of the run.
+//!
+//! Every column is found by its metric and its mode or mass
+//! ([`MetricView::index`]), so a view shows any subset of the chain's
+//! columns under its own names, plus the ones derived from the complex
+//! amplitudes (amplification, accelerations, link travel and load).
 //!
 //! The faer workspace and the response scratch are per thread, allocated on
 //! a thread's first chunk and reused, so the per-system work allocates
 //! nothing.
 
 use std::cell::RefCell;
+use std::f64::consts::TAU;
 
-use crate::columns::{Group, Metric, ModelDef};
+use crate::columns::{Group, METRICS, Metric, MetricView, ToChain};
 use crate::grid::Grid;
 use crate::models::chain::{ChainSpec, Excitation};
 use crate::output::{Buffer, Chunk};
-use crate::physics::chain::{self, Chain, ChainWorkspace, ResponseRows};
+use crate::physics::chain::{self, Chain, ChainWorkspace, MAX_DOFS, ResponseRows};
+
+/// The buffer of each (metric, mode or mass) the model shows.
+type Slots = Vec<[Option<usize>; MAX_DOFS]>;
 
 /// Evaluates the runs of one chain grid.
 #[derive(Clone, Debug)]
@@ -21,32 +31,15 @@ pub(crate) struct ChainKernel {
     excitation: chain::Excitation,
     system: bool,
     response: bool,
-    /// The first buffer of each per-mode or per-mass column block.
-    blocks: Blocks,
+    /// A view's mapping of a row's slow parameters onto the chain's.
+    to_chain: Option<ToChain>,
+    /// `slots[metric as usize][index]`: where the column goes, if shown.
+    slots: Slots,
+    /// Whether any column needs the exact peaks, the complex amplitudes.
+    peaks: bool,
+    unit_rows: bool,
     /// What each buffer holds.
     pub(crate) buffers: Vec<Buffer>,
-}
-
-/// The first slot of each block of n columns (see [`crate::models::chain`]).
-#[derive(Clone, Copy, Debug)]
-struct Blocks {
-    wn: usize,
-    zeta: usize,
-    wd: usize,
-    class: usize,
-    peak: usize,
-    frequency: usize,
-    count: usize,
-    amplitude: usize,
-    phase: usize,
-    transmissibility: Option<usize>,
-}
-
-fn block(def: &ModelDef, metric: Metric) -> Option<usize> {
-    def.metrics
-        .iter()
-        .find(|v| v.metric == metric)
-        .map(|v| v.slot)
 }
 
 thread_local! {
@@ -59,8 +52,17 @@ impl ChainKernel {
     /// The kernel of `grid`, a chain described by `spec`.
     pub(crate) fn new(grid: &Grid, spec: ChainSpec) -> Self {
         let def = grid.def();
-        let slot = |m| block(def, m).expect("every chain shows this block");
         let selected = |g| grid.groups.contains(&g);
+        let shown: Vec<&MetricView> = def
+            .metrics
+            .iter()
+            .filter(|v| selected(crate::columns::metric_def(v.metric).group))
+            .collect();
+        let mut slots: Slots = vec![[None; MAX_DOFS]; METRICS.len()];
+        for v in &shown {
+            slots[v.metric as usize][v.index] = Some(v.slot);
+        }
+        let any = |metrics: &[Metric]| shown.iter().any(|v| metrics.contains(&v.metric));
         let buffers = def
             .metrics
             .iter()
@@ -83,26 +85,41 @@ impl ChainKernel {
             },
             system: selected(Group::System),
             response: selected(Group::Response),
-            blocks: Blocks {
-                wn: slot(Metric::ModeWn),
-                zeta: slot(Metric::ModeZeta),
-                wd: slot(Metric::ModeWd),
-                class: slot(Metric::ModeClass),
-                peak: slot(Metric::MassPeakAmplitude),
-                frequency: slot(Metric::MassResonanceFrequency),
-                count: slot(Metric::MassResonanceCount),
-                amplitude: slot(Metric::MassAmplitude),
-                phase: slot(Metric::MassPhase),
-                transmissibility: block(def, Metric::MassTransmissibility),
-            },
+            to_chain: def.to_chain,
+            peaks: any(&[
+                Metric::MassPeakAmplitude,
+                Metric::MassResonanceFrequency,
+                Metric::MassResonanceCount,
+                Metric::PeakAmplification,
+            ]),
+            unit_rows: any(&[
+                Metric::Amplification,
+                Metric::RelativeTravel,
+                Metric::GroundDeflection,
+                Metric::GroundLoad,
+            ]),
+            slots,
             buffers,
         }
+    }
+
+    /// The buffer of `metric` of mode or mass `index`, if shown.
+    fn slot(&self, metric: Metric, index: usize) -> Option<usize> {
+        self.slots[metric as usize][index]
     }
 
     /// The system columns of the chain of slow parameters `slow`, and its
     /// response at the forcing frequencies `wf`, at row `at` of `out`.
     pub(crate) fn push_run(&self, out: &mut Chunk, slow: &[f64], wf: &[f64], at: usize, tol: f64) {
         let n = self.n;
+        let mut mapped = [0.0; 3 * MAX_DOFS + 1];
+        let slow = match self.to_chain {
+            Some(map) => {
+                map(slow, &mut mapped[..3 * n + 1]);
+                &mapped[..3 * n + 1]
+            }
+            None => slow,
+        };
         let (m, rest) = slow.split_at(n);
         let (k, rest) = rest.split_at(n);
         let (c, drive) = rest.split_at(n);
@@ -113,29 +130,76 @@ impl ChainKernel {
             }
             if self.response {
                 self.fill_response(out, &chain, wf, at, scratch);
+                if self.unit_rows {
+                    self.fill_links(out, &chain, wf, at);
+                }
             }
         });
     }
 
-    fn push_system(&self, out: &mut Chunk, chain: &Chain, tol: f64, ws: &mut ChainWorkspace) {
-        let b = self.blocks;
-        let modes = chain::modes(chain, tol, ws);
-        for (r, (&wn, mode)) in modes.wn().iter().zip(modes.modes()).enumerate() {
-            out.metrics[b.wn + r].push(wn);
-            out.metrics[b.zeta + r].push(mode.zeta);
-            out.metrics[b.wd + r].push(mode.wd.unwrap_or(f64::NAN));
-            out.metrics[b.class + r].push(f64::from(mode.class as u8));
+    /// The ratio of a response to its drive's natural scale: k_1/|f0| for a
+    /// force (the amplitude over the static deflection of the first mass
+    /// alone, Den Hartog's amplification for an absorber), 1/|u0| for the
+    /// ground motion (the transmissibility). Applied to unit-drive values.
+    fn ratio_scale(&self, chain: &Chain) -> f64 {
+        match self.excitation {
+            chain::Excitation::Force { .. } => chain.springs()[0],
+            chain::Excitation::Base => 1.0,
         }
-        let peaks = chain::peaks(chain, &modes, ws);
-        for (j, p) in peaks.peaks().iter().enumerate() {
-            out.metrics[b.peak + j].push(p.amplitude);
-            out.metrics[b.frequency + j].push(p.frequency.unwrap_or(f64::NAN));
-            out.metrics[b.count + j].push(f64::from(p.count));
+    }
+
+    fn push_system(&self, out: &mut Chunk, chain: &Chain, tol: f64, ws: &mut ChainWorkspace) {
+        let modes = chain::modes(chain, tol, ws);
+        let mut push = |metric, index, x: f64| {
+            if let Some(slot) = self.slot(metric, index) {
+                out.metrics[slot].push(x);
+            }
+        };
+        for (r, (&wn, mode)) in modes.wn().iter().zip(modes.modes()).enumerate() {
+            push(Metric::ModeWn, r, wn);
+            push(Metric::ModeFnHz, r, wn / TAU);
+            push(Metric::ModeZeta, r, mode.zeta);
+            push(Metric::ModeWd, r, mode.wd.unwrap_or(f64::NAN));
+            push(Metric::ModeClass, r, f64::from(mode.class as u8));
+        }
+        if self.peaks {
+            let peaks = chain::peaks(chain, &modes, ws);
+            let drive = chain.drive().abs();
+            for (j, p) in peaks.peaks().iter().enumerate() {
+                push(Metric::MassPeakAmplitude, j, p.amplitude);
+                push(
+                    Metric::MassResonanceFrequency,
+                    j,
+                    p.frequency.unwrap_or(f64::NAN),
+                );
+                push(Metric::MassResonanceCount, j, f64::from(p.count));
+                if self.slot(Metric::PeakAmplification, j).is_some() {
+                    // The unit-drive peak: the amplitude's own unless there
+                    // is no drive to divide by.
+                    let unit = if drive != 0.0 {
+                        p.amplitude / drive
+                    } else {
+                        let unit = chain.with_drive(1.0);
+                        chain::peaks(&unit, &modes, ws).peaks()[j].amplitude
+                    };
+                    push(Metric::PeakAmplification, j, self.ratio_scale(chain) * unit);
+                }
+            }
+        }
+        for j in 0..self.n {
+            if let Some(slot) = self.slot(Metric::PeakAcceleration, j) {
+                let p = chain::weighted_peak(chain, &modes, ws, j, 2);
+                out.metrics[slot].push(p.amplitude);
+                if let Some(f) = self.slot(Metric::PeakAccelerationFrequency, j) {
+                    out.metrics[f].push(p.frequency.unwrap_or(f64::NAN));
+                }
+            }
         }
     }
 
     /// The response rows of one run: solved into a mass-major scratch, then
-    /// copied into each mass's columns.
+    /// copied into each shown column; the accelerations w²·amplitude_j
+    /// follow from the amplitudes.
     fn fill_response(
         &self,
         out: &mut Chunk,
@@ -145,7 +209,7 @@ impl ChainKernel {
         scratch: &mut Vec<f64>,
     ) {
         let (n, len) = (self.n, wf.len());
-        let b = self.blocks;
+        let base = self.excitation == chain::Excitation::Base;
         scratch.resize(3 * n * len, 0.0);
         let (amplitude, rest) = scratch.split_at_mut(n * len);
         let (phase, transmissibility) = rest.split_at_mut(n * len);
@@ -153,7 +217,7 @@ impl ChainKernel {
             stride: len,
             amplitude,
             phase,
-            transmissibility: b.transmissibility.map(|_| transmissibility),
+            transmissibility: base.then_some(transmissibility),
         };
         chain.response_rows(wf, &mut rows);
         let (amplitude, rest) = scratch.split_at(n * len);
@@ -161,15 +225,75 @@ impl ChainKernel {
         let rows = at..at + len;
         for j in 0..n {
             let mass = j * len..(j + 1) * len;
-            out.metrics[b.amplitude + j][rows.clone()].copy_from_slice(&amplitude[mass.clone()]);
-            // A lag of −0 is a lag of 0 (the single oscillator's atan2 gives +0).
-            let lag = out.metrics[b.phase + j][rows.clone()].iter_mut();
-            for (out, &p) in lag.zip(&phase[mass.clone()]) {
-                *out = p + 0.0;
+            if let Some(slot) = self.slot(Metric::MassAmplitude, j) {
+                out.metrics[slot][rows.clone()].copy_from_slice(&amplitude[mass.clone()]);
             }
-            if let Some(t) = b.transmissibility {
-                out.metrics[t + j][rows.clone()].copy_from_slice(&transmissibility[mass]);
+            if let Some(slot) = self.slot(Metric::MassPhase, j) {
+                // A lag of −0 is a lag of 0 (the single oscillator's atan2 gives +0).
+                let lag = out.metrics[slot][rows.clone()].iter_mut();
+                for (out, &p) in lag.zip(&phase[mass.clone()]) {
+                    *out = p + 0.0;
+                }
+            }
+            if base && let Some(slot) = self.slot(Metric::MassTransmissibility, j) {
+                out.metrics[slot][rows.clone()].copy_from_slice(&transmissibility[mass.clone()]);
+            }
+            if let Some(slot) = self.slot(Metric::AccelerationAmplitude, j) {
+                let acc = out.metrics[slot][rows.clone()].iter_mut();
+                for ((out, &a), &w) in acc.zip(&amplitude[mass.clone()]).zip(wf) {
+                    *out = w * w * a;
+                }
             }
         }
+    }
+
+    /// The columns that need the complex amplitudes: each mass's
+    /// amplification, and each link's travel and load ([`Chain::link`]).
+    /// Where Z(w) is singular (an undamped resonance) they are +inf, and
+    /// without a drive 0, as the amplitudes.
+    fn fill_links(&self, out: &mut Chunk, chain: &Chain, wf: &[f64], at: usize) {
+        let n = self.n;
+        let drive = chain.drive().abs();
+        let scale = self.ratio_scale(chain);
+        let amplification: Vec<(usize, usize)> = (0..n)
+            .filter_map(|j| self.slot(Metric::Amplification, j).map(|s| (j, s)))
+            .collect();
+        let travel: Vec<(usize, usize)> = (0..n)
+            .filter_map(|i| {
+                let metric = if i == 0 {
+                    Metric::GroundDeflection
+                } else {
+                    Metric::RelativeTravel
+                };
+                self.slot(metric, i).map(|s| (i, s))
+            })
+            .collect();
+        let load = self.slot(Metric::GroundLoad, 0);
+        let scaled = |x: f64| if drive == 0.0 { 0.0 } else { drive * x };
+        chain.unit_rows(wf, |row, x| {
+            let r = at + row;
+            let Some(x) = x else {
+                for &(_, s) in &amplification {
+                    out.metrics[s][r] = f64::INFINITY;
+                }
+                if let Some(s) = load {
+                    out.metrics[s][r] = scaled(f64::INFINITY);
+                }
+                for &(_, s) in &travel {
+                    out.metrics[s][r] = scaled(f64::INFINITY);
+                }
+                return;
+            };
+            for &(j, s) in &amplification {
+                out.metrics[s][r] = scale * x[j].norm_sqr().sqrt();
+            }
+            let w = wf[row];
+            for &(i, s) in &travel {
+                out.metrics[s][r] = scaled(chain.link(w, x, i).0.norm_sqr().sqrt());
+            }
+            if let Some(s) = load {
+                out.metrics[s][r] = scaled(chain.link(w, x, 0).1.norm_sqr().sqrt());
+            }
+        });
     }
 }

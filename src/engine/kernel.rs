@@ -124,7 +124,10 @@ pub struct Kernel<'g> {
 impl<'g> Kernel<'g> {
     /// A kernel for `grid`'s axes and selected groups.
     pub fn new(grid: &'g Grid) -> Self {
-        let chain = grid.model.chain().map(|spec| ChainKernel::new(grid, spec));
+        let chain = grid
+            .model
+            .solved_chain()
+            .map(|spec| ChainKernel::new(grid, spec));
         let buffers = match &chain {
             Some(c) => c.buffers.clone(),
             None => METRICS

@@ -179,9 +179,15 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
     let mut metrics = Vec::new();
     let mut add = |metric, name: String, unit, doc: String| {
         let slot = metrics.len();
+        // Names end in the 1-based mode or mass number.
+        let index = name
+            .rsplit('_')
+            .next()
+            .and_then(|i| i.parse::<usize>().ok());
         metrics.push(MetricView {
             metric,
             slot,
+            index: index.expect("a chain column per mode or mass") - 1,
             view: View {
                 name: leak(name),
                 unit,
@@ -284,6 +290,7 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
         metrics: Box::leak(metrics.into_boxed_slice()),
         trajectory: &[],
         twin: None,
+        to_chain: None,
         slots,
         time_domain: false,
         check_axes: |_| Ok(()),

@@ -225,6 +225,7 @@ pub const MODEL: ModelDef = ModelDef {
     metrics: METRICS,
     trajectory: TRAJECTORY,
     twin: Some(twin),
+    to_chain: None,
     slots: crate::columns::METRICS.len(),
     time_domain: true,
     check_axes,

@@ -7,9 +7,11 @@
 //! the kernel, the schema and the trajectory table learn the rest from the
 //! definition.
 
+pub mod absorber;
 pub mod chain;
 pub mod electrical;
 pub mod mechanical;
+pub mod quarter_car;
 
 use crate::columns::{AxesProblem, ModelDef};
 
@@ -22,13 +24,18 @@ pub enum Model {
     Electrical,
     /// A chain of masses, springs and dampers (see [`chain`]).
     Chain(chain::ChainSpec),
+    /// The tuned mass damper, a view of the 2-mass force chain (see [`absorber`]).
+    Absorber,
+    /// The quarter-car suspension, a view of the 2-mass base-excited chain
+    /// (see [`quarter_car`]).
+    QuarterCar,
 }
 
 impl Model {
     /// Every model, in the order the messages list them.
     /// A chain's entry stands for every chain: its [`chain::ChainSpec`] comes
     /// from the grid's `dofs`, `excitation` and `forced_mass`.
-    pub const ALL: [Model; 3] = [
+    pub const ALL: [Model; 5] = [
         Model::Mechanical,
         Model::Electrical,
         Model::Chain(chain::ChainSpec {
@@ -36,6 +43,8 @@ impl Model {
             excitation: chain::Excitation::Force,
             forced_mass: 1,
         }),
+        Model::Absorber,
+        Model::QuarterCar,
     ];
 
     /// The model's definition in the registry.
@@ -44,14 +53,33 @@ impl Model {
             Model::Mechanical => &mechanical::MODEL,
             Model::Electrical => &electrical::MODEL,
             Model::Chain(spec) => chain::def(spec.dofs, spec.excitation),
+            Model::Absorber => &absorber::MODEL,
+            Model::QuarterCar => &quarter_car::MODEL,
         }
     }
 
-    /// The chain a chain grid describes.
+    /// The chain a chain grid describes (`model = "chain"`, whose grid gives
+    /// `dofs`, `excitation` and `forced_mass`).
     pub fn chain(self) -> Option<chain::ChainSpec> {
         match self {
             Model::Chain(spec) => Some(spec),
             _ => None,
+        }
+    }
+
+    /// The chain the kernel solves: a chain grid's own, or the one a named
+    /// view maps its parameters onto (through [`ModelDef::to_chain`]).
+    pub fn solved_chain(self) -> Option<chain::ChainSpec> {
+        let two = |excitation| chain::ChainSpec {
+            dofs: 2,
+            excitation,
+            forced_mass: 1,
+        };
+        match self {
+            Model::Chain(spec) => Some(spec),
+            Model::Absorber => Some(two(chain::Excitation::Force)),
+            Model::QuarterCar => Some(two(chain::Excitation::Base)),
+            Model::Mechanical | Model::Electrical => None,
         }
     }
 

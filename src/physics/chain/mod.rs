@@ -43,7 +43,7 @@ mod solve;
 mod tests;
 
 pub use modes::{Mode, Modes, modes};
-pub use peaks::{Peak, Peaks, peaks};
+pub use peaks::{Peak, Peaks, peaks, weighted_peak};
 pub use solve::ResponseRows;
 
 use faer::dyn_stack::{MemBuffer, StackReq};
@@ -53,9 +53,10 @@ use faer::{Mat, Par};
 /// The largest number of masses in a chain.
 pub const MAX_DOFS: usize = 16;
 
-/// The largest degree of the peak polynomial of [`peaks`]: 4n − 2 for n = [`MAX_DOFS`]
-/// (4n − 3 for a force; the ground motion's k_1 + i w c_1 adds one).
-pub(crate) const MAX_PEAK_DEGREE: usize = 4 * MAX_DOFS - 2;
+/// The largest degree of the peak polynomial of [`peaks`]: 4n − 1 for n = [`MAX_DOFS`]
+/// (4n − 3 for a force; the ground motion's k_1 + i w c_1 adds one, and the
+/// weight of [`weighted_peak`] one more).
+pub(crate) const MAX_PEAK_DEGREE: usize = 4 * MAX_DOFS - 1;
 
 /// Where the chain is driven.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -149,6 +150,11 @@ impl Chain {
     /// f0 (force) or u0 (ground motion).
     pub fn drive(&self) -> f64 {
         self.drive
+    }
+
+    /// The same chain with another drive amplitude.
+    pub fn with_drive(&self, drive: f64) -> Chain {
+        Chain { drive, ..*self }
     }
 
     /// Whether every damper is zero: every mode is then undamped.

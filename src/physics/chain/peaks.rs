@@ -161,13 +161,82 @@ pub(super) fn general(chain: &Chain, modes: &Modes, ws: &mut ChainWorkspace) -> 
         n,
         peaks: [NO_PEAK; MAX_DOFS],
     };
+    search(chain, modes, ws, Weight::NONE, 0..n, &mut out.peaks);
+    out
+}
+
+/// The peak over w ≥ 0 of the weighted amplitude w^q·|X_j(w)| of mass `j`
+/// (0-based), for an even power `q`: q = 2 is the acceleration amplitude
+/// w²|X_j|, in m/s². The same search as [`peaks`] (module doc) on
+/// u = w^{2q} |X_j|²; besides its local maxima, the weighted amplitude can
+/// have its supremum as w → ∞ (when the dampers let w^q |X_j| tend to a
+/// non-zero limit, or grow), and then `amplitude` is that limit (or +inf) and
+/// `frequency` is +inf. At w = 0 it is 0, so a positive peak always has a
+/// frequency. Allocates nothing.
+///
+/// # Panics
+/// When `q` is odd or `j` is not a mass of the chain.
+pub fn weighted_peak(
+    chain: &Chain,
+    modes: &Modes,
+    ws: &mut ChainWorkspace,
+    j: usize,
+    q: u32,
+) -> Peak {
+    assert!(q.is_multiple_of(2), "the weight w^q needs an even q");
+    assert!(j < chain.n, "no mass {j} in a chain of {}", chain.n);
+    let mut out = [NO_PEAK; MAX_DOFS];
+    search(chain, modes, ws, Weight(q), j..j + 1, &mut out);
+    out[j]
+}
+
+/// The power q of the weight w^q of the amplitude whose peaks are searched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Weight(u32);
+
+impl Weight {
+    const NONE: Weight = Weight(0);
+
+    /// The weighted amplitude w^q |X̂| from |X̂|.
+    fn apply(self, w: f64, magnitude: f64) -> f64 {
+        if self.0 == 0 {
+            magnitude
+        } else {
+            w.powi(self.0 as i32) * magnitude
+        }
+    }
+
+    /// (g̃, g̃'): the slope and curvature of u = w^{2q}|X̂|², divided by
+    /// w^{2q} (which changes neither the stationary points nor the signs),
+    /// from u₀ = |X̂|² and its g, g'.
+    fn slopes(self, w: f64, u0: f64, g: f64, curv: f64) -> (f64, f64) {
+        if self.0 == 0 {
+            return (g, curv);
+        }
+        let q2 = 2.0 * self.0 as f64;
+        (
+            q2 * u0 / w + g,
+            q2 * (q2 - 1.0) * u0 / (w * w) + 2.0 * q2 * g / w + curv,
+        )
+    }
+}
+
+/// The peaks of the masses `masses` of the weighted amplitude into `out`.
+fn search(
+    chain: &Chain,
+    modes: &Modes,
+    ws: &mut ChainWorkspace,
+    weight: Weight,
+    masses: std::ops::Range<usize>,
+    out: &mut [Peak; MAX_DOFS],
+) {
     if chain.is_undamped() {
-        undamped(chain, ws, &mut out.peaks);
+        undamped(chain, ws, weight, masses.clone(), out);
     } else {
-        damped(chain, modes, ws, &mut out.peaks);
+        damped(chain, modes, ws, weight, masses.clone(), out);
     }
     let drive = chain.drive.abs();
-    for p in &mut out.peaks[..n] {
+    for p in &mut out[masses] {
         // As for one mass: nothing moves without a drive, even at resonance.
         p.amplitude = if drive == 0.0 {
             0.0
@@ -175,7 +244,6 @@ pub(super) fn general(chain: &Chain, modes: &Modes, ws: &mut ChainWorkspace) -> 
             drive * p.amplitude
         };
     }
-    out
 }
 
 /// |z| as the response rows compute it.
@@ -184,11 +252,21 @@ fn magnitude(z: c64) -> f64 {
     (z.re * z.re + z.im * z.im).sqrt()
 }
 
-/// X̂_j, X̂_j', X̂_j'' at w (`None` where Z is singular).
-fn at(chain: &Chain, probe: &mut Probe, j: usize, w: f64) -> Option<(c64, c64, c64)> {
-    probe
-        .eval(chain, w, true)
-        .then(|| (probe.x[j], probe.dx[j], probe.ddx[j]))
+/// |X̂_j| and the weighted g̃, g̃' ([`Weight::slopes`]) at w (`None` where Z
+/// is singular).
+fn at(
+    chain: &Chain,
+    probe: &mut Probe,
+    weight: Weight,
+    j: usize,
+    w: f64,
+) -> Option<(f64, f64, f64)> {
+    if !probe.eval(chain, w, true) {
+        return None;
+    }
+    let (x, dx, ddx) = (probe.x[j], probe.dx[j], probe.ddx[j]);
+    let (g, curv) = weight.slopes(w, x.norm_sqr(), slope(x, dx), curvature(x, dx, ddx));
+    Some((magnitude(x), g, curv))
 }
 
 /// g(w) = d|X_j|²/dw.
@@ -214,17 +292,21 @@ fn reciprocal_step(u: f64, ut: f64, utt: f64) -> f64 {
 
 /// A stationary point of |X_j|² reached by Newton in s from s0 = w0²:
 /// (w, |X̂_j(w)|, whether a local maximum).
-fn newton(chain: &Chain, probe: &mut Probe, j: usize, s0: f64) -> Option<(f64, f64, bool)> {
+fn newton(
+    chain: &Chain,
+    probe: &mut Probe,
+    weight: Weight,
+    j: usize,
+    s0: f64,
+) -> Option<(f64, f64, bool)> {
     let mut s = s0;
     for _ in 0..MAX_ITERATIONS {
         let w = s.sqrt();
-        let (x, dx, ddx) = at(chain, probe, j, w)?;
-        let g = slope(x, dx);
-        let curv = curvature(x, dx, ddx);
+        let (x, g, curv) = at(chain, probe, weight, j, w)?;
         // Newton on d(1/u)/ds = 0, u = |X̂_j|² (see `reciprocal_step`), in s.
         // Kept within [−s/2, s] so that s stays positive and a far start
         // cannot jump across the axis.
-        let u = x.norm_sqr();
+        let u = x * x;
         let (us, uss) = (g / (2.0 * w), (curv * w - g) / (4.0 * w * w * w));
         let step = reciprocal_step(u, us, uss).clamp(-0.5 * s, s);
         if !step.is_finite() {
@@ -233,7 +315,7 @@ fn newton(chain: &Chain, probe: &mut Probe, j: usize, s0: f64) -> Option<(f64, f
         if step.abs() <= 1e-13 * s {
             // Converged: report the point just evaluated (the next step is
             // below its rounding), so that |X̂_j(w)| is the value at w.
-            return Some((w, magnitude(x), curv < 0.0));
+            return Some((w, weight.apply(w, x), curv < 0.0));
         }
         s += step;
     }
@@ -245,20 +327,20 @@ fn newton(chain: &Chain, probe: &mut Probe, j: usize, s0: f64) -> Option<(f64, f
 fn bracketed(
     chain: &Chain,
     probe: &mut Probe,
+    weight: Weight,
     j: usize,
     mut lo: f64,
     mut hi: f64,
 ) -> Option<(f64, f64)> {
     let mut w = 0.5 * (lo + hi);
     for _ in 0..4 * MAX_ITERATIONS {
-        let (x, dx, ddx) = at(chain, probe, j, w)?;
-        let g = slope(x, dx);
+        let (x, g, curv) = at(chain, probe, weight, j, w)?;
         if g > 0.0 {
             lo = w;
         } else {
             hi = w;
         }
-        let newton = w + reciprocal_step(x.norm_sqr(), g, curvature(x, dx, ddx));
+        let newton = w + reciprocal_step(x * x, g, curv);
         let next = if newton > lo && newton < hi {
             newton
         } else {
@@ -269,7 +351,7 @@ fn bracketed(
         // the ends sits on it and the step would otherwise be replaced by
         // bisections that creep up to it.
         if g == 0.0 || (newton - w).abs() <= 1e-13 * w || hi - lo <= 1e-15 * w {
-            return Some((w, magnitude(x)));
+            return Some((w, weight.apply(w, x)));
         }
         w = next;
     }
@@ -330,9 +412,10 @@ fn mode_windows(
     chain: &Chain,
     modes: &Modes,
     probe: &mut Probe,
+    weight: Weight,
+    masses: std::ops::Range<usize>,
     brackets: &mut [List<(f64, f64), BRACKETS>; MAX_DOFS],
 ) {
-    let n = chain.n;
     let theta = WINDOW_WIDTHS.atan();
     for mode in modes.modes() {
         let Some(wd) = mode.wd else { continue };
@@ -350,8 +433,10 @@ fn mode_windows(
                 have_prev = false;
                 continue;
             }
-            for j in 0..n {
-                let g = slope(probe.x[j], probe.dx[j]);
+            for j in masses.clone() {
+                let (x, dx) = (probe.x[j], probe.dx[j]);
+                // Only the sign of g̃ matters, and it needs no g'.
+                let (g, _) = weight.slopes(w, x.norm_sqr(), slope(x, dx), 0.0);
                 if have_prev && prev[j].1 > 0.0 && g <= 0.0 {
                     brackets[j].push((prev[j].0, w));
                 }
@@ -376,42 +461,57 @@ fn distinct(found: &mut [(f64, f64)]) -> usize {
     count
 }
 
-fn damped(chain: &Chain, modes: &Modes, ws: &mut ChainWorkspace, out: &mut [Peak; MAX_DOFS]) {
-    let n = chain.n;
+fn damped(
+    chain: &Chain,
+    modes: &Modes,
+    ws: &mut ChainWorkspace,
+    weight: Weight,
+    masses: std::ops::Range<usize>,
+    out: &mut [Peak; MAX_DOFS],
+) {
     let mut seeds = [List::<f64, SEEDS>::new(0.0); MAX_DOFS];
     ws.poly.build(chain, true);
-    for (j, seed) in seeds[..n].iter_mut().enumerate() {
-        ws.poly.peak_polynomial(chain, j);
+    for j in masses.clone() {
+        ws.poly.peak_polynomial(chain, j, weight.0);
         // A failed eigensolver only costs these seeds.
+        let seed = &mut seeds[j];
         let _ = positive_roots(ws, |s| seed.push(s));
     }
     let mut probe = Probe::new(chain);
     let mut brackets = [List::<(f64, f64), BRACKETS>::new((0.0, 0.0)); MAX_DOFS];
-    mode_windows(chain, modes, &mut probe, &mut brackets);
+    mode_windows(
+        chain,
+        modes,
+        &mut probe,
+        weight,
+        masses.clone(),
+        &mut brackets,
+    );
     ws.poly.build(chain, false);
     let x0 = static_response(chain);
-    for j in 0..n {
+    for j in masses {
         let mut found = List::<(f64, f64), MAX_FOUND>::new((0.0, 0.0));
         let mut start = |s: f64| {
-            if let Some((w, value, true)) = newton(chain, &mut probe, j, s)
+            if let Some((w, value, true)) = newton(chain, &mut probe, weight, j, s)
                 && value.is_finite()
             {
                 found.push((w, value));
             }
         };
-        ws.poly.peak_polynomial(chain, j);
+        ws.poly.peak_polynomial(chain, j, weight.0);
         if positive_roots(ws, &mut start).is_none() {
             continue; // NaN: no eigensolver converged
         }
         seeds[j].as_slice().iter().for_each(|&s| start(s));
         for &(lo, hi) in brackets[j].as_slice() {
-            if let Some(max) = bracketed(chain, &mut probe, j, lo, hi) {
+            if let Some(max) = bracketed(chain, &mut probe, weight, j, lo, hi) {
                 found.push(max);
             }
         }
         let count = distinct(&mut found.items[..found.len]);
+        // The weighted amplitude is 0 at w = 0.
         let mut peak = Peak {
-            amplitude: x0[j],
+            amplitude: weight.apply(0.0, x0[j]),
             frequency: None,
             count: count as u32,
         };
@@ -421,11 +521,60 @@ fn damped(chain: &Chain, modes: &Modes, ws: &mut ChainWorkspace, out: &mut [Peak
                 peak.frequency = Some(w);
             }
         }
+        if weight != Weight::NONE {
+            let limit = high_frequency_limit(chain, j, weight.0);
+            if limit > peak.amplitude {
+                peak.amplitude = limit;
+                peak.frequency = Some(f64::INFINITY);
+            }
+        }
         out[j] = peak;
     }
 }
 
-fn undamped(chain: &Chain, ws: &mut ChainWorkspace, out: &mut [Peak; MAX_DOFS]) {
+/// lim w^q |X̂_j(w)| as w → ∞ (+inf when it grows without bound). Between
+/// the driven point and mass j every link i transmits k_i + i w c_i, which
+/// grows like w c_i (or stays k_i without a damper), and every mass from
+/// there to j resists with w² m_i, so X̂_j ~ Π_links (w c_i or k_i) /
+/// Π_masses (w² m_i): the exponent of w decides, and its coefficient is the
+/// limit when the exponent is 0.
+fn high_frequency_limit(chain: &Chain, j: usize, q: u32) -> f64 {
+    let (first_link, lo, hi) = match chain.excitation {
+        // The ground's link 0 carries the drive to mass 0.
+        Excitation::Base => (0, 0, j),
+        Excitation::Force { mass } => {
+            let (a, b) = (j.min(mass - 1), j.max(mass - 1));
+            (a + 1, a, b)
+        }
+    };
+    let mut exponent = q as i64;
+    let mut coefficient = 1.0;
+    for i in first_link..=hi {
+        if chain.c[i] > 0.0 {
+            exponent += 1;
+            coefficient *= chain.c[i];
+        } else {
+            coefficient *= chain.k[i];
+        }
+    }
+    for i in lo..=hi {
+        exponent -= 2;
+        coefficient /= chain.m[i];
+    }
+    match exponent {
+        e if e > 0 => f64::INFINITY,
+        0 => coefficient,
+        _ => 0.0,
+    }
+}
+
+fn undamped(
+    chain: &Chain,
+    ws: &mut ChainWorkspace,
+    weight: Weight,
+    masses: std::ops::Range<usize>,
+    out: &mut [Peak; MAX_DOFS],
+) {
     let n = chain.n;
     let mut wn = [0.0; MAX_DOFS];
     if !natural_frequencies(chain, ws, true, &mut wn) {
@@ -444,14 +593,14 @@ fn undamped(chain: &Chain, ws: &mut ChainWorkspace, out: &mut [Peak; MAX_DOFS]) 
     ws.poly.build(chain, false);
     let mut probe = Probe::new(chain);
     let near_pole = |w: f64| wn[..n].iter().any(|&p| (w - p).abs() <= 1e-9 * p);
-    for j in 0..n {
+    for j in masses {
         let poles = (0..n)
             .filter(|&r| r == 0 || !(node[r][j] || node[r][f]))
             .count();
         let mut found = List::<(f64, f64), MAX_FOUND>::new((0.0, 0.0));
-        ws.poly.peak_polynomial(chain, j);
+        ws.poly.peak_polynomial(chain, j, weight.0);
         let roots = positive_roots(ws, |s| {
-            if let Some((w, value, true)) = newton(chain, &mut probe, j, s)
+            if let Some((w, value, true)) = newton(chain, &mut probe, weight, j, s)
                 && !near_pole(w)
                 && value.is_finite()
             {

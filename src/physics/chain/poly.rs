@@ -215,8 +215,11 @@ impl Scratch {
     }
 
     /// The peak polynomial of mass `j` (0-based) into `p`: P_j (damped) or Q_j
-    /// (undamped), with exact zero leading coefficients dropped.
-    pub(crate) fn peak_polynomial(&mut self, chain: &Chain, j: usize) {
+    /// (undamped), with exact zero leading coefficients dropped; for the
+    /// weighted amplitude w^q |X_j| (q even, see [`super::weighted_peak`]) the
+    /// stationary points of t^q A_j/B, the roots of q A_j B + t P_j (damped),
+    /// or of t^{q/2} N_j/D, the roots of (q/2) N_j D + t Q_j (undamped).
+    pub(crate) fn peak_polynomial(&mut self, chain: &Chain, j: usize, q: u32) {
         let n = chain.n;
         let w2 = self.w2;
         let w = w2.sqrt();
@@ -281,6 +284,20 @@ impl Scratch {
             }
         }
         let mut deg = deg;
+        if q > 0 {
+            // p ← t p + weight · A B (one degree more).
+            let weight = if self.undamped { q / 2 } else { q } as f64;
+            for k in (0..=deg).rev() {
+                p[k + 1] = p[k];
+            }
+            p[0] = 0.0;
+            deg += 1;
+            for i in 0..alen {
+                for k in 0..blen {
+                    p[i + k] += weight * self.a[i] * self.b[k];
+                }
+            }
+        }
         while deg > 0 && p[deg] == 0.0 {
             deg -= 1;
         }

@@ -325,6 +325,57 @@ struct Steps {
 }
 
 impl Chain {
+    /// Calls `f(row, X̂)` for each forcing frequency `wf[row]`, with X̂ the
+    /// steady state of every mass for the unit drive (f0 = 1 or u0 = 1), or
+    /// `None` where Z(w) is singular (an undamped resonance). One scalar
+    /// factorisation per row, reused storage, no allocation: for the columns
+    /// of the named views that need the complex amplitudes ([`Chain::link`]).
+    pub fn unit_rows(&self, wf: &[f64], mut f: impl FnMut(usize, Option<&[c64]>)) {
+        let n = self.n;
+        let mut lu = Lu::new(self, 0.0);
+        let mut x = [c(0.0, 0.0); MAX_DOFS];
+        for (row, &w) in wf.iter().enumerate() {
+            lu.factor(self, w);
+            if lu.singular {
+                f(row, None);
+                continue;
+            }
+            unit_rhs(self, w, &mut x);
+            lu.solve(&mut x[..n]);
+            f(row, Some(&x[..n]));
+        }
+    }
+
+    /// The relative displacement across link `link` (0-based: link i ties
+    /// mass i to mass i − 1, link 0 mass 0 to the ground) and the force it
+    /// carries, (k_i + i w c_i)(X̂_i − X̂_{i−1}), for the unit-drive solution
+    /// `x` at w (the ground's X̂_{−1} is 1 for the ground motion, 0 for a
+    /// force).
+    ///
+    /// Summing the equations of the masses beyond the link, the link's force
+    /// balances their inertia and the force applied to them:
+    /// (k_i + i w c_i)(X̂_i − X̂_{i−1}) = Σ_{j ≥ i} F̂_j + w² Σ_{j ≥ i} m_j X̂_j.
+    /// That is how both are computed: no difference of two nearly equal
+    /// amplitudes is taken (an absorber locked to its primary, a wheel that
+    /// follows the road at low frequency), so the travel is as accurate as
+    /// the amplitudes.
+    pub fn link(&self, w: f64, x: &[c64], link: usize) -> (c64, c64) {
+        let n = self.n;
+        assert!(link < n, "no link {link} in a chain of {n}");
+        let w2 = w * w;
+        let mut force = c(0.0, 0.0);
+        for j in link..n {
+            force += c(w2 * self.m[j] * x[j].re, w2 * self.m[j] * x[j].im);
+        }
+        if let Excitation::Force { mass } = self.excitation
+            && mass > link
+        {
+            force += c(1.0, 0.0);
+        }
+        let s = c(self.k[link], w * self.c[link]);
+        (mul(force, recip(s)), force)
+    }
+
     /// The steady state of mass j = 0..n at forcing frequency `w`:
     /// `amplitude[j]` (m) and `phase[j]` (rad, the lag in (−π, π]), and, for a
     /// ground motion, `transmissibility[j]` when given (see the module doc).

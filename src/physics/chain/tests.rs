@@ -1096,7 +1096,7 @@ fn companion_roots_of_peak_polynomials_are_backward_stable() {
             for without_dampers in [false, true] {
                 ws.poly.build(&chain, without_dampers);
                 for j in 0..n {
-                    ws.poly.peak_polynomial(&chain, j);
+                    ws.poly.peak_polynomial(&chain, j, 0);
                     let d = ws.poly.p_deg;
                     let p = ws.poly.p[..=d].to_vec();
                     for by_faer in [false, true] {

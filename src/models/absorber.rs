@@ -1,0 +1,283 @@
+//! The tuned mass damper (dynamic vibration absorber): a primary mass `m` on
+//! a spring `k` and a damper `c`, driven by `f0 sin(wf t)`, with an absorber
+//! on it given the way absorber designers give it: the mass ratio `mu` =
+//! ma/m, the tuning ωa/ωn (ωa = sqrt(ka/ma), ωn = sqrt(k/m)) and the
+//! absorber's damping ratio ζa = ca/(2·ma·ωa).
+//!
+//! A named view of the 2-mass force chain: the primary is mass 1 and the
+//! absorber mass 2, so m1 = m, k1 = k, c1 = c, m2 = mu·m,
+//! k2 = m2·(tuning·ωn)², c2 = 2·ζa·m2·tuning·ωn, and the force acts on mass 1.
+//! The chain's kernel computes every column; this module names them in the
+//! absorber's terms and adds Den Hartog's amplification and the stroke.
+
+use crate::columns::{AxesProblem, Metric, MetricView, ModelDef, ParameterSpec, Rule, View};
+
+/// The parameters in row order, slowest to fastest axis.
+pub const PARAMETERS: &[ParameterSpec] = &[
+    ParameterSpec::new("m", "kg", None, Rule::Positive, "primary mass"),
+    ParameterSpec::new("k", "N/m", None, Rule::Positive, "primary spring stiffness"),
+    ParameterSpec::new(
+        "c",
+        "N·s/m",
+        Some(0.0),
+        Rule::NonNegative,
+        "primary viscous damping",
+    ),
+    ParameterSpec::new(
+        "mu",
+        "",
+        None,
+        Rule::Positive,
+        "mass ratio ma/m of the absorber to the primary",
+    ),
+    ParameterSpec::new(
+        "tuning",
+        "",
+        None,
+        Rule::Positive,
+        "frequency ratio ωa/ωn, ωa = sqrt(ka/ma), ωn = sqrt(k/m)",
+    ),
+    ParameterSpec::new(
+        "zeta_a",
+        "",
+        Some(0.0),
+        Rule::NonNegative,
+        "absorber damping ratio ca/(2·ma·ωa)",
+    ),
+    ParameterSpec::new(
+        "f0",
+        "N",
+        Some(1.0),
+        Rule::Finite,
+        "forcing amplitude on the primary",
+    ),
+    ParameterSpec::new(
+        "wf",
+        "rad/s",
+        Some(0.0),
+        Rule::NonNegative,
+        "forcing circular frequency",
+    )
+    .with_alias(super::mechanical::F_HZ),
+];
+
+/// A column of mode or mass `index` (0-based) in buffer `slot`.
+const fn at(
+    metric: Metric,
+    slot: usize,
+    index: usize,
+    name: &'static str,
+    unit: &'static str,
+    doc: &'static str,
+) -> MetricView {
+    MetricView {
+        metric,
+        slot,
+        index,
+        view: View { name, unit, doc },
+    }
+}
+
+/// The columns, in registry order; buffers numbered in that order.
+pub const METRICS: &[MetricView] = &[
+    at(
+        Metric::ModeWn,
+        0,
+        0,
+        "wn_1",
+        "rad/s",
+        "lower undamped natural frequency of the primary with its absorber",
+    ),
+    at(
+        Metric::ModeWn,
+        1,
+        1,
+        "wn_2",
+        "rad/s",
+        "upper undamped natural frequency of the primary with its absorber",
+    ),
+    at(
+        Metric::ModeZeta,
+        2,
+        0,
+        "zeta_1",
+        "",
+        "damping ratio −Re λ/|λ| of damped mode 1 (modes by |λ|)",
+    ),
+    at(
+        Metric::ModeZeta,
+        3,
+        1,
+        "zeta_2",
+        "",
+        "damping ratio −Re λ/|λ| of damped mode 2",
+    ),
+    at(
+        Metric::ModeWd,
+        4,
+        0,
+        "wd_1",
+        "rad/s",
+        "damped frequency |Im λ| of mode 1; null when its poles are real",
+    ),
+    at(
+        Metric::ModeWd,
+        5,
+        1,
+        "wd_2",
+        "rad/s",
+        "damped frequency |Im λ| of mode 2; null when its poles are real",
+    ),
+    at(
+        Metric::ModeClass,
+        6,
+        0,
+        "damping_class_1",
+        "",
+        "mode 1: undamped, underdamped, critically_damped or overdamped",
+    ),
+    at(
+        Metric::ModeClass,
+        7,
+        1,
+        "damping_class_2",
+        "",
+        "mode 2: undamped, underdamped, critically_damped or overdamped",
+    ),
+    at(
+        Metric::MassPeakAmplitude,
+        8,
+        0,
+        "peak_primary_amplitude",
+        "m",
+        "maximum over wf ≥ 0 of the primary's amplitude (exact); +inf when an undamped mode is excited",
+    ),
+    at(
+        Metric::MassPeakAmplitude,
+        9,
+        1,
+        "peak_absorber_amplitude",
+        "m",
+        "maximum over wf ≥ 0 of the absorber's amplitude (exact)",
+    ),
+    at(
+        Metric::MassResonanceFrequency,
+        10,
+        0,
+        "primary_resonance_frequency",
+        "rad/s",
+        "where peak_primary_amplitude (and peak_primary_amplification) is; null when at wf = 0",
+    ),
+    at(
+        Metric::MassResonanceFrequency,
+        11,
+        1,
+        "absorber_resonance_frequency",
+        "rad/s",
+        "where peak_absorber_amplitude is; null when at wf = 0",
+    ),
+    at(
+        Metric::MassResonanceCount,
+        12,
+        0,
+        "primary_resonance_count",
+        "",
+        "number of local maxima of the primary's amplitude over wf > 0",
+    ),
+    at(
+        Metric::PeakAmplification,
+        13,
+        0,
+        "peak_primary_amplification",
+        "",
+        "maximum over wf ≥ 0 of primary_amplification (exact): Den Hartog's peak k·max|X1|/|f0|",
+    ),
+    at(
+        Metric::Amplification,
+        14,
+        0,
+        "primary_amplification",
+        "",
+        "Den Hartog's amplification |X1|·k/|f0|: the primary's amplitude over its static deflection",
+    ),
+    at(
+        Metric::MassAmplitude,
+        15,
+        0,
+        "primary_amplitude",
+        "m",
+        "steady-state amplitude |X1| of the primary at wf",
+    ),
+    at(
+        Metric::MassAmplitude,
+        16,
+        1,
+        "absorber_amplitude",
+        "m",
+        "steady-state amplitude |X2| of the absorber at wf",
+    ),
+    at(
+        Metric::MassPhase,
+        17,
+        0,
+        "primary_phase",
+        "rad",
+        "lag of the primary behind the force, in (−π, π]",
+    ),
+    at(
+        Metric::MassPhase,
+        18,
+        1,
+        "absorber_phase",
+        "rad",
+        "lag of the absorber behind the force, in (−π, π]",
+    ),
+    at(
+        Metric::RelativeTravel,
+        19,
+        1,
+        "absorber_stroke",
+        "m",
+        "amplitude |X2 − X1| of the absorber's travel relative to the primary",
+    ),
+];
+
+/// The definition of the absorber view.
+pub const MODEL: ModelDef = ModelDef {
+    name: "absorber",
+    summary: "a primary mass with a tuned mass damper (2-mass chain)",
+    parameters: PARAMETERS,
+    metrics: METRICS,
+    trajectory: &[],
+    twin: None,
+    to_chain: Some(to_chain),
+    slots: METRICS.len(),
+    time_domain: false,
+    check_axes,
+};
+
+/// (m, k, c, mu, tuning, zeta_a, f0) → (m1, m2, k1, k2, c1, c2, f0).
+fn to_chain(slow: &[f64], chain: &mut [f64]) {
+    let [m, k, c, mu, tuning, zeta_a, f0] = slow.try_into().expect("seven slow parameters");
+    chain.copy_from_slice(&chain_parameters(m, k, c, mu, tuning, zeta_a, f0));
+}
+
+/// The 2-mass chain of an absorber: [m1, m2, k1, k2, c1, c2, f0] (see the
+/// module doc).
+pub fn chain_parameters(
+    m: f64,
+    k: f64,
+    c: f64,
+    mu: f64,
+    tuning: f64,
+    zeta_a: f64,
+    f0: f64,
+) -> [f64; 7] {
+    let wa = tuning * (k / m).sqrt();
+    let ma = mu * m;
+    [m, ma, k, ma * wa * wa, c, 2.0 * zeta_a * ma * wa, f0]
+}
+
+fn check_axes(axes: &[Vec<f64>]) -> Result<(), AxesProblem> {
+    super::check_mass_stiffness(&axes[0], super::bounds(&axes[1]), "m and k", 1)
+}

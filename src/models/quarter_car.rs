@@ -1,0 +1,301 @@
+//! The quarter-car suspension with road input: the sprung mass `ms` (a
+//! quarter of the body) on the suspension `ks`, `cs`, over the unsprung mass
+//! `mu_s` (wheel, tyre, brake, axle) on the tyre `kt`, `ct`, which follows the
+//! road displacement `z0 sin(wf t)`.
+//!
+//! A named view of the 2-mass base-excited chain: the wheel is mass 1 on the
+//! tyre (m1 = mu_s, k1 = kt, c1 = ct), the body mass 2 on the suspension
+//! (m2 = ms, k2 = ks, c2 = cs), and the road is the moving ground (u0 = z0).
+//! The chain's kernel computes every column; this module names them in the
+//! terms of ride and handling studies and adds the body's acceleration, the
+//! suspension travel, the tyre deflection and the dynamic tyre load.
+
+use crate::columns::{AxesProblem, Metric, MetricView, ModelDef, ParameterSpec, Rule, View};
+
+/// The parameters in row order, slowest to fastest axis.
+pub const PARAMETERS: &[ParameterSpec] = &[
+    ParameterSpec::new(
+        "ms",
+        "kg",
+        None,
+        Rule::Positive,
+        "sprung mass (the body's share)",
+    ),
+    ParameterSpec::new(
+        "mu_s",
+        "kg",
+        None,
+        Rule::Positive,
+        "unsprung mass (wheel, tyre, brake, axle)",
+    ),
+    ParameterSpec::new(
+        "ks",
+        "N/m",
+        None,
+        Rule::Positive,
+        "suspension spring stiffness",
+    ),
+    ParameterSpec::new("cs", "N·s/m", None, Rule::NonNegative, "suspension damping"),
+    ParameterSpec::new("kt", "N/m", None, Rule::Positive, "tyre vertical stiffness"),
+    ParameterSpec::new("ct", "N·s/m", Some(0.0), Rule::NonNegative, "tyre damping"),
+    ParameterSpec::new(
+        "z0",
+        "m",
+        Some(1.0),
+        Rule::Finite,
+        "road displacement amplitude",
+    ),
+    ParameterSpec::new(
+        "wf",
+        "rad/s",
+        Some(0.0),
+        Rule::NonNegative,
+        "road input circular frequency (speed / wavelength · 2π)",
+    )
+    .with_alias(super::mechanical::F_HZ),
+];
+
+/// A column of mode or mass `index` (0-based: the wheel is mass 0, the body
+/// mass 1) in buffer `slot`.
+const fn at(
+    metric: Metric,
+    slot: usize,
+    index: usize,
+    name: &'static str,
+    unit: &'static str,
+    doc: &'static str,
+) -> MetricView {
+    MetricView {
+        metric,
+        slot,
+        index,
+        view: View { name, unit, doc },
+    }
+}
+
+/// The columns, in registry order; buffers numbered in that order.
+pub const METRICS: &[MetricView] = &[
+    at(
+        Metric::ModeWn,
+        0,
+        0,
+        "body_bounce_frequency",
+        "rad/s",
+        "lower undamped natural frequency (the body bouncing on the suspension and tyre in series)",
+    ),
+    at(
+        Metric::ModeWn,
+        1,
+        1,
+        "wheel_hop_frequency",
+        "rad/s",
+        "upper undamped natural frequency (the wheel hopping between the tyre and the suspension)",
+    ),
+    at(
+        Metric::ModeFnHz,
+        2,
+        0,
+        "body_bounce_hz",
+        "Hz",
+        "body_bounce_frequency/(2π)",
+    ),
+    at(
+        Metric::ModeFnHz,
+        3,
+        1,
+        "wheel_hop_hz",
+        "Hz",
+        "wheel_hop_frequency/(2π)",
+    ),
+    at(
+        Metric::ModeZeta,
+        4,
+        0,
+        "zeta_1",
+        "",
+        "damping ratio −Re λ/|λ| of damped mode 1 (modes by |λ|)",
+    ),
+    at(
+        Metric::ModeZeta,
+        5,
+        1,
+        "zeta_2",
+        "",
+        "damping ratio −Re λ/|λ| of damped mode 2",
+    ),
+    at(
+        Metric::ModeWd,
+        6,
+        0,
+        "wd_1",
+        "rad/s",
+        "damped frequency |Im λ| of mode 1; null when its poles are real",
+    ),
+    at(
+        Metric::ModeWd,
+        7,
+        1,
+        "wd_2",
+        "rad/s",
+        "damped frequency |Im λ| of mode 2; null when its poles are real",
+    ),
+    at(
+        Metric::ModeClass,
+        8,
+        0,
+        "damping_class_1",
+        "",
+        "mode 1: undamped, underdamped, critically_damped or overdamped",
+    ),
+    at(
+        Metric::ModeClass,
+        9,
+        1,
+        "damping_class_2",
+        "",
+        "mode 2: undamped, underdamped, critically_damped or overdamped",
+    ),
+    at(
+        Metric::MassPeakAmplitude,
+        10,
+        1,
+        "peak_body_amplitude",
+        "m",
+        "maximum over wf ≥ 0 of the body's amplitude (exact); +inf when an undamped mode is excited",
+    ),
+    at(
+        Metric::MassResonanceFrequency,
+        11,
+        1,
+        "body_resonance_frequency",
+        "rad/s",
+        "where peak_body_amplitude (and peak_body_transmissibility) is; null when at wf = 0",
+    ),
+    at(
+        Metric::PeakAmplification,
+        12,
+        1,
+        "peak_body_transmissibility",
+        "",
+        "maximum over wf ≥ 0 of body_transmissibility (exact)",
+    ),
+    at(
+        Metric::PeakAcceleration,
+        13,
+        1,
+        "peak_body_acceleration",
+        "m/s²",
+        "maximum over wf ≥ 0 of body_acceleration (exact); its supremum as wf → ∞ when ct·cs > 0 makes that larger",
+    ),
+    at(
+        Metric::PeakAccelerationFrequency,
+        14,
+        1,
+        "peak_body_acceleration_frequency",
+        "rad/s",
+        "where peak_body_acceleration is; +inf when it is the limit as wf → ∞",
+    ),
+    at(
+        Metric::AccelerationAmplitude,
+        15,
+        1,
+        "body_acceleration",
+        "m/s²",
+        "steady-state acceleration amplitude of the body, wf²·|Xs|",
+    ),
+    at(
+        Metric::MassAmplitude,
+        16,
+        0,
+        "wheel_amplitude",
+        "m",
+        "steady-state amplitude |Xu| of the wheel at wf",
+    ),
+    at(
+        Metric::MassAmplitude,
+        17,
+        1,
+        "body_amplitude",
+        "m",
+        "steady-state amplitude |Xs| of the body at wf",
+    ),
+    at(
+        Metric::MassPhase,
+        18,
+        1,
+        "body_phase",
+        "rad",
+        "lag of the body behind the road, in (−π, π]",
+    ),
+    at(
+        Metric::MassTransmissibility,
+        19,
+        1,
+        "body_transmissibility",
+        "",
+        "|Xs|/|z0|: the body's amplitude over the road's",
+    ),
+    at(
+        Metric::RelativeTravel,
+        20,
+        1,
+        "suspension_travel",
+        "m",
+        "amplitude |Xs − Xu| of the suspension's travel",
+    ),
+    at(
+        Metric::GroundDeflection,
+        21,
+        0,
+        "tyre_deflection",
+        "m",
+        "amplitude |Xu − Z| of the tyre's deflection (Z the road)",
+    ),
+    at(
+        Metric::GroundLoad,
+        22,
+        0,
+        "dynamic_tyre_load",
+        "N",
+        "amplitude |(kt + i·wf·ct)(Xu − Z)| of the tyre's dynamic load",
+    ),
+];
+
+/// The definition of the quarter-car view.
+pub const MODEL: ModelDef = ModelDef {
+    name: "quarter_car",
+    summary: "the quarter-car suspension with road input (2-mass base-excited chain)",
+    parameters: PARAMETERS,
+    metrics: METRICS,
+    trajectory: &[],
+    twin: None,
+    to_chain: Some(to_chain),
+    slots: METRICS.len(),
+    time_domain: false,
+    check_axes,
+};
+
+/// (ms, mu_s, ks, cs, kt, ct, z0) → (m1, m2, k1, k2, c1, c2, u0).
+fn to_chain(slow: &[f64], chain: &mut [f64]) {
+    let [ms, mu_s, ks, cs, kt, ct, z0] = slow.try_into().expect("seven slow parameters");
+    chain.copy_from_slice(&chain_parameters(ms, mu_s, ks, cs, kt, ct, z0));
+}
+
+/// The 2-mass chain of a quarter car: [m1, m2, k1, k2, c1, c2, u0] (see the
+/// module doc).
+pub fn chain_parameters(
+    ms: f64,
+    mu_s: f64,
+    ks: f64,
+    cs: f64,
+    kt: f64,
+    ct: f64,
+    z0: f64,
+) -> [f64; 7] {
+    [mu_s, ms, kt, ks, ct, cs, z0]
+}
+
+fn check_axes(axes: &[Vec<f64>]) -> Result<(), AxesProblem> {
+    super::check_mass_stiffness(&axes[0], super::bounds(&axes[2]), "ms and ks", 2)?;
+    super::check_mass_stiffness(&axes[1], super::bounds(&axes[4]), "mu_s and kt", 4)
+}
