@@ -352,28 +352,44 @@ impl Chain {
     /// `x` at w (the ground's X̂_{−1} is 1 for the ground motion, 0 for a
     /// force).
     ///
-    /// Summing the equations of the masses beyond the link, the link's force
-    /// balances their inertia and the force applied to them:
-    /// (k_i + i w c_i)(X̂_i − X̂_{i−1}) = Σ_{j ≥ i} F̂_j + w² Σ_{j ≥ i} m_j X̂_j.
-    /// That is how both are computed: no difference of two nearly equal
-    /// amplitudes is taken (an absorber locked to its primary, a wheel that
-    /// follows the road at low frequency), so the travel is as accurate as
-    /// the amplitudes.
+    /// Two formulas, and the one with the smaller rounding bound is used:
+    /// the plain difference, whose error is ~ε max(|X̂_i|, |X̂_{i−1}|) (large
+    /// against a small travel: an absorber locked to its primary, a wheel
+    /// that follows the road at low frequency), and the momentum balance of
+    /// the masses beyond the link, whose force balances their inertia and
+    /// the force applied to them,
+    /// (k_i + i w c_i)(X̂_i − X̂_{i−1}) = Σ_{j ≥ i} F̂_j + w² Σ_{j ≥ i} m_j X̂_j,
+    /// with error ~ε (Σ |F̂_j| + w² Σ m_j |X̂_j|) / |k_i + i w c_i| (large
+    /// where the inertia nearly cancels the applied force).
     pub fn link(&self, w: f64, x: &[c64], link: usize) -> (c64, c64) {
         let n = self.n;
         assert!(link < n, "no link {link} in a chain of {n}");
         let w2 = w * w;
-        let mut force = c(0.0, 0.0);
+        let (mut force, mut bound) = (c(0.0, 0.0), 0.0);
         for j in link..n {
-            force += c(w2 * self.m[j] * x[j].re, w2 * self.m[j] * x[j].im);
+            let inertia = c(w2 * self.m[j] * x[j].re, w2 * self.m[j] * x[j].im);
+            bound += cabs1(inertia.re, inertia.im);
+            force += inertia;
         }
         if let Excitation::Force { mass } = self.excitation
             && mass > link
         {
             force += c(1.0, 0.0);
+            bound += 1.0;
         }
         let s = c(self.k[link], w * self.c[link]);
-        (mul(force, recip(s)), force)
+        let below = match (link, self.excitation) {
+            (0, Excitation::Base) => c(1.0, 0.0),
+            (0, Excitation::Force { .. }) => c(0.0, 0.0),
+            _ => x[link - 1],
+        };
+        let direct = cabs1(x[link].re, x[link].im).max(cabs1(below.re, below.im));
+        if direct * cabs1(s.re, s.im) <= bound {
+            let travel = sub(x[link], below);
+            (travel, mul(s, travel))
+        } else {
+            (mul(force, recip(s)), force)
+        }
     }
 
     /// The steady state of mass j = 0..n at forcing frequency `w`:
