@@ -33,10 +33,12 @@ pub mod physics;
 
 use std::path::{Path, PathBuf};
 
+pub use engine::cube::{Axis, Cube, CubeError, evaluate, evaluate_with_limit};
 pub use engine::estimate::SizeEstimate;
 pub use error::{Error, GridError, GridErrors};
 pub use grid::Grid;
 pub use output::commit::remove_temp_files_on_signals;
+pub use physics::sdof::DampingClass;
 
 /// How to run a sweep, beyond what the grid file says.
 #[derive(Clone, Debug, Default)]

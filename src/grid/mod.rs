@@ -79,6 +79,12 @@ pub const DEFAULT_SETTLING_THRESHOLD: f64 = 0.02;
 pub const DEFAULT_RISE_LIMITS: (f64, f64) = (0.1, 0.9);
 
 impl Grid {
+    /// Parses and validates grid-file text with the default limits (see
+    /// [`parse`]); the default output is `grid.parquet`.
+    pub fn from_toml_str(text: &str) -> Result<Grid, GridErrors> {
+        parse(text, "grid", Limits::default())
+    }
+
     /// The model's definition: parameters, columns, mapping.
     pub fn def(&self) -> &'static ModelDef {
         self.model.def()

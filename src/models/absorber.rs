@@ -281,3 +281,20 @@ pub fn chain_parameters(
 fn check_axes(axes: &[Vec<f64>]) -> Result<(), AxesProblem> {
     super::check_mass_stiffness(&axes[0], super::bounds(&axes[1]), "m and k", 1)
 }
+
+/// M, C and K of the chain a row's parameters in row order
+/// (m, k, c, mu, tuning, zeta_a (and f0)) map onto ([`super::chain::matrices`]).
+///
+/// ```
+/// let mats = msd_sweep::models::absorber::matrices(&[1.0, 4.0, 0.0, 0.05, 1.0, 0.1]);
+/// assert_eq!(mats.m.dim(), (2, 2));
+/// ```
+pub fn matrices(params: &[f64]) -> super::chain::Matrices {
+    let mut p = [0.0; 7];
+    let given = params.len().min(7);
+    p[..given].copy_from_slice(&params[..given]);
+    assert!(given >= 6, "six parameters (and optionally the drive)");
+    let mut chain = [0.0; 7];
+    to_chain(&p, &mut chain);
+    super::chain::matrices(&chain[..6])
+}

@@ -297,6 +297,54 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
     }
 }
 
+/// The mass, damping and stiffness matrices of a chain, as ndarray arrays.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Matrices {
+    /// M = diag(m_1..m_n), kg.
+    pub m: ndarray::Array2<f64>,
+    /// C: c_i + c_{i+1} on the diagonal, −c_{i+1} beside it, N·s/m.
+    pub c: ndarray::Array2<f64>,
+    /// K: k_i + k_{i+1} on the diagonal, −k_{i+1} beside it, N/m.
+    pub k: ndarray::Array2<f64>,
+}
+
+/// M, C and K of a chain from a row's parameters in row order
+/// (m_1..m_n, k_1..k_n, c_1..c_n, and optionally the drive, which they do
+/// not involve): the equations of motion M x'' + C x' + K x = F.
+///
+/// ```
+/// let mats = msd_sweep::models::chain::matrices(&[1.0, 2.0, 10.0, 20.0, 0.1, 0.2]);
+/// assert_eq!(mats.k, ndarray::array![[30.0, -20.0], [-20.0, 20.0]]);
+/// assert_eq!(mats.m, ndarray::array![[1.0, 0.0], [0.0, 2.0]]);
+/// ```
+///
+/// # Panics
+/// When the length is not 3n or 3n + 1 for some n in 1..=[`MAX_DOFS`].
+pub fn matrices(params: &[f64]) -> Matrices {
+    let n = params.len() / 3;
+    assert!(
+        (1..=MAX_DOFS).contains(&n) && params.len() - 3 * n <= 1,
+        "a chain's parameters are m_1..m_n, k_1..k_n, c_1..c_n (and the drive)"
+    );
+    let (m, k, c) = (&params[..n], &params[n..2 * n], &params[2 * n..3 * n]);
+    let tridiagonal = |v: &[f64]| {
+        ndarray::Array2::from_shape_fn((n, n), |(i, j)| {
+            let beyond = |i: usize| if i + 1 < n { v[i + 1] } else { 0.0 };
+            match (i, j) {
+                _ if i == j => v[i] + beyond(i),
+                _ if j == i + 1 => -v[j],
+                _ if i == j + 1 => -v[i],
+                _ => 0.0,
+            }
+        })
+    };
+    Matrices {
+        m: ndarray::Array2::from_diag(&ndarray::ArrayView1::from(m)),
+        c: tridiagonal(c),
+        k: tridiagonal(k),
+    }
+}
+
 /// The forcing frequency in Hz, accepted instead of `wf` (rad/s).
 pub const F_HZ: Alias = super::mechanical::F_HZ;
 

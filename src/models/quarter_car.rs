@@ -299,3 +299,20 @@ fn check_axes(axes: &[Vec<f64>]) -> Result<(), AxesProblem> {
     super::check_mass_stiffness(&axes[0], super::bounds(&axes[2]), "ms and ks", 2)?;
     super::check_mass_stiffness(&axes[1], super::bounds(&axes[4]), "mu_s and kt", 4)
 }
+
+/// M, C and K of the chain a row's parameters in row order
+/// (ms, mu_s, ks, cs, kt, ct (and z0)) map onto ([`super::chain::matrices`]).
+///
+/// ```
+/// let mats = msd_sweep::models::quarter_car::matrices(&[300.0, 40.0, 2e4, 1500.0, 2e5, 0.0]);
+/// assert_eq!(mats.m.dim(), (2, 2));
+/// ```
+pub fn matrices(params: &[f64]) -> super::chain::Matrices {
+    let mut p = [0.0; 7];
+    let given = params.len().min(7);
+    p[..given].copy_from_slice(&params[..given]);
+    assert!(given >= 6, "six parameters (and optionally the drive)");
+    let mut chain = [0.0; 7];
+    to_chain(&p, &mut chain);
+    super::chain::matrices(&chain[..6])
+}
