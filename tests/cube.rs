@@ -202,9 +202,9 @@ fn the_matrices_are_those_the_solve_inverts() {
         let w = wf[row];
         for i in 0..3 {
             let mut r = c64::new(if i == 1 { -1.0 } else { 0.0 }, 0.0);
-            for j in 0..3 {
+            for (j, &xj) in x.iter().enumerate() {
                 let z = c64::new(mats.k[[i, j]] - w * w * mats.m[[i, j]], w * mats.c[[i, j]]);
-                r += z * x[j];
+                r += z * xj;
             }
             assert!(r.norm() <= 1e-13, "row {row} equation {i}: {r}");
         }
