@@ -17,6 +17,8 @@ fn readme_column_tables_match_the_registry() {
             }),
             "chain",
         ),
+        (Model::Absorber, "absorber"),
+        (Model::QuarterCar, "quarter_car"),
     ] {
         assert!(
             readme.contains(&model.def().markdown_table()),
