@@ -6,6 +6,8 @@
 //! - `smoke`: kernel and end-to-end on a small grid, sized for CI (`cargo bench --bench sweep -- smoke`).
 //! - `chain`: the n-mass chain's physics on one core: modes + exact peaks
 //!   (systems/s) and the response rows (rows/s), for n = 2 and n = 8.
+//! - `evaluate`: `msd_sweep::evaluate` (every column into ndarray arrays, all
+//!   cores) against the kernel alone on the same grid, in rows/s.
 //!
 //! Compare against a saved baseline:
 //! `cargo bench --bench sweep -- --save-baseline main`, then after a change
@@ -167,6 +169,7 @@ fn chain_physics(c: &mut Criterion) {
                     amplitude: &mut amp,
                     phase: &mut phase,
                     transmissibility: None,
+                    unit: None,
                 };
                 system.response_rows(black_box(&wf), &mut out);
                 black_box(amp[rows / 2])
@@ -176,5 +179,27 @@ fn chain_physics(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, kernel, e2e, time_domain, smoke, chain_physics);
+/// `evaluate` into ndarray arrays against the kernel alone, on the peers'
+/// grid with a quarter of its frequencies (4 M rows, 1 GiB of arrays fit).
+fn evaluate(c: &mut Criterion) {
+    let grid = bench_grid(60);
+    let mut g = c.benchmark_group("evaluate");
+    g.throughput(Throughput::Elements(grid.rows));
+    g.sample_size(10);
+    g.bench_function("kernel 3.8M", |b| b.iter(|| kernel_rows(&grid)));
+    g.bench_function("ndarray 3.8M", |b| {
+        b.iter(|| black_box(msd_sweep::evaluate(&grid).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    kernel,
+    e2e,
+    time_domain,
+    smoke,
+    chain_physics,
+    evaluate
+);
 criterion_main!(benches);

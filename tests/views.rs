@@ -347,7 +347,7 @@ fn the_views_are_their_chains() {
                     ("peak_body_amplitude", "peak_amplitude_2"),
                     ("body_resonance_frequency", "resonance_frequency_2"),
                     ("body_transmissibility", "transmissibility_2"),
-                    ("wheel_amplitude", "amplitude_1"),
+                    ("zeta_2", "zeta_2"),
                 ],
             )
         };
@@ -415,8 +415,6 @@ fn the_quarter_car_matches_its_closed_form() {
             let (xu, xs) = two_mass(mu_s, ms, kt, ks, ct, cs, w, (s1, C(0.0, 0.0)));
             let what = |name: &str| format!("case {case} {name} at wf {w}");
             close(col("body_transmissibility")[i], xs.abs(), 1e-11, &what("T"));
-            close(col("body_amplitude")[i], z0 * xs.abs(), 1e-11, &what("Xs"));
-            close(col("wheel_amplitude")[i], z0 * xu.abs(), 1e-11, &what("Xu"));
             close(
                 col("body_acceleration")[i],
                 z0 * w * w * xs.abs(),

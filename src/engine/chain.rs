@@ -19,6 +19,8 @@ use crate::columns::{Group, METRICS, Metric, MetricView, ToChain};
 use crate::grid::Grid;
 use crate::models::chain::{ChainSpec, Excitation};
 use crate::output::{Buffer, Chunk};
+use faer::c64;
+
 use crate::physics::chain::{self, Chain, ChainWorkspace, MAX_DOFS, ResponseRows};
 
 /// The buffer of each (metric, mode or mass) the model shows.
@@ -130,9 +132,6 @@ impl ChainKernel {
             }
             if self.response {
                 self.fill_response(out, &chain, wf, at, scratch);
-                if self.unit_rows {
-                    self.fill_links(out, &chain, wf, at);
-                }
             }
         });
     }
@@ -210,18 +209,27 @@ impl ChainKernel {
     ) {
         let (n, len) = (self.n, wf.len());
         let base = self.excitation == chain::Excitation::Base;
-        scratch.resize(3 * n * len, 0.0);
+        let blocks = if self.unit_rows { 5 } else { 3 };
+        scratch.resize(blocks * n * len, 0.0);
         let (amplitude, rest) = scratch.split_at_mut(n * len);
-        let (phase, transmissibility) = rest.split_at_mut(n * len);
+        let (phase, rest) = rest.split_at_mut(n * len);
+        let (transmissibility, rest) = rest.split_at_mut(n * len);
+        let (re, im) = rest.split_at_mut(rest.len() / 2);
         let mut rows = ResponseRows {
             stride: len,
             amplitude,
             phase,
             transmissibility: base.then_some(transmissibility),
+            unit: self.unit_rows.then_some((re, im)),
         };
         chain.response_rows(wf, &mut rows);
         let (amplitude, rest) = scratch.split_at(n * len);
-        let (phase, transmissibility) = rest.split_at(n * len);
+        let (phase, rest) = rest.split_at(n * len);
+        let (transmissibility, rest) = rest.split_at(n * len);
+        if self.unit_rows {
+            let (re, im) = rest.split_at(rest.len() / 2);
+            self.fill_links(out, chain, wf, at, (re, im));
+        }
         let rows = at..at + len;
         for j in 0..n {
             let mass = j * len..(j + 1) * len;
@@ -247,53 +255,77 @@ impl ChainKernel {
         }
     }
 
-    /// The columns that need the complex amplitudes: each mass's
-    /// amplification, and each link's travel and load ([`Chain::link`]).
-    /// Where Z(w) is singular (an undamped resonance) they are +inf, and
-    /// without a drive 0, as the amplitudes.
-    fn fill_links(&self, out: &mut Chunk, chain: &Chain, wf: &[f64], at: usize) {
-        let n = self.n;
+    /// The columns that need the complex amplitudes `unit` (mass-major, for
+    /// the unit drive): each mass's amplification, and each link's travel
+    /// and load ([`Chain::link`]). Where Z(w) is singular (an undamped
+    /// resonance) they are +inf, and without a drive 0, as the amplitudes.
+    fn fill_links(
+        &self,
+        out: &mut Chunk,
+        chain: &Chain,
+        wf: &[f64],
+        at: usize,
+        (re, im): (&[f64], &[f64]),
+    ) {
+        let (n, len) = (self.n, wf.len());
         let drive = chain.drive().abs();
         let scale = self.ratio_scale(chain);
-        let amplification: Vec<(usize, usize)> = (0..n)
-            .filter_map(|j| self.slot(Metric::Amplification, j).map(|s| (j, s)))
-            .collect();
-        let travel: Vec<(usize, usize)> = (0..n)
-            .filter_map(|i| {
-                let metric = if i == 0 {
-                    Metric::GroundDeflection
-                } else {
-                    Metric::RelativeTravel
-                };
-                self.slot(metric, i).map(|s| (i, s))
-            })
-            .collect();
+        let mut amplification = [(0, 0); MAX_DOFS];
+        let mut travel = [(0, 0); MAX_DOFS];
+        let (mut na, mut nt) = (0, 0);
+        for j in 0..n {
+            if let Some(s) = self.slot(Metric::Amplification, j) {
+                amplification[na] = (j, s);
+                na += 1;
+            }
+            let metric = if j == 0 {
+                Metric::GroundDeflection
+            } else {
+                Metric::RelativeTravel
+            };
+            if let Some(s) = self.slot(metric, j) {
+                travel[nt] = (j, s);
+                nt += 1;
+            }
+        }
+        let (amplification, travel) = (&amplification[..na], &travel[..nt]);
         let load = self.slot(Metric::GroundLoad, 0);
         let scaled = |x: f64| if drive == 0.0 { 0.0 } else { drive * x };
-        chain.unit_rows(wf, |row, x| {
+        let mut x = [c64::new(0.0, 0.0); MAX_DOFS];
+        for (row, &w) in wf.iter().enumerate() {
             let r = at + row;
-            let Some(x) = x else {
-                for &(_, s) in &amplification {
+            let mut finite = true;
+            for (j, x) in x[..n].iter_mut().enumerate() {
+                *x = c64::new(re[j * len + row], im[j * len + row]);
+                finite &= x.re.is_finite() && x.im.is_finite();
+            }
+            if !finite {
+                for &(_, s) in amplification {
                     out.metrics[s][r] = f64::INFINITY;
                 }
-                if let Some(s) = load {
+                for &(_, s) in travel
+                    .iter()
+                    .chain(load.as_ref().map(|s| (0, *s)).as_slice())
+                {
                     out.metrics[s][r] = scaled(f64::INFINITY);
                 }
-                for &(_, s) in &travel {
-                    out.metrics[s][r] = scaled(f64::INFINITY);
-                }
-                return;
-            };
-            for &(j, s) in &amplification {
+                continue;
+            }
+            for &(j, s) in amplification {
                 out.metrics[s][r] = scale * x[j].norm_sqr().sqrt();
             }
-            let w = wf[row];
-            for &(i, s) in &travel {
-                out.metrics[s][r] = scaled(chain.link(w, x, i).0.norm_sqr().sqrt());
+            for &(i, s) in travel {
+                let (travel, force) = chain.link(w, &x[..n], i);
+                out.metrics[s][r] = scaled(travel.norm_sqr().sqrt());
+                if i == 0
+                    && let Some(s) = load
+                {
+                    out.metrics[s][r] = scaled(force.norm_sqr().sqrt());
+                }
             }
-            if let Some(s) = load {
-                out.metrics[s][r] = scaled(chain.link(w, x, 0).1.norm_sqr().sqrt());
+            if let Some(s) = load.filter(|_| travel.first().is_none_or(|t| t.0 != 0)) {
+                out.metrics[s][r] = scaled(chain.link(w, &x[..n], 0).1.norm_sqr().sqrt());
             }
-        });
+        }
     }
 }

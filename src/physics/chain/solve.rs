@@ -303,6 +303,11 @@ pub struct ResponseRows<'a> {
     /// transmissibility_j = amplitude_j / |u0| (ground motion only; ignored,
     /// and may be `None`, for a force).
     pub transmissibility: Option<&'a mut [f64]>,
+    /// When given, the complex amplitudes X̂_j for the unit drive (real parts,
+    /// imaginary parts), the solve's own before they become amplitude and
+    /// phase; NaN where Z(w) is singular (an undamped resonance). For the
+    /// columns of the views that need them ([`Chain::link`]).
+    pub unit: Option<(&'a mut [f64], &'a mut [f64])>,
 }
 
 /// Rows solved together: each elimination step is one loop over the rows of
@@ -361,6 +366,7 @@ impl Chain {
     /// (k_i + i w c_i)(X̂_i − X̂_{i−1}) = Σ_{j ≥ i} F̂_j + w² Σ_{j ≥ i} m_j X̂_j,
     /// with error ~ε (Σ |F̂_j| + w² Σ m_j |X̂_j|) / |k_i + i w c_i| (large
     /// where the inertia nearly cancels the applied force).
+    #[inline]
     pub fn link(&self, w: f64, x: &[c64], link: usize) -> (c64, c64) {
         let n = self.n;
         assert!(link < n, "no link {link} in a chain of {n}");
@@ -409,6 +415,7 @@ impl Chain {
             amplitude,
             phase,
             transmissibility,
+            unit: None,
         };
         self.response_rows(&[w], &mut out);
     }
@@ -588,6 +595,13 @@ fn chunk(
         let at = i * out.stride + start;
         out.amplitude[at..at + len].copy_from_slice(&a_re[..len]);
         out.phase[at..at + len].copy_from_slice(&a_im[..len]);
+    }
+    if let Some((re, im)) = out.unit.as_mut() {
+        for j in 0..n {
+            let at = j * out.stride + start;
+            re[at..at + len].copy_from_slice(&out.amplitude[at..at + len]);
+            im[at..at + len].copy_from_slice(&out.phase[at..at + len]);
+        }
     }
     // X̂ → amplitude, phase (and transmissibility), in place.
     let drive = chain.drive.abs();

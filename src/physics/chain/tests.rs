@@ -506,6 +506,7 @@ fn scan(chain: &Chain, top: f64, points: usize, floor: f64) -> Vec<(f64, Option<
         amplitude: &mut amp,
         phase: &mut phase,
         transmissibility: None,
+        unit: None,
     };
     chain.response_rows(&w, &mut out);
     (0..n)
@@ -877,6 +878,7 @@ fn response_matches_a_dense_solve() {
                     amplitude: &mut amp,
                     phase: &mut phase,
                     transmissibility: Some(&mut tr),
+                    unit: None,
                 },
             );
             for (r, &w) in ws_.iter().enumerate() {
@@ -984,6 +986,7 @@ fn the_per_system_work_allocates_nothing() {
                 amplitude: &mut amp,
                 phase: &mut phase,
                 transmissibility: Some(&mut tr),
+                unit: None,
             },
         );
         (md.wn()[0], pk.peaks()[0].amplitude)
