@@ -35,7 +35,7 @@ use ndarray::{ArrayD, ArrayViewD, IxDyn};
 use rayon::prelude::*;
 
 use crate::columns::{Kind, MetricSpec};
-use crate::engine::kernel::{Kernel, Rows};
+use crate::engine::kernel::{Chunk, Kernel};
 use crate::engine::sweep::CHUNK_ROWS;
 use crate::grid::Grid;
 use crate::physics::sdof::DampingClass;
@@ -172,50 +172,97 @@ pub fn evaluate_with_limit(grid: &Grid, limit: u64) -> Result<Cube, CubeError> {
             path: grid.output.clone(),
         });
     }
-    let kernel = Kernel::new(grid);
-    // Chunks of whole runs where possible, evaluated in parallel.
-    let step = (CHUNK_ROWS as u64).max(grid.inner_len() as u64);
-    let starts: Vec<u64> = (0..grid.rows).step_by(step as usize).collect();
-    let parts: Vec<Rows> = starts
-        .par_iter()
-        .map(|&s| kernel.rows(s, (s + step).min(grid.rows)))
-        .collect();
     let shape: Vec<usize> = grid.axes.iter().map(Vec::len).filter(|&n| n > 1).collect();
+    let (floats, classes) = fill(grid, &specs, grid.rows as usize);
+    let (mut floats, mut classes) = (floats.into_iter(), classes.into_iter());
     let mut columns = BTreeMap::new();
-    let mut order = Vec::with_capacity(specs.len());
     for spec in &specs {
-        columns.insert(spec.name, gather(spec, &parts, &shape, grid.rows as usize));
-        order.push(spec.name);
+        let data = if spec.kind == Kind::Category {
+            Data::Class(array_of(&shape, classes.next().expect("a class column")))
+        } else {
+            Data::Float(array_of(&shape, floats.next().expect("a float column")))
+        };
+        columns.insert(spec.name, data);
     }
     Ok(Cube {
         axes: axes(grid),
         columns,
-        order,
+        order: specs.iter().map(|s| s.name).collect(),
     })
 }
 
-/// One column of every part, as an array of `shape`.
-fn gather(spec: &MetricSpec, parts: &[Rows], shape: &[usize], rows: usize) -> Data {
-    let shape = IxDyn(shape);
-    let array = |v| ArrayD::from_shape_vec(shape.clone(), v).expect("rows = product of axes");
-    // The single oscillator's class is a code per row; a chain's a float code.
-    let from_code = |c: i8| DampingClass::ALL[c as usize];
-    if spec.kind == Kind::Category {
-        let mut v = Vec::with_capacity(rows);
-        for p in parts {
-            if p.class.len() == p.len() && p.metrics[spec.slot].is_empty() {
-                v.extend(p.class.iter().map(|&c| from_code(c)));
-            } else {
-                v.extend(p.metrics[spec.slot].iter().map(|&c| from_code(c as i8)));
-            }
+fn array_of<T>(shape: &[usize], v: Vec<T>) -> ArrayD<T> {
+    ArrayD::from_shape_vec(IxDyn(shape), v).expect("rows = product of axes")
+}
+
+/// One chunk's share of the work: its first row and its slice of every
+/// float and class column.
+type Task<'a> = (usize, Vec<&'a mut [f64]>, Vec<&'a mut [DampingClass]>);
+
+/// Every row of the float and the class columns of `specs` (each kind in
+/// `specs` order), evaluated in parallel chunks straight into the columns:
+/// a chunk's per-run values are repeated over its runs' rows in place.
+fn fill(grid: &Grid, specs: &[MetricSpec], rows: usize) -> (Vec<Vec<f64>>, Vec<Vec<DampingClass>>) {
+    let kernel = Kernel::new(grid);
+    let step = CHUNK_ROWS.max(grid.inner_len());
+    let (class_specs, float_specs): (Vec<&MetricSpec>, Vec<&MetricSpec>) =
+        specs.iter().partition(|s| s.kind == Kind::Category);
+    let mut floats: Vec<Vec<f64>> = float_specs.iter().map(|_| vec![0.0; rows]).collect();
+    let mut classes: Vec<Vec<DampingClass>> = class_specs
+        .iter()
+        .map(|_| vec![DampingClass::Undamped; rows])
+        .collect();
+    let mut tasks: Vec<Task> = (0..rows.div_ceil(step))
+        .map(|t| (t * step, Vec::new(), Vec::new()))
+        .collect();
+    for column in &mut floats {
+        for (task, slice) in tasks.iter_mut().zip(column.chunks_mut(step)) {
+            task.1.push(slice);
         }
-        return Data::Class(ArrayD::from_shape_vec(shape, v).expect("rows = product of axes"));
     }
-    let mut v = Vec::with_capacity(rows);
-    for p in parts {
-        v.extend_from_slice(&p.metrics[spec.slot]);
+    for column in &mut classes {
+        for (task, slice) in tasks.iter_mut().zip(column.chunks_mut(step)) {
+            task.2.push(slice);
+        }
     }
-    Data::Float(array(v))
+    tasks
+        .into_par_iter()
+        .for_each_init(Chunk::default, |chunk, (start, mut fs, mut cs)| {
+            let len = (start + step).min(rows) - start;
+            kernel.evaluate_into(start as u64, (start + len) as u64, chunk);
+            for (spec, out) in float_specs.iter().zip(&mut fs) {
+                spread(&chunk.metrics[spec.slot], &chunk.run_len, out, |&x| x);
+            }
+            // The single oscillator's class is a code per run in `class`; a
+            // chain's a float code in its metric buffer.
+            let code = |c: usize| DampingClass::ALL[c];
+            for (spec, out) in class_specs.iter().zip(&mut cs) {
+                let buf = &chunk.metrics[spec.slot];
+                if buf.is_empty() {
+                    spread(&chunk.class, &chunk.run_len, out, |&c| code(c as usize));
+                } else {
+                    spread(buf, &chunk.run_len, out, |&c| code(c as usize));
+                }
+            }
+        });
+    (floats, classes)
+}
+
+/// `out` (a chunk's rows) from `buf`: one value per row, or one per run
+/// repeated over its `run_len` rows.
+fn spread<S, T: Copy>(buf: &[S], run_len: &[u64], out: &mut [T], f: impl Fn(&S) -> T) {
+    if buf.len() == out.len() {
+        for (o, x) in out.iter_mut().zip(buf) {
+            *o = f(x);
+        }
+        return;
+    }
+    let mut at = 0;
+    for (x, &n) in buf.iter().zip(run_len) {
+        let n = n as usize;
+        out[at..at + n].fill(f(x));
+        at += n;
+    }
 }
 
 /// The swept axes of `grid`, under the names the grid gives them.
