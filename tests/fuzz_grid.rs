@@ -65,6 +65,12 @@ const TOKENS: &[&str] = &[
     "m3",
     "k17",
     "u0",
+    "absorber",
+    "quarter_car",
+    "mu = 0",
+    "tuning",
+    "zeta_a",
+    "mu_s",
 ];
 
 /// Checks one parse: no panic, errors located within the text.

@@ -570,3 +570,43 @@ fn link_travel_and_force_are_the_differences_of_the_amplitudes() {
         assert_eq!(seen, wf.len());
     }
 }
+
+/// A view's grid is checked in the view's own words: its parameters, their
+/// rules, the chain keys it does not take and the groups it does not have.
+#[test]
+fn bad_view_grids_are_refused_in_their_own_words() {
+    let refused = |text: &str| -> String {
+        match parse(text, "g", Limits::default()) {
+            Ok(_) => panic!("accepted:\n{text}"),
+            Err(e) => e.to_string(),
+        }
+    };
+    let e =
+        refused("model = \"absorber\"\n[parameters]\nm = 1.0\nk = 1.0\nmu = 0.0\ntuning = 1.0\n");
+    assert!(
+        e.contains("line 5") && e.contains("mu") && e.contains("> 0"),
+        "{e}"
+    );
+    let e = refused("model = \"absorber\"\n[parameters]\nm = 1.0\nk = 1.0\ntuning = 1.0\n");
+    assert!(e.contains("mu"), "{e}");
+    let e = refused(
+        "model = \"absorber\"\ndofs = 2\n[parameters]\nm = 1.0\nk = 1.0\nmu = 0.1\ntuning = 1.0\n",
+    );
+    assert!(e.contains("line 2") && e.contains("dofs"), "{e}");
+    let e = refused(
+        "model = \"quarter_car\"\n[parameters]\nms = 300.0\nmu_s = 40.0\nks = 2e4\ncs = -1.0\nkt = 2e5\n",
+    );
+    assert!(
+        e.contains("line 6") && e.contains("cs") && e.contains(">= 0"),
+        "{e}"
+    );
+    let e = refused(
+        "model = \"quarter_car\"\n[parameters]\nms = 300.0\nmu_s = 40.0\nks = 2e4\ncs = 1.0\nkt = 2e5\nm3 = 1.0\n",
+    );
+    assert!(e.contains("line 8") && e.contains("m3"), "{e}");
+    let e = refused(
+        "model = \"quarter_car\"\n[parameters]\nms = 300.0\nmu_s = 40.0\nks = 2e4\ncs = 1.0\nkt = 2e5\n\
+         [metrics]\ngroups = [\"transient\"]\n",
+    );
+    assert!(e.contains("transient"), "{e}");
+}
