@@ -79,6 +79,34 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// A shard spec that cannot be used (`--shard`, `--shards`, the
+    /// scheduler's variables).
+    #[error("{0}")]
+    Shard(String),
+    /// A sharded run of a grid with a [trajectory] table.
+    #[error(
+        "the grid has a [trajectory] table, which sharded runs do not write yet\n  help: run it without --shard, or move the trajectory to a grid of its own"
+    )]
+    ShardedTrajectory,
+    /// The dataset directory's path is something else than a directory.
+    #[error(
+        "dataset directory {} exists and is not a directory\n  help: give a directory (or a path that does not exist) with -o",
+        .0.display()
+    )]
+    DatasetNotDirectory(PathBuf),
+    /// A part of another grid (or with other rows) is in the dataset.
+    #[error(
+        "{} is a part of another sweep (grid hash {}, this grid's is {}), so it is not replaced\n  help: write this grid's shards to another directory with -o, or replace the part with --overwrite",
+        .path.display(), .found.as_deref().unwrap_or("none"), .hash
+    )]
+    ForeignPart {
+        /// The part.
+        path: PathBuf,
+        /// Its grid hash, if it has one.
+        found: Option<String>,
+        /// This grid's.
+        hash: String,
+    },
     /// Writing failed part-way; nothing was left under the final name.
     #[error("error while writing {}: {source}", .path.display())]
     Write {
@@ -134,7 +162,10 @@ impl Error {
             Error::OutputExists(_) | Error::CannotCreate { .. } | Error::Unwritable { .. } => {
                 exit::CANT_CREATE
             }
-            Error::TrajectoryOutputWithoutTable(_) => exit::USAGE,
+            Error::TrajectoryOutputWithoutTable(_) | Error::Shard(_) | Error::ShardedTrajectory => {
+                exit::USAGE
+            }
+            Error::DatasetNotDirectory(_) | Error::ForeignPart { .. } => exit::CANT_CREATE,
             Error::Write { .. } => exit::IO_ERR,
         }
     }

@@ -30,6 +30,7 @@ pub mod grid;
 pub mod models;
 pub mod output;
 pub mod physics;
+pub mod shard;
 
 use std::path::{Path, PathBuf};
 
@@ -58,6 +59,9 @@ pub struct RunOptions {
     /// Write the output through the page cache instead of with direct I/O
     /// (which is used where the file system allows it). The bytes are the same.
     pub buffered_io: bool,
+    /// Evaluate only this shard, into its part of the dataset directory
+    /// ([`dataset_dir`]).
+    pub shard: Option<shard::Shard>,
 }
 
 /// What a finished sweep wrote.
@@ -69,6 +73,20 @@ pub struct Summary {
     pub rows: u64,
     /// The trajectory table and its rows, when the grid has one.
     pub trajectory: Option<(PathBuf, u64)>,
+    /// Whether a shard's part was already complete, and left as it was.
+    pub skipped: bool,
+}
+
+/// The dataset directory of a sharded run: `-o`, or the grid's output name
+/// without `.parquet`.
+pub fn dataset_dir(grid: &Grid, options: &RunOptions) -> PathBuf {
+    options.output.clone().unwrap_or_else(|| {
+        if grid.output.extension().is_some_and(|e| e == "parquet") {
+            grid.output.with_extension("")
+        } else {
+            grid.output.clone()
+        }
+    })
 }
 
 /// The output path of `grid` under `options`.
@@ -147,6 +165,9 @@ pub fn run(
     options: &RunOptions,
     mut progress: impl FnMut(Phase, u64) + Send,
 ) -> Result<Summary, Error> {
+    if let Some(shard) = options.shard {
+        return run_shard(grid, options, shard, |done| progress(Phase::Metrics, done));
+    }
     check_outputs(grid, options)?;
     let path = output_path(grid, options);
     let traj_path = trajectory_path(grid, options);
@@ -184,6 +205,91 @@ pub fn run(
         path,
         rows: grid.rows,
         trajectory,
+        skipped: false,
+    })
+}
+
+/// One shard of `grid` into its part of the dataset directory: skipped when
+/// the part is already complete for this grid, refused when it belongs to
+/// another (unless `overwrite`), replaced when it was cut short. Written
+/// with the same temporary file, fsync and rename as a whole run.
+fn run_shard(
+    grid: &Grid,
+    options: &RunOptions,
+    shard: shard::Shard,
+    mut progress: impl FnMut(u64) + Send,
+) -> Result<Summary, Error> {
+    use output::dataset::{self, PartState};
+    if grid.trajectory.is_some() {
+        return Err(Error::ShardedTrajectory);
+    }
+    let dir = dataset_dir(grid, options);
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::DatasetNotDirectory(dir));
+    }
+    std::fs::create_dir_all(&dir).map_err(|source| Error::CannotCreate {
+        path: dir.clone(),
+        source,
+    })?;
+    let points = shard.range(grid.rows);
+    let rows = points.end - points.start;
+    let path = dir.join(shard.part_name());
+    let version = env!("CARGO_PKG_VERSION");
+    let hash = shard::grid_hash(&grid.source, version);
+    match dataset::part_state(&path, &hash, rows) {
+        PartState::Complete if !options.overwrite => {
+            return Ok(Summary {
+                path,
+                rows,
+                trajectory: None,
+                skipped: true,
+            });
+        }
+        PartState::Foreign(found) if !options.overwrite => {
+            return Err(Error::ForeignPart { path, found, hash });
+        }
+        _ => {}
+    }
+    let mut layout = engine::layout::metrics(grid);
+    layout.metadata.extend([
+        (dataset::META_GRID_HASH.to_owned(), hash),
+        (
+            dataset::META_SHARD_INDEX.to_owned(),
+            shard.index.to_string(),
+        ),
+        (
+            dataset::META_SHARD_COUNT.to_owned(),
+            shard.count.to_string(),
+        ),
+        (
+            dataset::META_POINT_START.to_owned(),
+            points.start.to_string(),
+        ),
+        (dataset::META_POINT_END.to_owned(), points.end.to_string()),
+    ]);
+    let mut sink = output::sink::ParquetSink::create(&path, &layout, !options.buffered_io)
+        .map_err(|e| sink_error(&path, e))?;
+    let mut done = 0;
+    let pages = sink.page_encoder();
+    engine::sweep::run_staged_range(
+        grid,
+        points,
+        |chunk, p| pages.encode(chunk, p),
+        |chunk, p| {
+            sink.write(chunk, p)?;
+            done += chunk.len() as u64;
+            progress(done);
+            Ok(())
+        },
+    )
+    .map_err(|e| sink_error(&path, e))?;
+    let sealed = sink.seal().map_err(|e| sink_error(&path, e))?;
+    output::commit::commit_all(vec![sealed]).map_err(|e| sink_error(&path, e))?;
+    Ok(Summary {
+        path,
+        rows,
+        trajectory: None,
+        skipped: false,
     })
 }
 

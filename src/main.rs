@@ -12,6 +12,7 @@ use indicatif::{ProgressBar, ProgressState, ProgressStyle};
 use msd_sweep::columns::ColumnInfo;
 use msd_sweep::error::exit;
 use msd_sweep::grid::{self, Compression, Limits};
+use msd_sweep::shard::Shard;
 use msd_sweep::{Grid, Phase, RunOptions};
 
 /// What `--help` shows after the options: the exit codes (as in the
@@ -57,9 +58,21 @@ struct Cli {
     /// system allows it; the bytes are the same).
     #[arg(long)]
     buffered_io: bool,
-    /// Refuse grids with more combinations than this.
+    /// Refuse grids with more combinations than this (with --shard: more
+    /// rows in the shard).
     #[arg(long, default_value_t = grid::DEFAULT_MAX_ROWS, value_parser = max_rows)]
     max_rows: u64,
+    /// Evaluate only shard I of N (I/N, 0 <= I < N) into
+    /// DIR/part-IIIII-of-NNNNN.parquet, DIR being -o or the grid's output
+    /// name without .parquet; `auto` takes I and N from Slurm's array
+    /// variables, or I from JOB_COMPLETION_INDEX (Kubernetes) or
+    /// AWS_BATCH_JOB_ARRAY_INDEX (AWS Batch) with --shards N.
+    #[arg(long, value_name = "I/N|auto")]
+    shard: Option<String>,
+    /// The shard count, for --shard auto where the scheduler does not
+    /// export it.
+    #[arg(long, value_name = "N", requires = "shard")]
+    shards: Option<u64>,
 }
 
 fn main() -> ExitCode {
@@ -91,18 +104,47 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> Result<(), msd_sweep::Error> {
-    let grid = grid::load(
-        &cli.grid,
-        Limits {
-            max_rows: cli.max_rows,
+    let shard = match cli.shard.as_deref() {
+        None => None,
+        Some("auto") => Some(
+            Shard::from_env(|name| std::env::var(name).ok(), cli.shards)
+                .map_err(msd_sweep::Error::Shard)?,
+        ),
+        Some(spec) if cli.shards.is_some() => {
+            return Err(msd_sweep::Error::Shard(format!(
+                "--shards goes with --shard auto; --shard {spec} names its count itself"
+            )));
+        }
+        Some(spec) => Some(Shard::parse(spec).map_err(msd_sweep::Error::Shard)?),
+    };
+    // --max-rows applies to a shard's rows; the whole grid only to u64.
+    let limits = Limits {
+        max_rows: if shard.is_some() {
+            u64::MAX
+        } else {
+            cli.max_rows
         },
-    )?;
+    };
+    let grid = grid::load(&cli.grid, limits)?;
+    if let Some(s) = shard {
+        let r = s.range(grid.rows);
+        if r.end - r.start > cli.max_rows {
+            return Err(msd_sweep::Error::Shard(format!(
+                "shard {}/{} has {} rows, more than --max-rows {}: use more shards or raise --max-rows",
+                s.index,
+                s.count,
+                r.end - r.start,
+                cli.max_rows
+            )));
+        }
+    }
     let options = RunOptions {
         output: cli.output.clone(),
         trajectory_output: cli.trajectory_output.clone(),
         grid_path: Some(cli.grid.clone()),
         overwrite: cli.overwrite,
         buffered_io: cli.buffered_io,
+        shard,
     };
     if let Some(tp) = &options.trajectory_output
         && grid.trajectory.is_none()
@@ -122,6 +164,14 @@ fn run(cli: Cli) -> Result<(), msd_sweep::Error> {
     let mut progress = progress_bar(&grid);
     let summary = msd_sweep::run(&grid, &options, |phase, done| progress.update(phase, done))?;
     progress.bar.finish_and_clear();
+    if summary.skipped {
+        eprintln!(
+            "msd-sweep: {} is already complete for this grid ({} rows): skipped",
+            summary.path.display(),
+            summary.rows
+        );
+        return Ok(());
+    }
     eprintln!(
         "msd-sweep: wrote {} rows to {}",
         summary.rows,

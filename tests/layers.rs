@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 /// What each layer may import from the crate, besides itself.
 fn allowed(layer: &str) -> &'static [&'static str] {
     match layer {
-        "columns" | "physics" => &[],
+        "columns" | "physics" | "shard" => &[],
         "models" => &["columns", "physics"],
         "output/parquet" => &["columns"],
         "output" => &["columns", "output/parquet"],

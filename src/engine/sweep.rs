@@ -108,10 +108,24 @@ pub fn run<E>(grid: &Grid, mut consume: impl FnMut(&mut Chunk) -> Result<(), E>)
 pub fn run_staged<S: Default + Send, E>(
     grid: &Grid,
     stage: impl Fn(&Chunk, &mut S) + Sync,
+    consume: impl FnMut(&mut Chunk, &mut S) -> Result<(), E>,
+) -> Result<(), E> {
+    run_staged_range(grid, 0..grid.rows, stage, consume)
+}
+
+/// [`run_staged`] over the points `points` only (a shard): chunks and row
+/// groups are cut from `points.start`, so they depend only on the grid and
+/// the range; `point` stays the global row index.
+pub fn run_staged_range<S: Default + Send, E>(
+    grid: &Grid,
+    points: Range<u64>,
+    stage: impl Fn(&Chunk, &mut S) + Sync,
     mut consume: impl FnMut(&mut Chunk, &mut S) -> Result<(), E>,
 ) -> Result<(), E> {
     let kernel = Kernel::new(grid);
-    let mut chunks = Chunks::new(grid.rows, grid.row_group_rows, CHUNK_ROWS);
+    let offset = points.start;
+    let mut chunks = Chunks::new(points.end - points.start, grid.row_group_rows, CHUNK_ROWS)
+        .map(|r| r.start + offset..r.end + offset);
     let window = WINDOW_PER_THREAD * rayon::current_num_threads();
     let (done_tx, done_rx) = mpsc::channel::<Done<S>>();
     let (kernel, stage) = (&kernel, &stage);

@@ -1,0 +1,56 @@
+//! The parts of a sharded sweep's dataset directory: what an existing part
+//! is, read from its footer alone.
+
+use std::fs::File;
+use std::path::Path;
+
+use ::parquet::file::reader::{FileReader, SerializedFileReader};
+
+/// Key of the hash of the grid text and version a part belongs to.
+pub const META_GRID_HASH: &str = "msd-sweep.grid_hash";
+/// Keys of a part's shard index, shard count and point range.
+pub const META_SHARD_INDEX: &str = "msd-sweep.shard_index";
+/// See [`META_SHARD_INDEX`].
+pub const META_SHARD_COUNT: &str = "msd-sweep.shard_count";
+/// First point of the part (inclusive).
+pub const META_POINT_START: &str = "msd-sweep.point_start";
+/// Last point of the part (exclusive).
+pub const META_POINT_END: &str = "msd-sweep.point_end";
+
+/// What is at a part's path.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum PartState {
+    /// Nothing.
+    Absent,
+    /// A complete part of this grid with the expected rows.
+    Complete,
+    /// A readable Parquet file of another grid (its hash, if any) or with
+    /// other rows.
+    Foreign(Option<String>),
+    /// A file without a valid footer: a part cut short.
+    Truncated,
+}
+
+/// The state of the part at `path`, for a sweep whose parts carry `hash` and
+/// this one `rows` rows.
+pub fn part_state(path: &Path, hash: &str, rows: u64) -> PartState {
+    let Ok(file) = File::open(path) else {
+        return if path.exists() {
+            PartState::Truncated
+        } else {
+            PartState::Absent
+        };
+    };
+    let Ok(reader) = SerializedFileReader::new(file) else {
+        return PartState::Truncated;
+    };
+    let meta = reader.metadata().file_metadata();
+    let found = meta
+        .key_value_metadata()
+        .and_then(|kv| kv.iter().find(|k| k.key == META_GRID_HASH))
+        .and_then(|k| k.value.clone());
+    match found {
+        Some(h) if h == hash && meta.num_rows() as u64 == rows => PartState::Complete,
+        other => PartState::Foreign(other),
+    }
+}

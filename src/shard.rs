@@ -1,0 +1,222 @@
+//! Shards of a sweep: `--shard I/N` evaluates shard I's contiguous range of
+//! points, [⌊I·rows/N⌋, ⌊(I+1)·rows/N⌋), into `part-IIIII-of-NNNNN.parquet`
+//! of a dataset directory; `--shard auto` takes I and N from the
+//! scheduler's environment (Slurm job arrays, Kubernetes Indexed Jobs, AWS
+//! Batch array jobs). Pure: it knows nothing of files or the engine.
+
+use std::ops::Range;
+
+/// One shard of N.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// Its index, 0..count.
+    pub index: u64,
+    /// How many shards the sweep has.
+    pub count: u64,
+}
+
+/// The most shards (the part names have five digits).
+pub const MAX_SHARDS: u64 = 99_999;
+
+impl Shard {
+    /// Parses `I/N` (0 ≤ I < N ≤ [`MAX_SHARDS`]).
+    pub fn parse(spec: &str) -> Result<Shard, String> {
+        let usage =
+            || format!("--shard {spec:?}: give I/N with 0 <= I < N (e.g. --shard 3/16), or auto");
+        let (i, n) = spec.split_once('/').ok_or_else(usage)?;
+        let (index, count) = match (i.trim().parse::<u64>(), n.trim().parse::<u64>()) {
+            (Ok(i), Ok(n)) => (i, n),
+            _ => return Err(usage()),
+        };
+        Shard::new(index, count).map_err(|e| format!("--shard {spec}: {e}"))
+    }
+
+    /// Shard `index` of `count`, checked.
+    pub fn new(index: u64, count: u64) -> Result<Shard, String> {
+        if count == 0 || count > MAX_SHARDS {
+            return Err(format!(
+                "the shard count must be 1 to {MAX_SHARDS}, not {count}"
+            ));
+        }
+        if index >= count {
+            return Err(format!(
+                "shard index {index} is not below the count {count} (shards are numbered 0 to {})",
+                count - 1
+            ));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The shard the scheduler's environment names (`var` reads a
+    /// variable): Slurm's `SLURM_ARRAY_TASK_ID` counted from
+    /// `SLURM_ARRAY_TASK_MIN` with `SLURM_ARRAY_TASK_COUNT` shards (an array
+    /// with a step or gaps is refused, with the `--array=` line to use);
+    /// Kubernetes' `JOB_COMPLETION_INDEX` or AWS Batch's
+    /// `AWS_BATCH_JOB_ARRAY_INDEX`, with `shards` (`--shards N`), since
+    /// neither exports the count.
+    pub fn from_env(
+        var: impl Fn(&str) -> Option<String>,
+        shards: Option<u64>,
+    ) -> Result<Shard, String> {
+        let number = |name: &str| -> Result<Option<u64>, String> {
+            match var(name) {
+                None => Ok(None),
+                Some(v) => v
+                    .trim()
+                    .parse::<u64>()
+                    .map(Some)
+                    .map_err(|_| format!("{name}={v:?} is not a whole number")),
+            }
+        };
+        if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {
+            let min = number("SLURM_ARRAY_TASK_MIN")?;
+            let max = number("SLURM_ARRAY_TASK_MAX")?;
+            let count = number("SLURM_ARRAY_TASK_COUNT")?;
+            let (Some(min), Some(max), Some(count)) = (min, max, count) else {
+                return Err("SLURM_ARRAY_TASK_ID is set but not SLURM_ARRAY_TASK_MIN, \
+                            SLURM_ARRAY_TASK_MAX and SLURM_ARRAY_TASK_COUNT: run msd-sweep \
+                            --shard auto inside an sbatch --array job"
+                    .into());
+            };
+            if max < min || max - min + 1 != count {
+                return Err(format!(
+                    "the Slurm array runs tasks {min} to {max} with a step or gaps \
+                     (SLURM_ARRAY_TASK_COUNT = {count}): every shard needs its task; submit \
+                     with --array={min}-{} (or --array=0-{})",
+                    min + count.max(1) - 1,
+                    count.max(1) - 1
+                ));
+            }
+            if let Some(n) = shards.filter(|&n| n != count) {
+                return Err(format!(
+                    "--shards {n} disagrees with the Slurm array's SLURM_ARRAY_TASK_COUNT = {count}"
+                ));
+            }
+            return Shard::new(id - min.min(id), count);
+        }
+        for name in ["JOB_COMPLETION_INDEX", "AWS_BATCH_JOB_ARRAY_INDEX"] {
+            if let Some(index) = number(name)? {
+                let Some(count) = shards else {
+                    return Err(format!(
+                        "{name} is set but its scheduler does not export the shard count: \
+                         add --shards N (the job's completions or array size)"
+                    ));
+                };
+                return Shard::new(index, count).map_err(|e| format!("{name}={index}: {e}"));
+            }
+        }
+        Err(
+            "--shard auto found no scheduler variable (read SLURM_ARRAY_TASK_ID, \
+             JOB_COMPLETION_INDEX, AWS_BATCH_JOB_ARRAY_INDEX): give --shard I/N"
+                .into(),
+        )
+    }
+
+    /// The points of this shard of a sweep of `rows` rows.
+    pub fn range(&self, rows: u64) -> Range<u64> {
+        let at = |i: u64| (u128::from(i) * u128::from(rows) / u128::from(self.count)) as u64;
+        at(self.index)..at(self.index + 1)
+    }
+
+    /// The part's file name in the dataset directory.
+    pub fn part_name(&self) -> String {
+        format!("part-{:05}-of-{:05}.parquet", self.index, self.count)
+    }
+}
+
+/// A stable 64-bit hash (FNV-1a) of a grid's text and the program's
+/// version, in hex: what a part records of the sweep it belongs to.
+pub fn grid_hash(grid_text: &str, version: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in version.bytes().chain([0]).chain(grid_text.bytes()) {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_cover_the_rows_exactly_once() {
+        for (rows, n) in [
+            (0, 1),
+            (10, 3),
+            (7, 7),
+            (5, 9),
+            (u64::MAX, 7),
+            (1_000_003, 16),
+        ] {
+            let mut next = 0;
+            for i in 0..n {
+                let r = Shard::new(i, n).unwrap().range(rows);
+                assert_eq!(r.start, next, "rows {rows} n {n} shard {i}");
+                next = r.end;
+            }
+            assert_eq!(next, rows);
+        }
+    }
+
+    #[test]
+    fn specs_and_environments() {
+        assert_eq!(
+            Shard::parse("3/16"),
+            Ok(Shard {
+                index: 3,
+                count: 16
+            })
+        );
+        for bad in ["16/16", "0/0", "a/3", "3", "-1/4", "1/100000"] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+        let env = |pairs: &'static [(&'static str, &'static str)]| {
+            move |name: &str| {
+                pairs
+                    .iter()
+                    .find(|(k, _)| *k == name)
+                    .map(|(_, v)| v.to_string())
+            }
+        };
+        let slurm = env(&[
+            ("SLURM_ARRAY_TASK_ID", "5"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_MAX", "8"),
+            ("SLURM_ARRAY_TASK_COUNT", "8"),
+        ]);
+        assert_eq!(
+            Shard::from_env(slurm, None),
+            Ok(Shard { index: 4, count: 8 })
+        );
+        let stepped = env(&[
+            ("SLURM_ARRAY_TASK_ID", "4"),
+            ("SLURM_ARRAY_TASK_MIN", "0"),
+            ("SLURM_ARRAY_TASK_MAX", "14"),
+            ("SLURM_ARRAY_TASK_COUNT", "8"),
+        ]);
+        let e = Shard::from_env(stepped, None).unwrap_err();
+        assert!(e.contains("--array=0-7"), "{e}");
+        let k8s = env(&[("JOB_COMPLETION_INDEX", "2")]);
+        assert_eq!(
+            Shard::from_env(k8s, Some(4)),
+            Ok(Shard { index: 2, count: 4 })
+        );
+        assert!(Shard::from_env(k8s, None).unwrap_err().contains("--shards"));
+        let aws = env(&[("AWS_BATCH_JOB_ARRAY_INDEX", "9")]);
+        assert!(Shard::from_env(aws, Some(4)).is_err());
+        let none = env(&[]);
+        let e = Shard::from_env(none, Some(4)).unwrap_err();
+        assert!(
+            e.contains("SLURM_ARRAY_TASK_ID") && e.contains("JOB_COMPLETION_INDEX"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_hash_is_stable_and_tells_grids_apart() {
+        assert_eq!(grid_hash("", ""), "af63bd4c8601b7df");
+        assert_ne!(grid_hash("m = 1", "0.1.0"), grid_hash("m = 2", "0.1.0"));
+        assert_ne!(grid_hash("m = 1", "0.1.0"), grid_hash("m = 1", "0.2.0"));
+    }
+}
