@@ -610,3 +610,59 @@ fn bad_view_grids_are_refused_in_their_own_words() {
     );
     assert!(e.contains("transient"), "{e}");
 }
+
+/// Where the plain difference loses digits, the link columns do not: the
+/// tyre of a car on a slow swell (the wheel follows the road, |Xu − 1| ≪ 1)
+/// against the closed form of the 2×2 solve without the difference,
+/// Xu − 1 = w² (mu_s·Xu + ms·Xs) / (kt + i w ct); and the peak ratios do not
+/// depend on how small or large the drive is.
+#[test]
+fn link_columns_and_peak_ratios_keep_their_digits() {
+    let (ms, mu_s, ks, cs, kt, ct) = (300.0f64, 40.0f64, 2e4f64, 1500.0f64, 2e5f64, 50.0f64);
+    let wf = [1e-4, 1e-3, 0.01, 0.1, 1.0];
+    let g = grid(&format!(
+        "model = \"quarter_car\"\n[parameters]\nms = {ms:?}\nmu_s = {mu_s:?}\nks = {ks:?}\n\
+         cs = {cs:?}\nkt = {kt:?}\nct = {ct:?}\nz0 = 1.0\nwf = {}\n",
+        list(&wf)
+    ));
+    let all = rows(&g);
+    let tyre = all.column(&g, "tyre_deflection");
+    let travel = all.column(&g, "suspension_travel");
+    for (i, &w) in wf.iter().enumerate() {
+        let s1 = C(kt, w * ct);
+        let (xu, xs) = two_mass(mu_s, ms, kt, ks, ct, cs, w, (s1, C(0.0, 0.0)));
+        let exact = C(w * w * mu_s, 0.0)
+            .mul(xu)
+            .add(C(w * w * ms, 0.0).mul(xs))
+            .div(s1)
+            .abs();
+        close(tyre[i], exact, 1e-12, &format!("tyre at wf {w}"));
+        // Suspension travel: (ks + i w cs)(Xs − Xu) = w² ms Xs.
+        let exact = C(w * w * ms, 0.0).mul(xs).div(C(ks, w * cs)).abs();
+        close(travel[i], exact, 1e-12, &format!("travel at wf {w}"));
+    }
+    // The plain difference would have lost about half the digits at 1e-4.
+    let (xu, _) = two_mass(
+        mu_s,
+        ms,
+        kt,
+        ks,
+        ct,
+        cs,
+        1e-4,
+        (C(kt, 1e-4 * ct), C(0.0, 0.0)),
+    );
+    assert!(tyre[0] < 1e-9 && xu.abs() > 0.999);
+    // Den Hartog's peak ratio for tiny, unit and huge forces.
+    let peak = |f0: f64| {
+        let g = grid(&format!(
+            "model = \"absorber\"\n[parameters]\nm = 1.0\nk = 1.0\nmu = 0.05\ntuning = 0.95\n\
+             zeta_a = 0.1\nf0 = {f0:?}\nwf = 1.0\n"
+        ));
+        rows(&g).column(&g, "peak_primary_amplification")[0]
+    };
+    let unit = peak(1.0);
+    for f0 in [1e-320, 1e-200, -3.0, 1e200, 1e307] {
+        close(peak(f0), unit, 1e-13, &format!("f0 = {f0:e}"));
+    }
+}

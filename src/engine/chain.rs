@@ -173,9 +173,11 @@ impl ChainKernel {
                 );
                 push(Metric::MassResonanceCount, j, f64::from(p.count));
                 if self.slot(Metric::PeakAmplification, j).is_some() {
-                    // The unit-drive peak: the amplitude's own unless there
-                    // is no drive to divide by.
-                    let unit = if drive != 0.0 {
+                    // The unit-drive peak: the amplitude's own divided by the
+                    // drive where product and quotient are exact to an ulp;
+                    // else (no drive, or one so small or large that
+                    // |drive|·peak under- or overflows) the unit chain's own.
+                    let unit = if (1e-150..=1e150).contains(&drive) {
                         p.amplitude / drive
                     } else {
                         let unit = chain.with_drive(1.0);
@@ -258,7 +260,8 @@ impl ChainKernel {
     /// The columns that need the complex amplitudes `unit` (mass-major, for
     /// the unit drive): each mass's amplification, and each link's travel
     /// and load ([`Chain::link`]). Where Z(w) is singular (an undamped
-    /// resonance) they are +inf, and without a drive 0, as the amplitudes.
+    /// resonance) a column whose masses have no finite X̂ there is +inf
+    /// (0 without a drive, as the amplitudes).
     fn fill_links(
         &self,
         out: &mut Chunk,
@@ -292,39 +295,47 @@ impl ChainKernel {
         let load = self.slot(Metric::GroundLoad, 0);
         let scaled = |x: f64| if drive == 0.0 { 0.0 } else { drive * x };
         let mut x = [c64::new(0.0, 0.0); MAX_DOFS];
+        // beyond[i]: whether X̂_j is finite for every j ≥ i.
+        let mut beyond = [true; MAX_DOFS + 1];
+        let finite = |z: &c64| z.re.is_finite() && z.im.is_finite();
+        let inf = scaled(f64::INFINITY);
         for (row, &w) in wf.iter().enumerate() {
             let r = at + row;
-            let mut finite = true;
             for (j, x) in x[..n].iter_mut().enumerate() {
                 *x = c64::new(re[j * len + row], im[j * len + row]);
-                finite &= x.re.is_finite() && x.im.is_finite();
             }
-            if !finite {
-                for &(_, s) in amplification {
-                    out.metrics[s][r] = f64::INFINITY;
-                }
-                for &(_, s) in travel
-                    .iter()
-                    .chain(load.as_ref().map(|s| (0, *s)).as_slice())
-                {
-                    out.metrics[s][r] = scaled(f64::INFINITY);
-                }
-                continue;
+            for j in (0..n).rev() {
+                beyond[j] = beyond[j + 1] && finite(&x[j]);
             }
+            // Link i needs X̂_{i−1} and every X̂ beyond it.
+            let link_ok = |i: usize| beyond[i.saturating_sub(1)];
             for &(j, s) in amplification {
-                out.metrics[s][r] = scale * x[j].norm_sqr().sqrt();
+                out.metrics[s][r] = if finite(&x[j]) {
+                    scale * x[j].norm_sqr().sqrt()
+                } else {
+                    f64::INFINITY
+                };
             }
             for &(i, s) in travel {
-                let (travel, force) = chain.link(w, &x[..n], i);
-                out.metrics[s][r] = scaled(travel.norm_sqr().sqrt());
+                let (travel, force) = if link_ok(i) {
+                    let (t, f) = chain.link(w, &x[..n], i);
+                    (scaled(t.norm_sqr().sqrt()), scaled(f.norm_sqr().sqrt()))
+                } else {
+                    (inf, inf)
+                };
+                out.metrics[s][r] = travel;
                 if i == 0
                     && let Some(s) = load
                 {
-                    out.metrics[s][r] = scaled(force.norm_sqr().sqrt());
+                    out.metrics[s][r] = force;
                 }
             }
             if let Some(s) = load.filter(|_| travel.first().is_none_or(|t| t.0 != 0)) {
-                out.metrics[s][r] = scaled(chain.link(w, &x[..n], 0).1.norm_sqr().sqrt());
+                out.metrics[s][r] = if link_ok(0) {
+                    scaled(chain.link(w, &x[..n], 0).1.norm_sqr().sqrt())
+                } else {
+                    inf
+                };
             }
         }
     }

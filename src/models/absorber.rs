@@ -279,7 +279,13 @@ pub fn chain_parameters(
 }
 
 fn check_axes(axes: &[Vec<f64>]) -> Result<(), AxesProblem> {
-    super::check_mass_stiffness(&axes[0], super::bounds(&axes[1]), "m and k", 1)
+    super::check_mass_stiffness(&axes[0], super::bounds(&axes[1]), "m and k", 1)?;
+    // The absorber's own mass ma = mu·m and stiffness ka = mu·tuning²·k, at
+    // the corners of the axes (both are monotone in each parameter).
+    let [m, k, mu, t] = [0, 1, 3, 4].map(|i| super::bounds(&axes[i]));
+    let ma = [mu.0 * m.0, mu.1 * m.1];
+    let ka = (mu.0 * t.0 * t.0 * k.0, mu.1 * t.1 * t.1 * k.1);
+    super::check_mass_stiffness(&ma, ka, "mu, tuning, m and k (the absorber's ma and ka)", 3)
 }
 
 /// M, C and K of the chain a row's parameters in row order

@@ -273,7 +273,8 @@ pub fn chain_parameters(
 
 fn check_axes(axes: &[Vec<f64>]) -> Result<(), AxesProblem> {
     super::check_mass_stiffness(&axes[0], super::bounds(&axes[2]), "ms and ks", 2)?;
-    super::check_mass_stiffness(&axes[1], super::bounds(&axes[4]), "mu_s and kt", 4)
+    super::check_mass_stiffness(&axes[1], super::bounds(&axes[4]), "mu_s and kt", 4)?;
+    super::check_mass_stiffness(&axes[1], super::bounds(&axes[2]), "mu_s and ks", 2)
 }
 
 /// M, C and K of the chain a row's parameters in row order
