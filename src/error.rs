@@ -83,7 +83,7 @@ pub enum Error {
     /// scheduler's variables).
     #[error("{0}")]
     Shard(String),
-    /// A sharded run of a grid with a [trajectory] table.
+    /// A sharded run of a grid with a `[trajectory]` table.
     #[error(
         "the grid has a [trajectory] table, which sharded runs do not write yet\n  help: run it without --shard, or move the trajectory to a grid of its own"
     )]
