@@ -107,6 +107,12 @@ pub enum Error {
         /// This grid's.
         hash: String,
     },
+    /// `msd-sweep status` found no readable part.
+    #[error(
+        "{} holds no readable part of a sharded sweep (part-IIIII-of-NNNNN.parquet)\n  help: give the directory the shards were written to (-o DIR of --shard)",
+        .0.display()
+    )]
+    EmptyDataset(PathBuf),
     /// Writing failed part-way; nothing was left under the final name.
     #[error("error while writing {}: {source}", .path.display())]
     Write {
@@ -157,7 +163,7 @@ impl Error {
     /// The exit code of SPEC §4 for this error.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::GridNotFound { .. } => exit::NO_INPUT,
+            Error::GridNotFound { .. } | Error::EmptyDataset(_) => exit::NO_INPUT,
             Error::Grid { .. } | Error::OutputClash(_) => exit::DATA_ERR,
             Error::OutputExists(_) | Error::CannotCreate { .. } | Error::Unwritable { .. } => {
                 exit::CANT_CREATE

@@ -77,6 +77,134 @@ pub struct Summary {
     pub skipped: bool,
 }
 
+/// What `msd-sweep status DIR` reports of a dataset directory.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DatasetStatus {
+    /// The shard count of the dataset's grid.
+    pub count: u64,
+    /// The indices of the complete parts.
+    pub complete: Vec<u64>,
+    /// The indices without a complete part.
+    pub missing: Vec<u64>,
+    /// Part files that are not complete parts of the dataset's grid: cut
+    /// short, of another grid or shard count, or with other rows.
+    pub stale: Vec<PathBuf>,
+    /// Rows in the complete parts, and in the whole grid.
+    pub rows_present: u64,
+    /// See [`DatasetStatus::rows_present`].
+    pub rows_expected: u64,
+}
+
+impl DatasetStatus {
+    /// Whether every shard has its complete part.
+    pub fn is_complete(&self) -> bool {
+        self.missing.is_empty()
+    }
+
+    /// The missing indices in Slurm's `--array=` syntax (`3,7-9`).
+    pub fn missing_array(&self) -> String {
+        let mut out: Vec<String> = Vec::new();
+        let mut i = 0;
+        while i < self.missing.len() {
+            let mut j = i;
+            while j + 1 < self.missing.len() && self.missing[j + 1] == self.missing[j] + 1 {
+                j += 1;
+            }
+            out.push(if i == j {
+                self.missing[i].to_string()
+            } else {
+                format!("{}-{}", self.missing[i], self.missing[j])
+            });
+            i = j + 1;
+        }
+        out.join(",")
+    }
+}
+
+/// The state of the sharded dataset in `dir`: the dataset's grid is the one
+/// most parts belong to (by grid hash); a part is complete when it belongs to
+/// it, has its shard count and the rows of its shard.
+pub fn dataset_status(dir: &Path) -> Result<DatasetStatus, Error> {
+    let mut parts: Vec<(PathBuf, Option<output::dataset::PartInfo>)> = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with("part-") && name.ends_with(".parquet") {
+                let path = e.path();
+                let info = output::dataset::read_part(&path);
+                parts.push((path, info));
+            }
+        }
+    }
+    parts.sort_by(|a, b| a.0.cmp(&b.0));
+    // The grid most parts belong to.
+    let mut votes: std::collections::BTreeMap<&str, usize> = Default::default();
+    for info in parts.iter().filter_map(|p| p.1.as_ref()) {
+        *votes.entry(info.hash.as_str()).or_default() += 1;
+    }
+    let Some((hash, _)) = votes.iter().max_by_key(|(_, n)| **n) else {
+        return Err(Error::EmptyDataset(dir.to_owned()));
+    };
+    let reference = parts
+        .iter()
+        .filter_map(|p| p.1.as_ref())
+        .find(|i| i.hash == *hash)
+        .expect("a part of the voted grid")
+        .clone();
+    let grid = grid::parse(
+        &reference.grid,
+        "status",
+        grid::Limits { max_rows: u64::MAX },
+    )
+    .map_err(|_| Error::EmptyDataset(dir.to_owned()))?;
+    let count = reference.count;
+    let mut complete = Vec::new();
+    let mut stale = Vec::new();
+    let mut rows_present = 0;
+    for (path, info) in &parts {
+        let ok = info.as_ref().filter(|i| {
+            i.hash == reference.hash
+                && i.count == count
+                && i.index < count
+                && {
+                    let r = shard::Shard {
+                        index: i.index,
+                        count,
+                    }
+                    .range(grid.rows);
+                    r.end - r.start == i.rows
+                }
+                && path.file_name()
+                    == Some(std::ffi::OsStr::new(
+                        &shard::Shard {
+                            index: i.index,
+                            count,
+                        }
+                        .part_name(),
+                    ))
+        });
+        match ok {
+            Some(i) if !complete.contains(&i.index) => {
+                complete.push(i.index);
+                rows_present += i.rows;
+            }
+            _ => stale.push(path.clone()),
+        }
+    }
+    complete.sort_unstable();
+    let missing = (0..count)
+        .filter(|i| complete.binary_search(i).is_err())
+        .collect();
+    Ok(DatasetStatus {
+        count,
+        complete,
+        missing,
+        stale,
+        rows_present,
+        rows_expected: grid.rows,
+    })
+}
+
 /// The dataset directory of a sharded run: `-o`, or the grid's output name
 /// without `.parquet`.
 pub fn dataset_dir(grid: &Grid, options: &RunOptions) -> PathBuf {

@@ -82,6 +82,11 @@ fn main() -> ExitCode {
     if let Err(e) = msd_sweep::remove_temp_files_on_signals() {
         eprintln!("msd-sweep: warning: interrupting will leave temporary files: {e}");
     }
+    // `msd-sweep status DIR`: the state of a sharded dataset.
+    let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    if args.get(1).is_some_and(|a| a == "status") {
+        return status(&args[2..]);
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -101,6 +106,44 @@ fn main() -> ExitCode {
             ExitCode::from(e.exit_code() as u8)
         }
     }
+}
+
+/// `msd-sweep status DIR`: the complete, missing and stale shards of a
+/// dataset directory and the rows present; exit 0 only when it is complete
+/// (1 when shards are missing).
+fn status(args: &[std::ffi::OsString]) -> ExitCode {
+    let [dir] = args else {
+        eprintln!("usage: msd-sweep status DIR");
+        return ExitCode::from(exit::USAGE as u8);
+    };
+    let dir = std::path::Path::new(dir);
+    let s = match msd_sweep::dataset_status(dir) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("msd-sweep: error: {e}");
+            return ExitCode::from(e.exit_code() as u8);
+        }
+    };
+    println!(
+        "{}: {} of {} shards complete, {} missing, {} stale; {} of {} rows",
+        dir.display(),
+        s.complete.len(),
+        s.count,
+        s.missing.len(),
+        s.stale.len(),
+        s.rows_present,
+        s.rows_expected
+    );
+    for p in &s.stale {
+        println!("stale: {}", p.display());
+    }
+    if s.is_complete() {
+        return ExitCode::SUCCESS;
+    }
+    let list: Vec<String> = s.missing.iter().map(u64::to_string).collect();
+    println!("missing: --array={}", s.missing_array());
+    println!("missing (shell): {}", list.join(" "));
+    ExitCode::from(1)
 }
 
 fn run(cli: Cli) -> Result<(), msd_sweep::Error> {

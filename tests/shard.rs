@@ -306,3 +306,59 @@ fn bad_shard_specs_are_usage_errors() {
             .exists()
     );
 }
+
+/// `msd-sweep status DIR`: complete, missing and stale shards, the rows, the
+/// `--array=` line to resubmit; exit 0 only when complete.
+#[test]
+fn status_reports_missing_and_stale_shards_until_the_dataset_is_complete() {
+    let tmp = tempfile::tempdir().unwrap();
+    let grid = write_grid(tmp.path());
+    let dir = tmp.path().join("ds");
+    let shard = |i: u64| {
+        bin()
+            .arg(&grid)
+            .args(["--shard", &format!("{i}/8"), "-o"])
+            .arg(&dir)
+            .assert()
+            .success();
+    };
+    let status = |code: i32| -> String {
+        let out = bin().arg("status").arg(&dir).assert().code(code);
+        String::from_utf8(out.get_output().stdout.clone()).unwrap()
+    };
+    for i in [0, 2, 3, 4, 7] {
+        shard(i);
+    }
+    let text = status(1);
+    assert!(
+        text.contains("5 of 8 shards complete, 3 missing, 0 stale"),
+        "{text}"
+    );
+    assert!(
+        text.contains("--array=1,5-6") && text.contains("(shell): 1 5 6"),
+        "{text}"
+    );
+    // A part cut short is stale, and its shard missing.
+    let part = dir.join("part-00003-of-00008.parquet");
+    let bytes = std::fs::read(&part).unwrap();
+    std::fs::write(&part, &bytes[..100]).unwrap();
+    let text = status(1);
+    assert!(
+        text.contains("1 stale") && text.contains("--array=1,3,5-6"),
+        "{text}"
+    );
+    for i in [1, 3, 5, 6] {
+        shard(i);
+    }
+    let text = status(0);
+    assert!(
+        text.contains("8 of 8 shards complete") && text.contains("666 of 666 rows"),
+        "{text}"
+    );
+    // Not a dataset: 66.
+    bin()
+        .arg("status")
+        .arg(tmp.path().join("none"))
+        .assert()
+        .code(66);
+}

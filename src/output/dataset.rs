@@ -54,3 +54,38 @@ pub fn part_state(path: &Path, hash: &str, rows: u64) -> PartState {
         other => PartState::Foreign(other),
     }
 }
+
+/// What a readable part's footer says.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PartInfo {
+    /// Its shard index and count.
+    pub index: u64,
+    /// See [`PartInfo::index`].
+    pub count: u64,
+    /// Its grid hash.
+    pub hash: String,
+    /// The grid text it was computed from.
+    pub grid: String,
+    /// Rows in the part.
+    pub rows: u64,
+}
+
+/// The footer of the part at `path`, `None` when it has no valid footer or
+/// no shard metadata.
+pub fn read_part(path: &Path) -> Option<PartInfo> {
+    let reader = SerializedFileReader::new(File::open(path).ok()?).ok()?;
+    let meta = reader.metadata().file_metadata();
+    let kv = meta.key_value_metadata()?;
+    let get = |key: &str| {
+        kv.iter()
+            .find(|k| k.key == key)
+            .and_then(|k| k.value.clone())
+    };
+    Some(PartInfo {
+        index: get(META_SHARD_INDEX)?.parse().ok()?,
+        count: get(META_SHARD_COUNT)?.parse().ok()?,
+        hash: get(META_GRID_HASH)?,
+        grid: get(crate::output::layout::META_GRID)?,
+        rows: meta.num_rows() as u64,
+    })
+}
