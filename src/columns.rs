@@ -501,6 +501,25 @@ pub const fn view(
     }
 }
 
+/// A [`MetricView`] of mode or mass `index` (0-based) in buffer `slot`, for
+/// the models with a column per mode or per mass, which number their
+/// buffers themselves.
+pub const fn view_at(
+    metric: Metric,
+    slot: usize,
+    index: usize,
+    name: &'static str,
+    unit: &'static str,
+    doc: &'static str,
+) -> MetricView {
+    MetricView {
+        metric,
+        slot,
+        index,
+        view: View { name, unit, doc },
+    }
+}
+
 /// What values a parameter may take.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Rule {

@@ -10,7 +10,7 @@
 //! The chain's kernel computes every column; this module names them in the
 //! absorber's terms and adds Den Hartog's amplification and the stroke.
 
-use crate::columns::{AxesProblem, Metric, MetricView, ModelDef, ParameterSpec, Rule, View};
+use crate::columns::{AxesProblem, Metric, MetricView, ModelDef, ParameterSpec, Rule, view_at};
 
 /// The parameters in row order, slowest to fastest axis.
 pub const PARAMETERS: &[ParameterSpec] = &[
@@ -61,26 +61,9 @@ pub const PARAMETERS: &[ParameterSpec] = &[
     .with_alias(super::mechanical::F_HZ),
 ];
 
-/// A column of mode or mass `index` (0-based) in buffer `slot`.
-const fn at(
-    metric: Metric,
-    slot: usize,
-    index: usize,
-    name: &'static str,
-    unit: &'static str,
-    doc: &'static str,
-) -> MetricView {
-    MetricView {
-        metric,
-        slot,
-        index,
-        view: View { name, unit, doc },
-    }
-}
-
 /// The columns, in registry order; buffers numbered in that order.
 pub const METRICS: &[MetricView] = &[
-    at(
+    view_at(
         Metric::ModeWn,
         0,
         0,
@@ -88,7 +71,7 @@ pub const METRICS: &[MetricView] = &[
         "rad/s",
         "lower undamped natural frequency of the primary with its absorber",
     ),
-    at(
+    view_at(
         Metric::ModeWn,
         1,
         1,
@@ -96,7 +79,7 @@ pub const METRICS: &[MetricView] = &[
         "rad/s",
         "upper undamped natural frequency of the primary with its absorber",
     ),
-    at(
+    view_at(
         Metric::ModeZeta,
         2,
         0,
@@ -104,7 +87,7 @@ pub const METRICS: &[MetricView] = &[
         "",
         "damping ratio −Re λ/|λ| of damped mode 1 (modes by |λ|)",
     ),
-    at(
+    view_at(
         Metric::ModeZeta,
         3,
         1,
@@ -112,7 +95,7 @@ pub const METRICS: &[MetricView] = &[
         "",
         "damping ratio −Re λ/|λ| of damped mode 2",
     ),
-    at(
+    view_at(
         Metric::ModeWd,
         4,
         0,
@@ -120,7 +103,7 @@ pub const METRICS: &[MetricView] = &[
         "rad/s",
         "damped frequency |Im λ| of mode 1; null when its poles are real",
     ),
-    at(
+    view_at(
         Metric::ModeWd,
         5,
         1,
@@ -128,7 +111,7 @@ pub const METRICS: &[MetricView] = &[
         "rad/s",
         "damped frequency |Im λ| of mode 2; null when its poles are real",
     ),
-    at(
+    view_at(
         Metric::ModeClass,
         6,
         0,
@@ -136,7 +119,7 @@ pub const METRICS: &[MetricView] = &[
         "",
         "mode 1: undamped, underdamped, critically_damped or overdamped",
     ),
-    at(
+    view_at(
         Metric::ModeClass,
         7,
         1,
@@ -144,7 +127,7 @@ pub const METRICS: &[MetricView] = &[
         "",
         "mode 2: undamped, underdamped, critically_damped or overdamped",
     ),
-    at(
+    view_at(
         Metric::MassPeakAmplitude,
         8,
         0,
@@ -152,7 +135,7 @@ pub const METRICS: &[MetricView] = &[
         "m",
         "maximum over wf ≥ 0 of the primary's amplitude (exact); +inf when an undamped mode is excited",
     ),
-    at(
+    view_at(
         Metric::MassPeakAmplitude,
         9,
         1,
@@ -160,7 +143,7 @@ pub const METRICS: &[MetricView] = &[
         "m",
         "maximum over wf ≥ 0 of the absorber's amplitude (exact)",
     ),
-    at(
+    view_at(
         Metric::MassResonanceFrequency,
         10,
         0,
@@ -168,7 +151,7 @@ pub const METRICS: &[MetricView] = &[
         "rad/s",
         "where peak_primary_amplitude (and peak_primary_amplification) is; null when at wf = 0",
     ),
-    at(
+    view_at(
         Metric::MassResonanceFrequency,
         11,
         1,
@@ -176,7 +159,7 @@ pub const METRICS: &[MetricView] = &[
         "rad/s",
         "where peak_absorber_amplitude is; null when at wf = 0",
     ),
-    at(
+    view_at(
         Metric::MassResonanceCount,
         12,
         0,
@@ -184,7 +167,7 @@ pub const METRICS: &[MetricView] = &[
         "",
         "number of local maxima of the primary's amplitude over wf > 0",
     ),
-    at(
+    view_at(
         Metric::PeakAmplification,
         13,
         0,
@@ -192,7 +175,7 @@ pub const METRICS: &[MetricView] = &[
         "",
         "maximum over wf ≥ 0 of primary_amplification (exact): Den Hartog's peak k·max|X1|/|f0|",
     ),
-    at(
+    view_at(
         Metric::Amplification,
         14,
         0,
@@ -200,7 +183,7 @@ pub const METRICS: &[MetricView] = &[
         "",
         "Den Hartog's amplification |X1|·k/|f0|: the primary's amplitude over its static deflection",
     ),
-    at(
+    view_at(
         Metric::MassAmplitude,
         15,
         0,
@@ -208,7 +191,7 @@ pub const METRICS: &[MetricView] = &[
         "m",
         "steady-state amplitude |X1| of the primary at wf",
     ),
-    at(
+    view_at(
         Metric::MassAmplitude,
         16,
         1,
@@ -216,7 +199,7 @@ pub const METRICS: &[MetricView] = &[
         "m",
         "steady-state amplitude |X2| of the absorber at wf",
     ),
-    at(
+    view_at(
         Metric::MassPhase,
         17,
         0,
@@ -224,7 +207,7 @@ pub const METRICS: &[MetricView] = &[
         "rad",
         "lag of the primary behind the force, in (−π, π]",
     ),
-    at(
+    view_at(
         Metric::MassPhase,
         18,
         1,
@@ -232,7 +215,7 @@ pub const METRICS: &[MetricView] = &[
         "rad",
         "lag of the absorber behind the force, in (−π, π]",
     ),
-    at(
+    view_at(
         Metric::RelativeTravel,
         19,
         1,

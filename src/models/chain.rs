@@ -20,7 +20,7 @@
 
 use std::sync::OnceLock;
 
-use crate::columns::{Alias, Metric, MetricView, ModelDef, ParameterSpec, Rule, View};
+use crate::columns::{Alias, Metric, ModelDef, ParameterSpec, Rule, view_at};
 
 /// The most masses a chain may have.
 pub const MAX_DOFS: usize = 16;
@@ -177,27 +177,22 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
     );
 
     let mut metrics = Vec::new();
-    let mut add = |metric, name: String, unit, doc: String| {
+    // The column of mode or mass `number` (1-based), in the next buffer.
+    let mut add = |metric, number: usize, name: String, unit, doc: String| {
         let slot = metrics.len();
-        // Names end in the 1-based mode or mass number.
-        let index = name
-            .rsplit('_')
-            .next()
-            .and_then(|i| i.parse::<usize>().ok());
-        metrics.push(MetricView {
+        metrics.push(view_at(
             metric,
             slot,
-            index: index.expect("a chain column per mode or mass") - 1,
-            view: View {
-                name: leak(name),
-                unit,
-                doc: leak(doc),
-            },
-        });
+            number - 1,
+            leak(name),
+            unit,
+            leak(doc),
+        ));
     };
     for r in 1..=n {
         add(
             Metric::ModeWn,
+            r,
             format!("wn_{r}"),
             "rad/s",
             format!("undamped natural frequency {r}, ascending: sqrt of the eigenvalues of (K, M)"),
@@ -206,6 +201,7 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
     for r in 1..=n {
         add(
             Metric::ModeZeta,
+            r,
             format!("zeta_{r}"),
             "",
             format!("damping ratio −Re λ/|λ| of damped mode {r} (modes by |λ|)"),
@@ -214,6 +210,7 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
     for r in 1..=n {
         add(
             Metric::ModeWd,
+            r,
             format!("wd_{r}"),
             "rad/s",
             format!("damped frequency |Im λ| of mode {r}; null when its poles are real"),
@@ -222,6 +219,7 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
     for r in 1..=n {
         add(
             Metric::ModeClass,
+            r,
             format!("damping_class_{r}"),
             "",
             format!("mode {r}: undamped, underdamped, critically_damped or overdamped"),
@@ -230,6 +228,7 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
     for j in 1..=n {
         add(
             Metric::MassPeakAmplitude,
+            j,
             format!("peak_amplitude_{j}"),
             "m",
             format!(
@@ -240,6 +239,7 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
     for j in 1..=n {
         add(
             Metric::MassResonanceFrequency,
+            j,
             format!("resonance_frequency_{j}"),
             "rad/s",
             format!("where peak_amplitude_{j} is; null when it is at wf = 0"),
@@ -248,6 +248,7 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
     for j in 1..=n {
         add(
             Metric::MassResonanceCount,
+            j,
             format!("resonance_count_{j}"),
             "",
             format!("number of local maxima of mass {j}'s amplitude over wf > 0 (a whole number)"),
@@ -257,6 +258,7 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
     for j in 1..=n {
         add(
             Metric::MassAmplitude,
+            j,
             format!("amplitude_{j}"),
             "m",
             format!(
@@ -267,6 +269,7 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
     for j in 1..=n {
         add(
             Metric::MassPhase,
+            j,
             format!("phase_{j}"),
             "rad",
             format!("lag of mass {j} behind {drive}, in (−π, π]"),
@@ -276,6 +279,7 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
         for j in 1..=n {
             add(
                 Metric::MassTransmissibility,
+                j,
                 format!("transmissibility_{j}"),
                 "",
                 format!("amplitude_{j} / abs(u0)"),

@@ -10,7 +10,7 @@
 //! terms of ride and handling studies and adds the body's acceleration, the
 //! suspension travel, the tyre deflection and the dynamic tyre load.
 
-use crate::columns::{AxesProblem, Metric, MetricView, ModelDef, ParameterSpec, Rule, View};
+use crate::columns::{AxesProblem, Metric, MetricView, ModelDef, ParameterSpec, Rule, view_at};
 
 /// The parameters in row order, slowest to fastest axis.
 pub const PARAMETERS: &[ParameterSpec] = &[
@@ -55,27 +55,10 @@ pub const PARAMETERS: &[ParameterSpec] = &[
     .with_alias(super::mechanical::F_HZ),
 ];
 
-/// A column of mode or mass `index` (0-based: the wheel is mass 0, the body
-/// mass 1) in buffer `slot`.
-const fn at(
-    metric: Metric,
-    slot: usize,
-    index: usize,
-    name: &'static str,
-    unit: &'static str,
-    doc: &'static str,
-) -> MetricView {
-    MetricView {
-        metric,
-        slot,
-        index,
-        view: View { name, unit, doc },
-    }
-}
-
-/// The columns, in registry order; buffers numbered in that order.
+/// The columns, in registry order; buffers numbered in that order. The
+/// index is the chain's mass: the wheel is mass 0, the body mass 1.
 pub const METRICS: &[MetricView] = &[
-    at(
+    view_at(
         Metric::ModeWn,
         0,
         0,
@@ -83,7 +66,7 @@ pub const METRICS: &[MetricView] = &[
         "rad/s",
         "lower undamped natural frequency (the body bouncing on the suspension and tyre in series)",
     ),
-    at(
+    view_at(
         Metric::ModeWn,
         1,
         1,
@@ -91,7 +74,7 @@ pub const METRICS: &[MetricView] = &[
         "rad/s",
         "upper undamped natural frequency (the wheel hopping between the tyre and the suspension)",
     ),
-    at(
+    view_at(
         Metric::ModeFnHz,
         2,
         0,
@@ -99,7 +82,7 @@ pub const METRICS: &[MetricView] = &[
         "Hz",
         "body_bounce_frequency/(2π)",
     ),
-    at(
+    view_at(
         Metric::ModeFnHz,
         3,
         1,
@@ -107,7 +90,7 @@ pub const METRICS: &[MetricView] = &[
         "Hz",
         "wheel_hop_frequency/(2π)",
     ),
-    at(
+    view_at(
         Metric::ModeZeta,
         4,
         0,
@@ -115,7 +98,7 @@ pub const METRICS: &[MetricView] = &[
         "",
         "damping ratio −Re λ/|λ| of damped mode 1 (modes by |λ|)",
     ),
-    at(
+    view_at(
         Metric::ModeZeta,
         5,
         1,
@@ -123,7 +106,7 @@ pub const METRICS: &[MetricView] = &[
         "",
         "damping ratio −Re λ/|λ| of damped mode 2",
     ),
-    at(
+    view_at(
         Metric::ModeWd,
         6,
         0,
@@ -131,7 +114,7 @@ pub const METRICS: &[MetricView] = &[
         "rad/s",
         "damped frequency |Im λ| of mode 1; null when its poles are real",
     ),
-    at(
+    view_at(
         Metric::ModeWd,
         7,
         1,
@@ -139,7 +122,7 @@ pub const METRICS: &[MetricView] = &[
         "rad/s",
         "damped frequency |Im λ| of mode 2; null when its poles are real",
     ),
-    at(
+    view_at(
         Metric::ModeClass,
         8,
         0,
@@ -147,7 +130,7 @@ pub const METRICS: &[MetricView] = &[
         "",
         "mode 1: undamped, underdamped, critically_damped or overdamped",
     ),
-    at(
+    view_at(
         Metric::ModeClass,
         9,
         1,
@@ -155,7 +138,7 @@ pub const METRICS: &[MetricView] = &[
         "",
         "mode 2: undamped, underdamped, critically_damped or overdamped",
     ),
-    at(
+    view_at(
         Metric::MassPeakAmplitude,
         10,
         1,
@@ -163,7 +146,7 @@ pub const METRICS: &[MetricView] = &[
         "m",
         "maximum over wf ≥ 0 of the body's amplitude (exact); +inf when an undamped mode is excited",
     ),
-    at(
+    view_at(
         Metric::MassResonanceFrequency,
         11,
         1,
@@ -171,7 +154,7 @@ pub const METRICS: &[MetricView] = &[
         "rad/s",
         "where peak_body_amplitude (and peak_body_transmissibility) is; null when at wf = 0",
     ),
-    at(
+    view_at(
         Metric::PeakAmplification,
         12,
         1,
@@ -179,7 +162,7 @@ pub const METRICS: &[MetricView] = &[
         "",
         "maximum over wf ≥ 0 of body_transmissibility (exact)",
     ),
-    at(
+    view_at(
         Metric::PeakAcceleration,
         13,
         1,
@@ -187,7 +170,7 @@ pub const METRICS: &[MetricView] = &[
         "m/s²",
         "maximum over wf ≥ 0 of body_acceleration (exact); its supremum as wf → ∞ when ct·cs > 0 makes that larger",
     ),
-    at(
+    view_at(
         Metric::PeakAccelerationFrequency,
         14,
         1,
@@ -195,7 +178,7 @@ pub const METRICS: &[MetricView] = &[
         "rad/s",
         "where peak_body_acceleration is; +inf when it is the limit as wf → ∞",
     ),
-    at(
+    view_at(
         Metric::AccelerationAmplitude,
         15,
         1,
@@ -203,7 +186,7 @@ pub const METRICS: &[MetricView] = &[
         "m/s²",
         "steady-state acceleration amplitude of the body, wf²·|Xs|",
     ),
-    at(
+    view_at(
         Metric::MassTransmissibility,
         16,
         1,
@@ -211,7 +194,7 @@ pub const METRICS: &[MetricView] = &[
         "",
         "|Xs|/|z0|: the body's amplitude over the road's",
     ),
-    at(
+    view_at(
         Metric::RelativeTravel,
         17,
         1,
@@ -219,7 +202,7 @@ pub const METRICS: &[MetricView] = &[
         "m",
         "amplitude |Xs − Xu| of the suspension's travel",
     ),
-    at(
+    view_at(
         Metric::GroundDeflection,
         18,
         0,
@@ -227,7 +210,7 @@ pub const METRICS: &[MetricView] = &[
         "m",
         "amplitude |Xu − Z| of the tyre's deflection (Z the road)",
     ),
-    at(
+    view_at(
         Metric::GroundLoad,
         19,
         0,
