@@ -378,6 +378,9 @@ fn run_shard(
         }
         _ => {}
     }
+    let mut grid = grid.clone();
+    grid.row_group_rows = shard::row_group_rows(grid.row_group_rows, rows);
+    let grid = &grid;
     let mut layout = engine::layout::metrics(grid);
     layout.metadata.extend([
         (dataset::META_GRID_HASH.to_owned(), hash),

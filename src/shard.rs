@@ -124,6 +124,28 @@ impl Shard {
     }
 }
 
+/// Row groups per shard a part is cut into at least, when its rows allow.
+pub const MIN_ROW_GROUPS: u64 = 4;
+/// The smallest row group a part is cut into to reach [`MIN_ROW_GROUPS`].
+pub const MIN_ROW_GROUP_ROWS: u64 = 1 << 16;
+
+/// The row-group size of a part of `shard_rows` rows of a grid whose row
+/// groups are `configured` rows: at most `configured`, and small enough for
+/// [`MIN_ROW_GROUPS`] row groups, but not below [`MIN_ROW_GROUP_ROWS`].
+///
+/// A part is written while it is computed only from its second row group on
+/// (a row group's column chunks are complete only when its last row is), so
+/// a shard of one row group would compute first and write after, and hold
+/// the whole group's pages in memory. With four, the writes overlap three
+/// quarters of the computation and a quarter of the pages is held.
+pub fn row_group_rows(configured: usize, shard_rows: u64) -> usize {
+    let quarter = shard_rows
+        .div_ceil(MIN_ROW_GROUPS)
+        .next_multiple_of(1 << 15)
+        .max(MIN_ROW_GROUP_ROWS);
+    configured.min(usize::try_from(quarter).unwrap_or(usize::MAX))
+}
+
 /// A stable 64-bit hash (FNV-1a) of a grid's text and the program's
 /// version, in hex: what a part records of the sweep it belongs to.
 pub fn grid_hash(grid_text: &str, version: &str) -> String {
@@ -211,6 +233,19 @@ mod tests {
             e.contains("SLURM_ARRAY_TASK_ID") && e.contains("JOB_COMPLETION_INDEX"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_part_has_four_row_groups_when_its_rows_allow() {
+        let m = 1 << 20;
+        // bench16m in 16 shards: 1 M rows each, in 4 groups of 256 Ki.
+        assert_eq!(row_group_rows(m, 1_000_000), 262_144);
+        assert_eq!(1_000_000u64.div_ceil(262_144), 4);
+        // Big shards keep the grid's own size; small ones the floor.
+        assert_eq!(row_group_rows(m, 1 << 30), m);
+        assert_eq!(row_group_rows(m, 1000), 1 << 16);
+        // Never above the grid's.
+        assert_eq!(row_group_rows(15_000, 1_000_000), 15_000);
     }
 
     #[test]

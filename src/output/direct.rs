@@ -32,8 +32,11 @@ use super::copy_io_error;
 pub const ALIGN: usize = 4096;
 
 /// Bytes collected before a write: large writes keep the device busy with few
-/// system calls.
-const CAPACITY: usize = 8 << 20;
+/// system calls. 2 MiB writes the bench16m sweep as fast as 8 MiB did (one
+/// hyperfine run, 1.07 s both), and a shard's short process touches a quarter
+/// of the buffer memory (each first touch is a page fault, about 2.5 µs on the
+/// CI machines).
+const CAPACITY: usize = 2 << 20;
 
 /// A zeroed, [`ALIGN`]-aligned heap buffer.
 struct AlignedBuf {
