@@ -83,11 +83,6 @@ pub enum Error {
     /// scheduler's variables).
     #[error("{0}")]
     Shard(String),
-    /// A sharded run of a grid with a `[trajectory]` table.
-    #[error(
-        "the grid has a [trajectory] table, which sharded runs do not write yet\n  help: run it without --shard, or move the trajectory to a grid of its own"
-    )]
-    ShardedTrajectory,
     /// The dataset directory's path is something else than a directory.
     #[error(
         "dataset directory {} exists and is not a directory\n  help: give a directory (or a path that does not exist) with -o",
@@ -113,6 +108,16 @@ pub enum Error {
         .0.display()
     )]
     EmptyDataset(PathBuf),
+    /// A part or the `_SUCCESS` manifest of a dataset could not be read or
+    /// written by `status`.
+    #[error("cannot check the dataset: {}: {source}", .path.display())]
+    DatasetRead {
+        /// The file.
+        path: PathBuf,
+        /// What failed.
+        #[source]
+        source: std::io::Error,
+    },
     /// Writing failed part-way; nothing was left under the final name.
     #[error("error while writing {}: {source}", .path.display())]
     Write {
@@ -168,11 +173,9 @@ impl Error {
             Error::OutputExists(_) | Error::CannotCreate { .. } | Error::Unwritable { .. } => {
                 exit::CANT_CREATE
             }
-            Error::TrajectoryOutputWithoutTable(_) | Error::Shard(_) | Error::ShardedTrajectory => {
-                exit::USAGE
-            }
+            Error::TrajectoryOutputWithoutTable(_) | Error::Shard(_) => exit::USAGE,
             Error::DatasetNotDirectory(_) | Error::ForeignPart { .. } => exit::CANT_CREATE,
-            Error::Write { .. } => exit::IO_ERR,
+            Error::Write { .. } | Error::DatasetRead { .. } => exit::IO_ERR,
         }
     }
 }

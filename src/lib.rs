@@ -24,6 +24,7 @@
 #![deny(missing_docs)]
 
 pub mod columns;
+pub mod dataset;
 pub mod engine;
 pub mod error;
 pub mod grid;
@@ -34,6 +35,7 @@ pub mod shard;
 
 use std::path::{Path, PathBuf};
 
+pub use dataset::DatasetStatus;
 pub use engine::cube::{Axis, Cube, CubeError, evaluate, evaluate_with_limit};
 pub use engine::estimate::SizeEstimate;
 pub use error::{Error, GridError, GridErrors};
@@ -77,131 +79,12 @@ pub struct Summary {
     pub skipped: bool,
 }
 
-/// What `msd-sweep status DIR` reports of a dataset directory.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct DatasetStatus {
-    /// The shard count of the dataset's grid.
-    pub count: u64,
-    /// The indices of the complete parts.
-    pub complete: Vec<u64>,
-    /// The indices without a complete part.
-    pub missing: Vec<u64>,
-    /// Part files that are not complete parts of the dataset's grid: cut
-    /// short, of another grid or shard count, or with other rows.
-    pub stale: Vec<PathBuf>,
-    /// Rows in the complete parts, and in the whole grid.
-    pub rows_present: u64,
-    /// See [`DatasetStatus::rows_present`].
-    pub rows_expected: u64,
-}
-
-impl DatasetStatus {
-    /// Whether every shard has its complete part.
-    pub fn is_complete(&self) -> bool {
-        self.missing.is_empty()
-    }
-
-    /// The missing indices in Slurm's `--array=` syntax (`3,7-9`).
-    pub fn missing_array(&self) -> String {
-        let mut out: Vec<String> = Vec::new();
-        let mut i = 0;
-        while i < self.missing.len() {
-            let mut j = i;
-            while j + 1 < self.missing.len() && self.missing[j + 1] == self.missing[j] + 1 {
-                j += 1;
-            }
-            out.push(if i == j {
-                self.missing[i].to_string()
-            } else {
-                format!("{}-{}", self.missing[i], self.missing[j])
-            });
-            i = j + 1;
-        }
-        out.join(",")
-    }
-}
-
-/// The state of the sharded dataset in `dir`: the dataset's grid is the one
-/// most parts belong to (by grid hash); a part is complete when it belongs to
-/// it, has its shard count and the rows of its shard.
+/// The state of the sharded dataset in `dir` (see [`dataset`]): writes its
+/// `_SUCCESS` when it is complete, and verifies it on later calls.
 pub fn dataset_status(dir: &Path) -> Result<DatasetStatus, Error> {
-    let mut parts: Vec<(PathBuf, Option<output::dataset::PartInfo>)> = Vec::new();
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for e in entries.flatten() {
-            let name = e.file_name().to_string_lossy().into_owned();
-            if name.starts_with("part-") && name.ends_with(".parquet") {
-                let path = e.path();
-                let info = output::dataset::read_part(&path);
-                parts.push((path, info));
-            }
-        }
-    }
-    parts.sort_by(|a, b| a.0.cmp(&b.0));
-    // The grid most parts belong to.
-    let mut votes: std::collections::BTreeMap<&str, usize> = Default::default();
-    for info in parts.iter().filter_map(|p| p.1.as_ref()) {
-        *votes.entry(info.hash.as_str()).or_default() += 1;
-    }
-    let Some((hash, _)) = votes.iter().max_by_key(|(_, n)| **n) else {
-        return Err(Error::EmptyDataset(dir.to_owned()));
-    };
-    let reference = parts
-        .iter()
-        .filter_map(|p| p.1.as_ref())
-        .find(|i| i.hash == *hash)
-        .expect("a part of the voted grid")
-        .clone();
-    let grid = grid::parse(
-        &reference.grid,
-        "status",
-        grid::Limits { max_rows: u64::MAX },
-    )
-    .map_err(|_| Error::EmptyDataset(dir.to_owned()))?;
-    let count = reference.count;
-    let mut complete = Vec::new();
-    let mut stale = Vec::new();
-    let mut rows_present = 0;
-    for (path, info) in &parts {
-        let ok = info.as_ref().filter(|i| {
-            i.hash == reference.hash
-                && i.count == count
-                && i.index < count
-                && {
-                    let r = shard::Shard {
-                        index: i.index,
-                        count,
-                    }
-                    .range(grid.rows);
-                    r.end - r.start == i.rows
-                }
-                && path.file_name()
-                    == Some(std::ffi::OsStr::new(
-                        &shard::Shard {
-                            index: i.index,
-                            count,
-                        }
-                        .part_name(),
-                    ))
-        });
-        match ok {
-            Some(i) if !complete.contains(&i.index) => {
-                complete.push(i.index);
-                rows_present += i.rows;
-            }
-            _ => stale.push(path.clone()),
-        }
-    }
-    complete.sort_unstable();
-    let missing = (0..count)
-        .filter(|i| complete.binary_search(i).is_err())
-        .collect();
-    Ok(DatasetStatus {
-        count,
-        complete,
-        missing,
-        stale,
-        rows_present,
-        rows_expected: grid.rows,
+    dataset::status(dir).map_err(|e| match e {
+        dataset::DatasetError::Empty(dir) => Error::EmptyDataset(dir),
+        dataset::DatasetError::Io { path, source } => Error::DatasetRead { path, source },
     })
 }
 
@@ -294,7 +177,7 @@ pub fn run(
     mut progress: impl FnMut(Phase, u64) + Send,
 ) -> Result<Summary, Error> {
     if let Some(shard) = options.shard {
-        return run_shard(grid, options, shard, |done| progress(Phase::Metrics, done));
+        return run_shard(grid, options, shard, progress);
     }
     check_outputs(grid, options)?;
     let path = output_path(grid, options);
@@ -320,9 +203,15 @@ pub fn run(
     let mut sealed = vec![sink.seal().map_err(|e| sink_error(&path, e))?];
     let trajectory = match (&grid.trajectory, traj_path) {
         (Some(t), Some(tp)) => {
-            let sealed_trajectory =
-                write_trajectory(grid, t, &tp, |done| progress(Phase::Trajectory, done))
-                    .map_err(|e| sink_error(&tp, e))?;
+            let sealed_trajectory = write_trajectory(
+                grid,
+                t,
+                &engine::layout::trajectory(grid),
+                0..grid.rows,
+                &tp,
+                |done| progress(Phase::Trajectory, done),
+            )
+            .map_err(|e| sink_error(&tp, e))?;
             sealed.push(sealed_trajectory);
             Some((tp, t.rows))
         }
@@ -337,107 +226,178 @@ pub fn run(
     })
 }
 
-/// One shard of `grid` into its part of the dataset directory: skipped when
-/// the part is already complete for this grid, refused when it belongs to
-/// another (unless `overwrite`), replaced when it was cut short. Written
-/// with the same temporary file, fsync and rename as a whole run.
+/// One shard of `grid` into its part of the dataset directory, and for a
+/// grid with a trajectory table, its part of the trajectory's directory:
+/// skipped when the parts are already complete for this grid, refused when
+/// one belongs to another (unless `overwrite`), replaced when cut short.
+/// Written with the same temporary files, fsync and rename as a whole run,
+/// both parts renamed into place together.
 fn run_shard(
     grid: &Grid,
     options: &RunOptions,
     shard: shard::Shard,
-    mut progress: impl FnMut(u64) + Send,
+    mut progress: impl FnMut(Phase, u64) + Send,
 ) -> Result<Summary, Error> {
     use output::dataset::{self, PartState};
-    if grid.trajectory.is_some() {
-        return Err(Error::ShardedTrajectory);
+    if let Some(tp) = &options.trajectory_output
+        && grid.trajectory.is_none()
+    {
+        return Err(Error::TrajectoryOutputWithoutTable(tp.clone()));
     }
     let dir = dataset_dir(grid, options);
-    if dir.exists() && !dir.is_dir() {
-        return Err(Error::DatasetNotDirectory(dir));
+    let traj_dir = trajectory_dataset_dir(grid, options, &dir);
+    if let Some(td) = &traj_dir
+        && same_file_name(&dir, td)
+    {
+        return Err(Error::OutputClash(dir));
     }
-    std::fs::create_dir_all(&dir).map_err(|source| Error::CannotCreate {
-        path: dir.clone(),
-        source,
-    })?;
+    for d in std::iter::once(&dir).chain(&traj_dir) {
+        if d.exists() && !d.is_dir() {
+            return Err(Error::DatasetNotDirectory(d.clone()));
+        }
+    }
     let points = shard.range(grid.rows);
     let rows = points.end - points.start;
     let path = dir.join(shard.part_name());
+    let traj_part = grid
+        .trajectory
+        .as_ref()
+        .zip(traj_dir.as_ref())
+        .map(|(t, d)| (t, d.join(shard.part_name()), rows * t.t.len() as u64));
     let version = env!("CARGO_PKG_VERSION");
     let hash = shard::grid_hash(&grid.source, version);
-    match dataset::part_state(&path, &hash, rows) {
-        PartState::Complete if !options.overwrite => {
-            return Ok(Summary {
-                path,
-                rows,
-                trajectory: None,
-                skipped: true,
-            });
+    let mut complete = true;
+    for (p, r) in std::iter::once((&path, rows)).chain(traj_part.iter().map(|t| (&t.1, t.2))) {
+        match dataset::part_state(p, &hash, r) {
+            PartState::Complete => {}
+            PartState::Foreign(found) if !options.overwrite => {
+                return Err(Error::ForeignPart {
+                    path: p.clone(),
+                    found,
+                    hash,
+                });
+            }
+            _ => complete = false,
         }
-        PartState::Foreign(found) if !options.overwrite => {
-            return Err(Error::ForeignPart { path, found, hash });
-        }
-        _ => {}
+    }
+    let trajectory = traj_part.as_ref().map(|t| (t.1.clone(), t.2));
+    if complete && !options.overwrite {
+        return Ok(Summary {
+            path,
+            rows,
+            trajectory,
+            skipped: true,
+        });
+    }
+    for d in std::iter::once(&dir).chain(&traj_dir) {
+        std::fs::create_dir_all(d).map_err(|source| Error::CannotCreate {
+            path: d.clone(),
+            source,
+        })?;
     }
     let mut grid = grid.clone();
     grid.row_group_rows = shard::row_group_rows(grid.row_group_rows, rows);
     let grid = &grid;
+    let part_metadata = |table: &str| {
+        [
+            (dataset::META_GRID_HASH, hash.clone()),
+            (dataset::META_SHARD_INDEX, shard.index.to_string()),
+            (dataset::META_SHARD_COUNT, shard.count.to_string()),
+            (dataset::META_POINT_START, points.start.to_string()),
+            (dataset::META_POINT_END, points.end.to_string()),
+            (dataset::META_TABLE, table.to_owned()),
+        ]
+        .map(|(k, v)| (k.to_owned(), v))
+    };
     let mut layout = engine::layout::metrics(grid);
-    layout.metadata.extend([
-        (dataset::META_GRID_HASH.to_owned(), hash),
-        (
-            dataset::META_SHARD_INDEX.to_owned(),
-            shard.index.to_string(),
-        ),
-        (
-            dataset::META_SHARD_COUNT.to_owned(),
-            shard.count.to_string(),
-        ),
-        (
-            dataset::META_POINT_START.to_owned(),
-            points.start.to_string(),
-        ),
-        (dataset::META_POINT_END.to_owned(), points.end.to_string()),
-    ]);
+    layout
+        .metadata
+        .extend(part_metadata(dataset::TABLE_METRICS));
+    if let Some(td) = &traj_dir {
+        layout.metadata.push((
+            dataset::META_TRAJECTORY_DIR.to_owned(),
+            shard::relative_path(&dir, td)
+                .to_string_lossy()
+                .into_owned(),
+        ));
+    }
     let mut sink = output::sink::ParquetSink::create(&path, &layout, !options.buffered_io)
         .map_err(|e| sink_error(&path, e))?;
     let mut done = 0;
     let pages = sink.page_encoder();
     engine::sweep::run_staged_range(
         grid,
-        points,
+        points.clone(),
         |chunk, p| pages.encode(chunk, p),
         |chunk, p| {
             sink.write(chunk, p)?;
             done += chunk.len() as u64;
-            progress(done);
+            progress(Phase::Metrics, done);
             Ok(())
         },
     )
     .map_err(|e| sink_error(&path, e))?;
-    let sealed = sink.seal().map_err(|e| sink_error(&path, e))?;
-    output::commit::commit_all(vec![sealed]).map_err(|e| sink_error(&path, e))?;
+    let mut sealed = vec![sink.seal().map_err(|e| sink_error(&path, e))?];
+    if let Some((t, tp, _)) = &traj_part {
+        let mut layout = engine::layout::trajectory(grid);
+        layout
+            .metadata
+            .extend(part_metadata(dataset::TABLE_TRAJECTORY));
+        sealed.push(
+            write_trajectory(grid, t, &layout, points, tp, |done| {
+                progress(Phase::Trajectory, done)
+            })
+            .map_err(|e| sink_error(tp, e))?,
+        );
+    }
+    output::commit::commit_all(sealed).map_err(|e| sink_error(&path, e))?;
     Ok(Summary {
         path,
         rows,
-        trajectory: None,
+        trajectory,
         skipped: false,
     })
 }
 
-/// Computes the trajectory table of `grid` batch by batch and writes it
+/// The trajectory's dataset directory of a sharded run of a grid with a
+/// trajectory table: `--trajectory-output`, else the grid's `[trajectory]
+/// output` without `.parquet`, else the metrics' directory followed by
+/// `-trajectory` ([`shard::trajectory_dir`]).
+pub fn trajectory_dataset_dir(grid: &Grid, options: &RunOptions, dir: &Path) -> Option<PathBuf> {
+    let t = grid.trajectory.as_ref()?;
+    Some(
+        options
+            .trajectory_output
+            .clone()
+            .or_else(|| {
+                t.output.as_ref().map(|o| {
+                    if o.extension().is_some_and(|e| e == "parquet") {
+                        o.with_extension("")
+                    } else {
+                        o.clone()
+                    }
+                })
+            })
+            .unwrap_or_else(|| shard::trajectory_dir(dir)),
+    )
+}
+
+/// Computes the trajectory table of `grid` at `points` batch by batch, in
+/// `layout`, and writes it
 /// beside `path`, sealed for the commit, calling `progress` with the rows
 /// written so far (0 first).
 fn write_trajectory(
     grid: &Grid,
     traj: &grid::Trajectory,
+    layout: &output::layout::Layout,
+    points: std::ops::Range<u64>,
     path: &Path,
     mut progress: impl FnMut(u64),
 ) -> Result<output::commit::Sealed, output::SinkError> {
-    let layout = engine::layout::trajectory(grid);
-    let mut writer = output::trajectory::TrajectoryWriter::create(path, &layout)?;
+    let mut writer = output::trajectory::TrajectoryWriter::create(path, layout)?;
     let (mut done, nt) = (0, traj.t.len() as u64);
     progress(done);
-    for points in engine::trajectory::batches(grid, traj) {
+    for points in engine::trajectory::batches(traj, points) {
         done += (points.end - points.start) * nt;
         writer.write(engine::trajectory::evaluate(grid, traj, points))?;
         progress(done);

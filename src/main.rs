@@ -108,14 +108,25 @@ fn main() -> ExitCode {
     }
 }
 
-/// `msd-sweep status DIR`: the complete, missing and stale shards of a
-/// dataset directory and the rows present; exit 0 only when it is complete
-/// (1 when shards are missing).
+/// `msd-sweep status DIR [--json]`: the complete, missing and stale shards
+/// of a dataset directory (and of its trajectory's) and the rows present;
+/// writes or verifies `DIR/_SUCCESS`; exit 0 only when the dataset is
+/// complete (1 when shards are missing or differ from `_SUCCESS`).
 fn status(args: &[std::ffi::OsString]) -> ExitCode {
-    let [dir] = args else {
-        eprintln!("usage: msd-sweep status DIR");
+    const USAGE: &str = "usage: msd-sweep status DIR [--json]";
+    let json = args.iter().any(|a| a == "--json");
+    let rest: Vec<&std::ffi::OsString> = args.iter().filter(|a| *a != "--json").collect();
+    let [dir] = rest.as_slice() else {
+        eprintln!("{USAGE}");
         return ExitCode::from(exit::USAGE as u8);
     };
+    if dir.to_string_lossy().starts_with('-') {
+        eprintln!(
+            "msd-sweep status: unknown option {}\n{USAGE}",
+            dir.to_string_lossy()
+        );
+        return ExitCode::from(exit::USAGE as u8);
+    }
     let dir = std::path::Path::new(dir);
     let s = match msd_sweep::dataset_status(dir) {
         Ok(s) => s,
@@ -124,26 +135,69 @@ fn status(args: &[std::ffi::OsString]) -> ExitCode {
             return ExitCode::from(e.exit_code() as u8);
         }
     };
-    println!(
-        "{}: {} of {} shards complete, {} missing, {} stale; {} of {} rows",
-        dir.display(),
-        s.complete.len(),
-        s.count,
-        s.missing.len(),
-        s.stale.len(),
-        s.rows_present,
-        s.rows_expected
-    );
-    for p in &s.stale {
-        println!("stale: {}", p.display());
+    let missing = s.missing();
+    let shell: Vec<String> = missing.iter().map(u64::to_string).collect();
+    if json {
+        let report = serde_json::json!({
+            "dir": dir,
+            "complete": s.is_complete(),
+            "grid_hash": s.grid_hash,
+            "version": s.version,
+            "shards": s.count,
+            "missing": missing,
+            "missing_array": s.missing_array(),
+            "missing_shell": shell.join(" "),
+            "tables": s.tables,
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).expect("a status serializes")
+        );
+    } else {
+        for t in &s.tables {
+            println!(
+                "{}: {}: {} of {} shards complete, {} missing, {} stale; {} of {} rows",
+                t.dir.display(),
+                t.table,
+                t.complete.len(),
+                s.count,
+                t.missing.len(),
+                t.stale.len(),
+                t.rows_present,
+                t.rows_expected
+            );
+            for p in &t.stale {
+                println!("stale: {}", p.display());
+            }
+            use msd_sweep::dataset::Success;
+            match &t.success {
+                Success::Absent => {}
+                Success::Written => println!("wrote {}", t.dir.join("_SUCCESS").display()),
+                Success::Verified => println!(
+                    "verified every part against {}",
+                    t.dir.join("_SUCCESS").display()
+                ),
+                Success::Mismatch(names) => println!(
+                    "differs from {} (corrupt or gone; delete such a part and rerun its shard): {}",
+                    t.dir.join("_SUCCESS").display(),
+                    names.join(" ")
+                ),
+                Success::Foreign => println!(
+                    "{} is not an msd-sweep manifest: left as it is, nothing verified",
+                    t.dir.join("_SUCCESS").display()
+                ),
+            }
+        }
+        if !s.is_complete() {
+            println!("missing: --array={}", s.missing_array());
+            println!("missing (shell): {}", shell.join(" "));
+        }
     }
     if s.is_complete() {
-        return ExitCode::SUCCESS;
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
     }
-    let list: Vec<String> = s.missing.iter().map(u64::to_string).collect();
-    println!("missing: --array={}", s.missing_array());
-    println!("missing (shell): {}", list.join(" "));
-    ExitCode::from(1)
 }
 
 fn run(cli: Cli) -> Result<(), msd_sweep::Error> {

@@ -124,6 +124,51 @@ impl Shard {
     }
 }
 
+/// The default dataset directory of a sharded grid's trajectory table:
+/// the metrics' directory name followed by `-trajectory` (`out` ->
+/// `out-trajectory`).
+pub fn trajectory_dir(metrics_dir: &std::path::Path) -> std::path::PathBuf {
+    let mut name = metrics_dir
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_else(|| "dataset".into());
+    name.push("-trajectory");
+    metrics_dir.with_file_name(name)
+}
+
+/// `to` as a path relative to the directory `from` (both made absolute
+/// against the working directory first): what a metrics part records of
+/// where the trajectory's parts are, so the pair can move together.
+pub fn relative_path(from: &std::path::Path, to: &std::path::Path) -> std::path::PathBuf {
+    use std::path::{Component, PathBuf};
+    let abs = |p: &std::path::Path| {
+        let a = std::path::absolute(p).unwrap_or_else(|_| p.to_owned());
+        // Lexically: `.` dropped, `..` taken back.
+        let mut out = PathBuf::new();
+        for c in a.components() {
+            match c {
+                Component::CurDir => {}
+                Component::ParentDir => {
+                    out.pop();
+                }
+                c => out.push(c),
+            }
+        }
+        out
+    };
+    let (from, to) = (abs(from), abs(to));
+    let (f, t): (Vec<_>, Vec<_>) = (from.components().collect(), to.components().collect());
+    let common = f.iter().zip(&t).take_while(|(a, b)| a == b).count();
+    let mut rel = PathBuf::new();
+    for _ in common..f.len() {
+        rel.push("..");
+    }
+    for c in &t[common..] {
+        rel.push(c);
+    }
+    rel
+}
+
 /// Row groups per shard a part is cut into at least, when its rows allow.
 pub const MIN_ROW_GROUPS: u64 = 4;
 /// The smallest row group a part is cut into to reach [`MIN_ROW_GROUPS`].
@@ -246,6 +291,26 @@ mod tests {
         assert_eq!(row_group_rows(m, 1000), 1 << 16);
         // Never above the grid's.
         assert_eq!(row_group_rows(15_000, 1_000_000), 15_000);
+    }
+
+    #[test]
+    fn relative_paths_between_dataset_directories() {
+        use std::path::Path;
+        let rel = |a: &str, b: &str| relative_path(Path::new(a), Path::new(b));
+        assert_eq!(
+            rel("/d/out", "/d/out-trajectory"),
+            Path::new("../out-trajectory")
+        );
+        assert_eq!(rel("/d/out", "/e/t"), Path::new("../../e/t"));
+        assert_eq!(rel("/d/./x/../out", "/d/out/t"), Path::new("t"));
+        assert_eq!(
+            Path::new("/d/out").join(rel("/d/out", "/d/out-trajectory")),
+            Path::new("/d/out/../out-trajectory")
+        );
+        assert_eq!(
+            trajectory_dir(Path::new("runs/out")),
+            Path::new("runs/out-trajectory")
+        );
     }
 
     #[test]

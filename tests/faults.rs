@@ -146,6 +146,19 @@ impl Drop for Running {
 /// sleeps `jitter`, and sends SIGKILL. Panics if the sweep ends on its own
 /// first: the kill point was never reached, so the test would prove nothing.
 fn kill_at(grid: &Path, out: &Path, extra: &[&str], min_bytes: u64, jitter: Duration) {
+    kill_watching(grid, out, extra, out, min_bytes, jitter)
+}
+
+/// [`kill_at`], watching the temporary file of `watch` (a shard's part in
+/// the dataset directory `out`).
+fn kill_watching(
+    grid: &Path,
+    out: &Path,
+    extra: &[&str],
+    watch: &Path,
+    min_bytes: u64,
+    jitter: Duration,
+) {
     let child = Command::new(bin())
         .arg(grid)
         .arg("-o")
@@ -157,7 +170,7 @@ fn kill_at(grid: &Path, out: &Path, extra: &[&str], min_bytes: u64, jitter: Dura
         .spawn()
         .unwrap();
     let mut running = Running(child);
-    let temp = out.with_file_name(temp_name(out, running.0.id()));
+    let temp = watch.with_file_name(temp_name(watch, running.0.id()));
     let start = Instant::now();
     loop {
         if let Some(status) = running.0.try_wait().unwrap() {
@@ -680,5 +693,94 @@ fn stale_temp_files_of_dead_runs_are_removed_and_nothing_else() {
         if path.is_file() {
             assert_eq!(std::fs::read_to_string(&path).unwrap(), "partial", "{name}");
         }
+    }
+}
+
+/// A shard killed with SIGKILL part-way leaves no part under its name, only
+/// its hidden temporary file: `status` reports the shard missing (exit 1,
+/// with the `--array=` line), and rerunning it completes the dataset, equal
+/// to the single run's rows.
+#[test]
+fn a_shard_killed_mid_write_is_missing_until_rerun() {
+    let (_g, grid) = grid_file(LONG);
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("ds");
+    let shard = |i: u64| {
+        let out = Command::new(bin())
+            .arg(&grid)
+            .args(["--shard", &format!("{i}/4"), "-o"])
+            .arg(&dir)
+            .stdin(Stdio::null())
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "shard {i}: {}", stderr(&out));
+        stderr(&out)
+    };
+    let status = |code: i32| -> String {
+        let out = Command::new(bin())
+            .arg("status")
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(code), "{}", stderr(&out));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    for i in [0, 1, 3] {
+        shard(i);
+    }
+    let part = dir.join("part-00002-of-00004.parquet");
+    let delay = Jitter::from_env().millis(100);
+    kill_watching(&grid, &dir, &["--shard", "2/4"], &part, 4 << 20, delay);
+    assert!(!part.exists(), "a killed shard left a part under its name");
+    assert_no_visible_strays(
+        &dir,
+        &[
+            "part-00000-of-00004.parquet",
+            "part-00001-of-00004.parquet",
+            "part-00003-of-00004.parquet",
+        ],
+    );
+    let text = status(1);
+    assert!(
+        text.contains("3 of 4 shards complete, 1 missing")
+            && text.contains("--array=2")
+            && text.contains("(shell): 2"),
+        "{text}"
+    );
+    // Rerunning the whole array recomputes only shard 2.
+    for i in 0..4 {
+        let err = shard(i);
+        assert_eq!(err.contains("skipped"), i != 2, "shard {i}: {err}");
+    }
+    let text = status(0);
+    assert!(
+        text.contains("4 of 4 shards complete") && text.contains("6000000 of 6000000 rows"),
+        "{text}"
+    );
+}
+
+/// SIGTERM, what schedulers send at a time limit or on preemption, stops a
+/// shard with 143 and leaves no temporary file in the dataset directory.
+#[test]
+fn a_shard_stopped_by_sigterm_leaves_no_temporary_file() {
+    let (_g, grid) = grid_file(LONG);
+    let mut jitter = Jitter::from_env();
+    for min_bytes in KILL_POINTS {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("ds");
+        let part = dir.join("part-00001-of-00002.parquet");
+        let delay = jitter.millis(150);
+        let (code, err) = signal_at(
+            &grid,
+            &dir,
+            &["--shard", "1/2"],
+            &part,
+            min_bytes,
+            delay,
+            libc::SIGTERM,
+        );
+        let at = format!("SIGTERM at {min_bytes} bytes + {delay:?}");
+        assert_eq!(code, Some(143), "{at}: {err}");
+        assert_eq!(entries(&dir), Vec::<String>::new(), "{at}: files left");
     }
 }

@@ -31,6 +31,7 @@ fn allowed(layer: &str) -> &'static [&'static str] {
             "output/parquet",
         ],
         "error" => &["grid", "output", "output/parquet"],
+        "dataset" => &["grid", "output", "shard"],
         other => panic!("{other} is not a layer: add it to this table"),
     }
 }

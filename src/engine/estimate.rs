@@ -129,7 +129,7 @@ fn trajectory_size(grid: &Grid, traj: &Trajectory) -> (u64, bool) {
     let layout = layout::trajectory(grid);
     let mut table = TrajectoryMeasure::new(&layout);
     if traj.rows <= EXACT_ROWS {
-        for points in trajectory::batches(grid, traj) {
+        for points in trajectory::batches(traj, 0..grid.rows) {
             table.write(trajectory::evaluate(grid, traj, points));
         }
         return (table.finish().file, true);

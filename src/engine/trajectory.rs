@@ -16,11 +16,14 @@ use crate::physics::time::{Oscillator, Response};
 /// Rows per batch (whole points only).
 pub const BATCH_ROWS: usize = 1 << 16;
 
-/// The point ranges of the batches of `grid`'s trajectory table.
-pub fn batches(grid: &Grid, traj: &Trajectory) -> impl Iterator<Item = Range<u64>> {
+/// The point ranges of the batches of `grid`'s trajectory table over its
+/// points `points` (all of them, `0..grid.rows`, but for a shard).
+pub fn batches(traj: &Trajectory, points: Range<u64>) -> impl Iterator<Item = Range<u64>> {
     let per_batch = (BATCH_ROWS / traj.t.len()).max(1) as u64;
-    let rows = grid.rows;
-    (0..rows.div_ceil(per_batch)).map(move |b| b * per_batch..((b + 1) * per_batch).min(rows))
+    let Range { start, end } = points;
+    let n = end - start;
+    (0..n.div_ceil(per_batch))
+        .map(move |b| start + b * per_batch..start + ((b + 1) * per_batch).min(n))
 }
 
 /// The rows of points `points` at every sample time, in the columns of

@@ -16,6 +16,15 @@ pub const META_SHARD_COUNT: &str = "msd-sweep.shard_count";
 pub const META_POINT_START: &str = "msd-sweep.point_start";
 /// Last point of the part (exclusive).
 pub const META_POINT_END: &str = "msd-sweep.point_end";
+/// Key of the table a part holds: [`TABLE_METRICS`] or [`TABLE_TRAJECTORY`].
+pub const META_TABLE: &str = "msd-sweep.table";
+/// [`META_TABLE`] of a metrics part (also what a part without the key holds).
+pub const TABLE_METRICS: &str = "metrics";
+/// [`META_TABLE`] of a trajectory part.
+pub const TABLE_TRAJECTORY: &str = "trajectory";
+/// Key, in a metrics part of a grid with a trajectory table, of the path of
+/// the trajectory's dataset directory relative to the metrics' one.
+pub const META_TRAJECTORY_DIR: &str = "msd-sweep.trajectory_dir";
 
 /// What is at a part's path.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -66,8 +75,16 @@ pub struct PartInfo {
     pub hash: String,
     /// The grid text it was computed from.
     pub grid: String,
+    /// The version of msd-sweep that wrote it.
+    pub version: String,
     /// Rows in the part.
     pub rows: u64,
+    /// Its points, `[start, end)`.
+    pub points: std::ops::Range<u64>,
+    /// The table it holds ([`META_TABLE`]).
+    pub table: String,
+    /// [`META_TRAJECTORY_DIR`], when it has one.
+    pub trajectory_dir: Option<String>,
 }
 
 /// The footer of the part at `path`, `None` when it has no valid footer or
@@ -86,6 +103,10 @@ pub fn read_part(path: &Path) -> Option<PartInfo> {
         count: get(META_SHARD_COUNT)?.parse().ok()?,
         hash: get(META_GRID_HASH)?,
         grid: get(crate::output::layout::META_GRID)?,
+        version: get(crate::output::layout::META_VERSION)?,
         rows: meta.num_rows() as u64,
+        points: get(META_POINT_START)?.parse().ok()?..get(META_POINT_END)?.parse().ok()?,
+        table: get(META_TABLE).unwrap_or_else(|| TABLE_METRICS.to_owned()),
+        trajectory_dir: get(META_TRAJECTORY_DIR),
     })
 }

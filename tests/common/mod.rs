@@ -117,3 +117,34 @@ pub fn record_batch(
         .collect();
     arrow_array::RecordBatch::try_new(schema.clone(), arrays).unwrap()
 }
+
+/// Every column of the batches as bits per row (u64 for `point`, f64 bits
+/// for floats, the category's string for the damping class), by name.
+#[allow(dead_code)] // not every test uses every helper
+pub fn columns(
+    batches: &[arrow_array::RecordBatch],
+) -> std::collections::HashMap<String, Vec<String>> {
+    use arrow_array::Array;
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::{Float64Type, UInt64Type};
+    let mut out: std::collections::HashMap<String, Vec<String>> = Default::default();
+    for b in batches {
+        for (field, col) in b.schema().fields().iter().zip(b.columns()) {
+            let v = out.entry(field.name().clone()).or_default();
+            for r in 0..col.len() {
+                v.push(if col.is_null(r) {
+                    "null".into()
+                } else if let Some(p) = col.as_primitive_opt::<UInt64Type>() {
+                    p.value(r).to_string()
+                } else if let Some(p) = col.as_primitive_opt::<Float64Type>() {
+                    format!("{:x}", p.value(r).to_bits())
+                } else {
+                    let d = col.as_dictionary::<arrow_array::types::Int8Type>();
+                    let names = d.values().as_string::<i32>();
+                    names.value(d.keys().value(r) as usize).to_owned()
+                });
+            }
+        }
+    }
+    out
+}

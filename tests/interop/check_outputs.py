@@ -287,6 +287,57 @@ def check_duckdb(path: Path, exp: dict[str, np.ndarray], exp_class: np.ndarray) 
     con.close()
 
 
+def check_dataset(binary: str, grid: Path, single: Path, scratch: Path) -> None:
+    """The sharded run's dataset directory (7 uneven shards, with status's
+    _SUCCESS beside them) read as one table by pyarrow.dataset, polars and
+    DuckDB equals the single file, row for row, ordered by point."""
+    import pyarrow.dataset as ds
+
+    directory = scratch / "interop-dataset"
+    for i in range(7):
+        run = subprocess.run(
+            [binary, str(grid), "--shard", f"{i}/7", "-o", str(directory)],
+            capture_output=True,
+            text=True,
+        )
+        check(run.returncode == 0, f"shard {i}/7 exited {run.returncode}: {run.stderr}")
+    status = subprocess.run([binary, "status", str(directory)], capture_output=True, text=True)
+    check(status.returncode == 0, f"status exited {status.returncode}: {status.stdout}")
+    check((directory / "_SUCCESS").exists(), "status wrote no _SUCCESS")
+    want = pq.read_table(single)
+    # pyarrow.dataset skips _SUCCESS (and dot files) by itself.
+    got = ds.dataset(directory, format="parquet").to_table().sort_by("point")
+    check(got.num_rows == want.num_rows, f"pyarrow.dataset: {got.num_rows} rows, {want.num_rows}")
+    check(got.schema.names == want.schema.names, "pyarrow.dataset: other columns")
+    for name in want.schema.names:
+        check(
+            got.column(name).to_pylist() == want.column(name).to_pylist(),
+            f"pyarrow.dataset: column {name} differs from the single run",
+        )
+    pol = pl.scan_parquet(str(directory / "*.parquet")).sort("point").collect()
+    check(
+        pol.equals(pl.read_parquet(single)),
+        "polars scan_parquet(DIR/*.parquet) differs from the single run",
+    )
+    con = duckdb.connect()
+    glob = str(directory / "*.parquet").replace("'", "''")
+    path = str(single).replace("'", "''")
+    diff = con.execute(
+        f"SELECT count(*) FROM (SELECT * FROM read_parquet('{glob}') "
+        f"EXCEPT ALL SELECT * FROM read_parquet('{path}'))"
+    ).fetchone()[0]
+    n = con.execute(f"SELECT count(*) FROM read_parquet('{glob}')").fetchone()[0]
+    points = con.execute(
+        f"SELECT min(point), max(point), count(DISTINCT point) FROM read_parquet('{glob}')"
+    ).fetchone()
+    con.close()
+    check(diff == 0 and n == want.num_rows, f"duckdb: {diff} rows differ, {n} rows")
+    check(
+        points == (0, want.num_rows - 1, want.num_rows),
+        f"duckdb: points {points}, expected 0..{want.num_rows - 1} once each",
+    )
+
+
 def main() -> int:
     if len(sys.argv) != 3:
         print(f"usage: {sys.argv[0]} MSD_SWEEP_BINARY SCRATCH_DIR", file=sys.stderr)
@@ -316,6 +367,7 @@ def main() -> int:
         ("pyarrow metadata", lambda: check_metadata(out, binary)),
         ("polars and duckdb metadata", lambda: check_metadata_polars_duckdb(out, binary)),
         ("duckdb", lambda: check_duckdb(out, exp, exp_class)),
+        ("sharded dataset", lambda: check_dataset(binary, grid, out, scratch)),
     ]:
         try:
             fn()
