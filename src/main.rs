@@ -258,7 +258,7 @@ fn run(cli: Cli) -> Result<(), msd_sweep::Error> {
         .num_threads(cli.threads.unwrap_or(0))
         .build_global()
         .expect("the thread pool is built once");
-    let mut progress = progress_bar(&grid);
+    let mut progress = progress_bar(&grid, shard);
     let summary = msd_sweep::run(&grid, &options, |phase, done| progress.update(phase, done))?;
     progress.bar.finish_and_clear();
     if summary.skipped {
@@ -315,9 +315,14 @@ fn phase_name(phase: Phase) -> &'static str {
 }
 
 /// The progress line of a run of `grid`.
-fn progress_bar(grid: &Grid) -> Progress {
+fn progress_bar(grid: &Grid, shard: Option<Shard>) -> Progress {
+    // A shard's rows, of both tables.
+    let points = shard.map_or(grid.rows, |s| {
+        let r = s.range(grid.rows);
+        r.end - r.start
+    });
     let bar = if std::io::stderr().is_terminal() {
-        let bar = ProgressBar::new(grid.rows).with_style(progress_style());
+        let bar = ProgressBar::new(points).with_style(progress_style());
         bar.enable_steady_tick(Duration::from_millis(200));
         bar
     } else {
@@ -327,7 +332,10 @@ fn progress_bar(grid: &Grid) -> Progress {
     Progress {
         bar,
         phase: Phase::Metrics,
-        trajectory_rows: grid.trajectory.as_ref().map_or(0, |t| t.rows),
+        trajectory_rows: grid
+            .trajectory
+            .as_ref()
+            .map_or(0, |t| points * t.t.len() as u64),
     }
 }
 

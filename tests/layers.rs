@@ -8,6 +8,9 @@
 //!   └──► output::Compression
 //! ```
 //!
+//! `shard` (shard specs, a leaf) and `dataset` (a dataset directory as a
+//! whole: grid, output and shard) sit beside the pipeline, for sharded runs.
+//!
 //! No module names the crate root (`crate::Error`, `crate::run`, …): only
 //! `lib.rs` and `main.rs` sit above the layers.
 
@@ -110,7 +113,7 @@ fn every_import_goes_down_a_layer() {
     let mut files = Vec::new();
     rust_files(&src, &mut files);
     let modules: BTreeSet<&str> = [
-        "columns", "engine", "error", "grid", "models", "output", "physics",
+        "columns", "dataset", "engine", "error", "grid", "models", "output", "physics", "shard",
     ]
     .into();
     let mut problems = Vec::new();
