@@ -32,6 +32,7 @@ pub mod models;
 pub mod output;
 pub mod physics;
 pub mod shard;
+pub mod view;
 
 use std::path::{Path, PathBuf};
 

@@ -75,6 +75,250 @@ struct Cli {
     shards: Option<u64>,
 }
 
+/// Draw columns of a result (a Parquet file or a dataset directory) into
+/// an SVG or PNG figure.
+#[derive(Parser, Debug)]
+#[command(name = "msd-sweep plot", version, after_help = PLOT_HELP)]
+struct PlotCli {
+    /// The Parquet file or dataset directory.
+    input: PathBuf,
+    /// The x column.
+    #[arg(long, value_name = "COL")]
+    x: String,
+    /// A y column (repeat for several); with --heat, the heat map's y.
+    #[arg(long = "y", value_name = "COL")]
+    y: Vec<String>,
+    /// One curve per value of this column, with a legend.
+    #[arg(long, value_name = "COL")]
+    by: Option<String>,
+    /// Keep only these rows: "c=0.5,k=1" (a number picks the column's
+    /// nearest value; a category its name).
+    #[arg(long = "where", value_name = "COL=V,...")]
+    where_: Option<String>,
+    /// A heat map of this column over (--x, --y).
+    #[arg(long, value_name = "COL")]
+    heat: Option<String>,
+    /// Logarithmic x axis.
+    #[arg(long)]
+    logx: bool,
+    /// Logarithmic y axis.
+    #[arg(long)]
+    logy: bool,
+    /// The figure's title.
+    #[arg(long)]
+    title: Option<String>,
+    /// The figure: .svg or .png.
+    #[arg(short, long, value_name = "FIG")]
+    output: PathBuf,
+    /// Width x height in pixels.
+    #[arg(long, default_value = "800x500", value_parser = size)]
+    size: (u32, u32),
+    /// Also write the points drawn as CSV (curve,x,y or x,y,value).
+    #[arg(long, value_name = "CSV")]
+    points: Option<PathBuf>,
+    /// Replace an existing figure (or points file).
+    #[arg(long)]
+    overwrite: bool,
+}
+
+/// Describe a result from its footers: rows, the grid that made it, its
+/// axes, the damping classes, and each column's range and bytes.
+#[derive(Parser, Debug)]
+#[command(name = "msd-sweep inspect", version)]
+struct InspectCli {
+    /// The Parquet file or dataset directory.
+    input: PathBuf,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+const PLOT_HELP: &str = "\
+Examples:
+  msd-sweep plot seed-resonance.parquet --x wf --y amplitude --by c -o resonance.png
+  msd-sweep plot bench16m.parquet --x wf --y amplitude --where m=1,k=1,c=0.5 -o one.svg
+  msd-sweep plot out.parquet --heat peak_amplitude --x c --y k -o map.png
+  msd-sweep plot seed-damping-cases-trajectory.parquet --x t --y y --by c -o cases.png
+
+Exit codes: 0 drawn; 64 bad command line (an unknown column lists the
+columns; a --where that matches nothing lists the values there are);
+66 input not found or unreadable; 73 figure exists (without --overwrite);
+74 the figure could not be written.";
+
+enum View {
+    Plot(PlotCli),
+    Inspect(InspectCli),
+}
+
+fn size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("{s}: give WIDTHxHEIGHT in pixels, as 800x500"))?;
+    let px = |v: &str| -> Result<u32, String> {
+        match v.trim().parse::<u32>() {
+            Ok(n) if (64..=8192).contains(&n) => Ok(n),
+            _ => Err(format!("{s}: each side must be 64 to 8192 pixels")),
+        }
+    };
+    Ok((px(w)?, px(h)?))
+}
+
+fn view_exit(e: &msd_sweep::view::table::ViewError) -> u8 {
+    use msd_sweep::view::table::ViewError as V;
+    (match e {
+        V::UnknownColumn { .. } | V::NoMatch { .. } | V::Usage(_) => exit::USAGE,
+        V::Open { .. } | V::Read { .. } => exit::NO_INPUT,
+        V::Draw(_) => exit::IO_ERR,
+    }) as u8
+}
+
+/// Writes `bytes`-producing `write` into `path` through a hidden temporary
+/// file renamed into place, refusing to replace an existing file unless
+/// `overwrite`.
+fn write_new(
+    path: &std::path::Path,
+    overwrite: bool,
+    write: impl FnOnce(&std::path::Path) -> Result<(), String>,
+) -> Result<(), (u8, String)> {
+    if path.exists() && !overwrite {
+        return Err((
+            exit::CANT_CREATE as u8,
+            format!("{} exists; give --overwrite to replace it", path.display()),
+        ));
+    }
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let temp = path.with_file_name(format!(".{name}.{}.tmp.{ext}", std::process::id()));
+    let result = write(&temp).and_then(|()| {
+        std::fs::rename(&temp, path).map_err(|e| format!("{}: {e}", path.display()))
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temp);
+    }
+    result.map_err(|m| (exit::IO_ERR as u8, m))
+}
+
+fn view_command(cli: Result<View, clap::Error>) -> ExitCode {
+    use msd_sweep::view;
+    let cli = match cli {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() {
+                exit::USAGE
+            } else {
+                exit::OK
+            };
+            let _ = e.print();
+            return ExitCode::from(code as u8);
+        }
+    };
+    let fail = |code: u8, msg: String| {
+        eprintln!("msd-sweep: error: {msg}");
+        ExitCode::from(code)
+    };
+    match cli {
+        View::Inspect(c) => {
+            let report =
+                match view::table::Table::open(&c.input).and_then(|t| view::inspect::inspect(&t)) {
+                    Ok(r) => r,
+                    Err(e) => return fail(view_exit(&e), e.to_string()),
+                };
+            if c.json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&report).expect("a report serializes")
+                );
+            } else {
+                print!("{}", report.text());
+            }
+            ExitCode::SUCCESS
+        }
+        View::Plot(c) => {
+            let conds = match c
+                .where_
+                .as_deref()
+                .map(view::table::parse_where)
+                .transpose()
+            {
+                Ok(w) => w.unwrap_or_default(),
+                Err(e) => return fail(view_exit(&e), e.to_string()),
+            };
+            let (ys, heat_y) = if c.heat.is_some() {
+                if c.y.len() != 1 {
+                    return fail(
+                        exit::USAGE as u8,
+                        "--heat COL needs --x COL and one --y COL".into(),
+                    );
+                }
+                (Vec::new(), c.y.first().cloned())
+            } else {
+                (c.y.clone(), None)
+            };
+            let req = view::PlotRequest {
+                x: c.x.clone(),
+                ys,
+                by: c.by.clone(),
+                heat: c.heat.clone(),
+                heat_y,
+                conds,
+                frame: view::plot::Frame {
+                    title: c.title.clone(),
+                    x_label: String::new(),
+                    y_label: String::new(),
+                    logx: c.logx,
+                    logy: c.logy,
+                    width: c.size.0,
+                    height: c.size.1,
+                },
+            };
+            let mut drawn = None;
+            let result = write_new(&c.output, c.overwrite, |temp| {
+                match view::plot(&c.input, &req, temp) {
+                    Ok(d) => {
+                        drawn = Some(d);
+                        Ok(())
+                    }
+                    Err(e) => Err(e.to_string()),
+                }
+            });
+            // The figure's own errors keep their exit codes: re-run the
+            // classification on a failed plot.
+            if let Err((code, msg)) = result {
+                let code =
+                    match view::plot(&c.input, &req, std::path::Path::new("/nonexistent/x.svg")) {
+                        Err(e) if !matches!(e, view::table::ViewError::Draw(_)) => view_exit(&e),
+                        _ => code,
+                    };
+                return fail(code, msg);
+            }
+            let (drawn, resolved) = drawn.expect("drawn when written");
+            if !resolved.is_empty() {
+                let r: Vec<String> = resolved
+                    .iter()
+                    .map(|c| format!("{}={}", c.column, c.value))
+                    .collect();
+                eprintln!("msd-sweep: where {}", r.join(","));
+            }
+            if let Some(p) = &c.points {
+                let csv = view::points_csv(&drawn);
+                if let Err((code, msg)) = write_new(p, c.overwrite, |temp| {
+                    std::fs::write(temp, &csv).map_err(|e| format!("{}: {e}", p.display()))
+                }) {
+                    return fail(code, msg);
+                }
+            }
+            eprintln!("msd-sweep: drew {}", c.output.display());
+            ExitCode::SUCCESS
+        }
+    }
+}
+
 fn main() -> ExitCode {
     keep_freed_memory();
     // Before any other thread exists, so that every thread blocks the signals
@@ -86,6 +330,13 @@ fn main() -> ExitCode {
     let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
     if args.get(1).is_some_and(|a| a == "status") {
         return status(&args[2..]);
+    }
+    // `msd-sweep plot` and `msd-sweep inspect`: a look at a result.
+    if args.get(1).is_some_and(|a| a == "plot") {
+        return view_command(PlotCli::try_parse_from(&args[1..]).map(View::Plot));
+    }
+    if args.get(1).is_some_and(|a| a == "inspect") {
+        return view_command(InspectCli::try_parse_from(&args[1..]).map(View::Inspect));
     }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,

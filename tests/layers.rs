@@ -35,6 +35,7 @@ fn allowed(layer: &str) -> &'static [&'static str] {
         ],
         "error" => &["grid", "output", "output/parquet"],
         "dataset" => &["grid", "output", "shard"],
+        "view" => &["grid", "output"],
         other => panic!("{other} is not a layer: add it to this table"),
     }
 }
