@@ -26,6 +26,11 @@ Exit codes:
   73  output exists (without --overwrite) or cannot be created
   74  I/O error while writing (nothing is left under the output name)
 
+Other commands:
+  msd-sweep status DIR [--json]     a sharded dataset's complete and missing parts
+  msd-sweep plot FILE|DIR ...       draw columns into SVG or PNG (plot --help)
+  msd-sweep inspect FILE|DIR        rows, grid, axes, classes, column ranges
+
 Grid files (TOML): the format, every key and the ranges are described in the
 \"Grid files\" section of the README; sweeps/ holds examples, from
 sweeps/seed-resonance.toml to sweeps/throughput.toml.";

@@ -69,11 +69,26 @@ pub struct Report {
     pub columns: Vec<ColumnInfo>,
 }
 
+/// A float for JSON, which has no infinities: those as `"inf"`, `"-inf"`.
+fn float(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        serde_json::json!(x)
+    } else {
+        serde_json::json!(x.to_string())
+    }
+}
+
 fn stat_range(s: &Statistics) -> (Option<serde_json::Value>, Option<serde_json::Value>) {
     use serde_json::json;
     match s {
-        Statistics::Double(v) => (v.min_opt().map(|x| json!(x)), v.max_opt().map(|x| json!(x))),
-        Statistics::Float(v) => (v.min_opt().map(|x| json!(x)), v.max_opt().map(|x| json!(x))),
+        Statistics::Double(v) => (
+            v.min_opt().map(|x| float(*x)),
+            v.max_opt().map(|x| float(*x)),
+        ),
+        Statistics::Float(v) => (
+            v.min_opt().map(|x| float(f64::from(*x))),
+            v.max_opt().map(|x| float(f64::from(*x))),
+        ),
         Statistics::Int32(v) => (v.min_opt().map(|x| json!(x)), v.max_opt().map(|x| json!(x))),
         Statistics::Int64(v) => (v.min_opt().map(|x| json!(x)), v.max_opt().map(|x| json!(x))),
         Statistics::ByteArray(v) => (
@@ -87,7 +102,13 @@ fn stat_range(s: &Statistics) -> (Option<serde_json::Value>, Option<serde_json::
 }
 
 fn order(a: &serde_json::Value, b: &serde_json::Value) -> std::cmp::Ordering {
-    match (a.as_f64(), b.as_f64()) {
+    let num = |v: &serde_json::Value| {
+        v.as_f64().or_else(|| {
+            v.as_str()
+                .and_then(|s| s.parse::<f64>().ok().filter(|x| x.is_infinite()))
+        })
+    };
+    match (num(a), num(b)) {
         (Some(x), Some(y)) => x.total_cmp(&y),
         _ => a.to_string().cmp(&b.to_string()),
     }
@@ -162,20 +183,20 @@ pub fn inspect(table: &Table) -> Result<Report, ViewError> {
         })
         .unwrap_or_default();
     let mut damping_classes = Vec::new();
-    if names.iter().any(|n| n == "damping_class") {
-        if let Values::Cat(keys, cats) = table.read(&["damping_class".to_owned()], &[])?.remove(0) {
-            let mut counts = vec![0u64; cats.len()];
-            let mut nulls = 0;
-            for k in keys {
-                match counts.get_mut(k as usize) {
-                    Some(c) => *c += 1,
-                    None => nulls += 1,
-                }
+    if names.iter().any(|n| n == "damping_class")
+        && let Values::Cat(keys, cats) = table.read(&["damping_class".to_owned()], &[])?.remove(0)
+    {
+        let mut counts = vec![0u64; cats.len()];
+        let mut nulls = 0;
+        for k in keys {
+            match counts.get_mut(k as usize) {
+                Some(c) => *c += 1,
+                None => nulls += 1,
             }
-            damping_classes = cats.into_iter().zip(counts).collect();
-            if nulls > 0 {
-                damping_classes.push(("null".into(), nulls));
-            }
+        }
+        damping_classes = cats.into_iter().zip(counts).collect();
+        if nulls > 0 {
+            damping_classes.push(("null".into(), nulls));
         }
     }
     let bytes = table

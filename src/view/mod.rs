@@ -3,7 +3,7 @@
 //! The reading side, beside the pipeline: [`table`] opens a file or a
 //! dataset directory and reads only the columns and row groups asked for,
 //! [`select`] turns a `--where` and a `--by` into the points a figure draws
-//! (its data layer, tested against the Parquet values), [`plot`] draws them
+//! (its data layer, tested against the Parquet values), [`mod@plot`] draws them
 //! with plotters, and [`inspect`] reports a file from its footers.
 
 pub mod inspect;

@@ -124,18 +124,25 @@ pub fn select(
     }
     let columns = table.read(&names, &bounds)?;
     let n = columns.first().map_or(0, Values::len);
+    // Each condition as its column and the number (a category's index) a
+    // row must hold: the resolved value is one the column has, written in
+    // its shortest form, so it parses back to the same bits.
+    let tests: Vec<(&Values, Option<f64>)> = resolved
+        .iter()
+        .map(|c| {
+            let col = &columns[names.iter().position(|x| *x == c.column).expect("read")];
+            let want = match col {
+                Values::Num(_) => c.value.parse::<f64>().ok(),
+                Values::Cat(_, cats) => cats.iter().position(|n| *n == c.value).map(|i| i as f64),
+            };
+            (col, want)
+        })
+        .collect();
     let keep: Vec<usize> = (0..n)
         .filter(|&r| {
-            resolved.iter().all(|c| {
-                let col = &columns[names.iter().position(|x| *x == c.column).expect("read")];
-                match col {
-                    Values::Num(v) => c
-                        .value
-                        .parse::<f64>()
-                        .is_ok_and(|want| v[r] == want || format_number(v[r]) == c.value),
-                    Values::Cat(..) => col.label(r) == c.value,
-                }
-            })
+            tests
+                .iter()
+                .all(|(col, want)| want.is_some_and(|w| col.num(r) == w))
         })
         .collect();
     if keep.is_empty() && !conds.is_empty() {
@@ -232,7 +239,7 @@ pub fn decimate(points: &[(f64, f64)], width: usize) -> Vec<(f64, f64)> {
     }
     let (x0, x1) = (points[0].0, points[points.len() - 1].0);
     let span = x1 - x0;
-    if !(span > 0.0) {
+    if span.is_nan() || span <= 0.0 {
         return points.to_vec();
     }
     let bucket = |x: f64| {

@@ -1,0 +1,547 @@
+//! `msd-sweep plot` and `msd-sweep inspect` on real outputs: the points a
+//! figure draws are the Parquet values (read here independently with the
+//! arrow reader), the figures are valid PNG and SVG of the size asked for
+//! and not blank, with one curve per legend entry; the errors name the
+//! columns and the values there are; `inspect` agrees with the data.
+
+use std::collections::HashMap;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use arrow_array::cast::AsArray;
+use arrow_array::types::Float64Type;
+use arrow_array::{Array, RecordBatch};
+use assert_cmd::Command;
+use msd_sweep::view::table::{Cond, Table};
+use msd_sweep::view::{Drawn, PlotRequest, plot as draw, select};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+
+fn bin() -> Command {
+    Command::cargo_bin("msd-sweep").unwrap()
+}
+
+fn sweep(dir: &Path, name: &str) -> PathBuf {
+    let grid = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("sweeps")
+        .join(format!("{name}.toml"));
+    let out = dir.join(format!("{name}.parquet"));
+    bin().arg(&grid).arg("-o").arg(&out).assert().success();
+    out
+}
+
+fn read(path: &Path) -> Vec<RecordBatch> {
+    let b = ParquetRecordBatchReaderBuilder::try_new(File::open(path).unwrap()).unwrap();
+    b.build().unwrap().map(|b| b.unwrap()).collect()
+}
+
+/// Float columns by name, nulls as NaN, read with the stock reader.
+fn floats(path: &Path) -> HashMap<String, Vec<f64>> {
+    let mut out: HashMap<String, Vec<f64>> = HashMap::new();
+    for b in read(path) {
+        for (f, c) in b.schema().fields().iter().zip(b.columns()) {
+            if let Some(p) = c.as_primitive_opt::<Float64Type>() {
+                out.entry(f.name().clone())
+                    .or_default()
+                    .extend((0..p.len()).map(|i| if p.is_null(i) { f64::NAN } else { p.value(i) }));
+            }
+        }
+    }
+    out
+}
+
+fn same(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
+fn frame() -> msd_sweep::view::plot::Frame {
+    msd_sweep::view::plot::Frame {
+        title: None,
+        x_label: String::new(),
+        y_label: String::new(),
+        logx: false,
+        logy: false,
+        width: 640,
+        height: 400,
+    }
+}
+
+/// The curves of `amplitude` against `wf` by `c` are, point for point, the
+/// file's rows of each c (+inf at the undamped resonance included), in wf
+/// order; a `--where` picks the nearest c the file has.
+#[test]
+fn the_points_drawn_are_the_parquet_values() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = sweep(tmp.path(), "seed-resonance");
+    let cols = floats(&out);
+    let table = Table::open(&out).unwrap();
+    let (curves, resolved) =
+        select::curves(&table, "wf", &["amplitude".into()], Some("c"), &[], 2000).unwrap();
+    assert!(resolved.is_empty());
+    let cs = [0.0, 0.3, 0.5, 0.7, 1.0];
+    assert_eq!(curves.len(), cs.len());
+    for (curve, c) in curves.iter().zip(cs) {
+        let want: Vec<(f64, f64)> = (0..cols["c"].len())
+            .filter(|&r| cols["c"][r] == c)
+            .map(|r| (cols["wf"][r], cols["amplitude"][r]))
+            .collect();
+        assert_eq!(want.len(), 301);
+        assert_eq!(curve.points.len(), want.len(), "c = {c}");
+        for (p, q) in curve.points.iter().zip(&want) {
+            assert!(same(p.0, q.0) && same(p.1, q.1), "c = {c}: {p:?} vs {q:?}");
+        }
+        assert_eq!(curve.label, format!("amplitude, c={c}"));
+    }
+    // The undamped curve has its +inf at wf = 1: a gap, not a point.
+    assert!(curves[0].points.iter().any(|p| p.1 == f64::INFINITY));
+    let frame = frame();
+    assert_eq!(msd_sweep::view::plot::segments(&curves[0], &frame).len(), 2);
+    // Nearest value: c = 0.33 is 0.3.
+    let cond = [Cond {
+        column: "c".into(),
+        value: "0.33".into(),
+    }];
+    let (one, resolved) =
+        select::curves(&table, "wf", &["amplitude".into()], None, &cond, 2000).unwrap();
+    assert_eq!(resolved[0].value, "0.3");
+    assert_eq!(one.len(), 1);
+    assert_eq!(one[0].points, curves[1].points);
+}
+
+/// A trajectory table: y(t) by c, 1001 samples each, the file's values.
+#[test]
+fn trajectory_tables_plot_by_time() {
+    let tmp = tempfile::tempdir().unwrap();
+    sweep(tmp.path(), "seed-damping-cases");
+    let traj = tmp.path().join("seed-damping-cases-trajectory.parquet");
+    let cols = floats(&traj);
+    let table = Table::open(&traj).unwrap();
+    let (curves, _) = select::curves(&table, "t", &["y".into()], Some("c"), &[], 4000).unwrap();
+    assert_eq!(curves.len(), 3);
+    for (curve, c) in curves.iter().zip([1.0, 2.0, 3.0]) {
+        let want: Vec<(f64, f64)> = (0..cols["c"].len())
+            .filter(|&r| cols["c"][r] == c)
+            .map(|r| (cols["t"][r], cols["y"][r]))
+            .collect();
+        assert_eq!(curve.points, want, "c = {c}");
+        assert_eq!(curve.points.len(), 1001);
+        // Released from 0.2 m.
+        assert_eq!(curve.points[0].0, 0.0);
+        assert!(
+            (curve.points[0].1 - 0.2).abs() < 1e-15,
+            "{:?}",
+            curve.points[0]
+        );
+    }
+}
+
+/// Row groups whose statistics cannot hold the `--where` value are not
+/// read, and the rows kept are the same as filtering everything.
+#[test]
+fn where_prunes_row_groups_by_their_statistics() {
+    let tmp = tempfile::tempdir().unwrap();
+    let grid = tmp.path().join("g.toml");
+    std::fs::write(
+        &grid,
+        "[parameters]\nm = [1.0, 2.0, 3.0, 4.0]\nk = 1.0\nc = [0.1, 0.2]\n\
+         wf = { start = 0.0, stop = 2.0, num = 1000 }\n[output]\nrow_group_rows = 1000\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("g.parquet");
+    bin().arg(&grid).arg("-o").arg(&out).assert().success();
+    let table = Table::open(&out).unwrap();
+    assert_eq!(table.metadata[0].num_row_groups(), 8);
+    // m = 3 is in row groups 4 and 5 only.
+    let read = table
+        .read(&["wf".into(), "m".into()], &[("m".into(), 3.0, 3.0)])
+        .unwrap();
+    assert_eq!(read[0].len(), 2000);
+    let cond = [
+        Cond {
+            column: "m".into(),
+            value: "3".into(),
+        },
+        Cond {
+            column: "c".into(),
+            value: "0.2".into(),
+        },
+    ];
+    let (cols, _) = select::select(&table, &["wf".into(), "amplitude".into()], &cond).unwrap();
+    let all = floats(&out);
+    let want: Vec<f64> = (0..all["m"].len())
+        .filter(|&r| all["m"][r] == 3.0 && all["c"][r] == 0.2)
+        .map(|r| all["amplitude"][r])
+        .collect();
+    assert_eq!(cols[1].len(), 1000);
+    assert!((0..1000).all(|i| same(cols[1].num(i), want[i])));
+}
+
+/// Each figure is a valid PNG or SVG of the size asked for; the PNG is not
+/// blank; the SVG parses and has one coloured curve per legend entry.
+#[test]
+fn figures_are_valid_png_and_svg_with_one_curve_per_entry() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = sweep(tmp.path(), "seed-resonance");
+    let png = tmp.path().join("r.png");
+    bin()
+        .arg("plot")
+        .arg(&out)
+        .args([
+            "--x",
+            "wf",
+            "--y",
+            "amplitude",
+            "--by",
+            "c",
+            "--size",
+            "640x400",
+            "-o",
+        ])
+        .arg(&png)
+        .assert()
+        .success();
+    let decoder = png::Decoder::new(File::open(&png).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (640, 400));
+    let px = &buf[..info.buffer_size()];
+    let mean = px.iter().map(|&b| f64::from(b)).sum::<f64>() / px.len() as f64;
+    let var = px
+        .iter()
+        .map(|&b| (f64::from(b) - mean).powi(2))
+        .sum::<f64>()
+        / px.len() as f64;
+    assert!(var > 100.0, "a blank figure: variance {var}");
+    // Non-white pixels of each curve's colour: all five curves are drawn.
+    let rgb: Vec<[u8; 3]> = px.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+    for (i, col) in msd_sweep::view::plot::PALETTE[..5].iter().enumerate() {
+        let n = rgb.iter().filter(|p| **p == [col.0, col.1, col.2]).count();
+        assert!(n > 50, "curve {i}: {n} pixels of its colour");
+    }
+
+    let svg = tmp.path().join("r.svg");
+    bin()
+        .arg("plot")
+        .arg(&out)
+        .args([
+            "--x",
+            "wf",
+            "--y",
+            "amplitude",
+            "--by",
+            "c",
+            "--size",
+            "700x450",
+            "-o",
+        ])
+        .arg(&svg)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let root = doc.root_element();
+    assert_eq!(root.attribute("width"), Some("700"));
+    assert_eq!(root.attribute("height"), Some("450"));
+    let strokes: Vec<&str> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .filter_map(|n| n.attribute("stroke"))
+        .filter(|s| *s != "#000000")
+        .collect();
+    let mut colours = strokes.clone();
+    colours.sort_unstable();
+    colours.dedup();
+    assert_eq!(colours.len(), 5, "{colours:?}");
+    // Six runs: the undamped curve is cut at its +inf.
+    assert_eq!(strokes.len(), 6);
+    assert!(text.contains("wf [rad/s]") && text.contains("amplitude [m]"));
+
+    // A heat map of the damping class over (c, m).
+    let heat = tmp.path().join("h.png");
+    bin()
+        .arg("plot")
+        .arg(&out)
+        .args([
+            "--heat",
+            "damping_class",
+            "--x",
+            "c",
+            "--y",
+            "m",
+            "--where",
+            "wf=0",
+            "-o",
+        ])
+        .arg(&heat)
+        .assert()
+        .success();
+    assert!(
+        png::Decoder::new(File::open(&heat).unwrap())
+            .read_info()
+            .is_ok()
+    );
+}
+
+/// The heat map's cells are the file's values, one per (x, y).
+#[test]
+fn heat_map_cells_are_the_parquet_values() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = sweep(tmp.path(), "tuned-mass-damper");
+    let table = Table::open(&out).unwrap();
+    let cond = [Cond {
+        column: "wf".into(),
+        value: "0".into(),
+    }];
+    let (heat, _) = msd_sweep::view::heat_cells(
+        &table,
+        "tuning",
+        "zeta_a",
+        "peak_primary_amplification",
+        &cond,
+    )
+    .unwrap();
+    assert_eq!((heat.xs.len(), heat.ys.len()), (101, 61));
+    let all = floats(&out);
+    let mut checked = 0;
+    for r in (0..all["wf"].len()).filter(|&r| all["wf"][r] == 0.0) {
+        let ix = heat.xs.iter().position(|&x| x == all["tuning"][r]).unwrap();
+        let iy = heat.ys.iter().position(|&y| y == all["zeta_a"][r]).unwrap();
+        let v = all["peak_primary_amplification"][r];
+        assert_eq!(heat.cells[iy * 101 + ix], v.is_finite().then_some(v));
+        checked += 1;
+    }
+    assert_eq!(checked, 101 * 61);
+    // Without the pin, a cell has 401 rows: the message says what to pin.
+    let err = msd_sweep::view::heat_cells(
+        &table,
+        "tuning",
+        "zeta_a",
+        "peak_primary_amplification",
+        &[],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("pin wf with --where"), "{err}");
+}
+
+/// Errors: an unknown column lists the columns (64); a `--where` that
+/// matches nothing lists the values (64); an existing figure is kept (73).
+#[test]
+fn errors_name_the_columns_and_the_values() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = sweep(tmp.path(), "seed-resonance");
+    let fig = tmp.path().join("f.svg");
+    let run = |args: &[&str]| {
+        let mut c = bin();
+        c.arg("plot").arg(&out).args(args).arg("-o").arg(&fig);
+        c
+    };
+    let o = run(&["--x", "wf", "--y", "amplitud"]).assert().code(64);
+    let err = String::from_utf8_lossy(&o.get_output().stderr).into_owned();
+    assert!(
+        err.contains("no column \"amplitud\"") && err.contains("amplitude, phase"),
+        "{err}"
+    );
+    let o = run(&[
+        "--x",
+        "wf",
+        "--y",
+        "amplitude",
+        "--where",
+        "damping_class=overdamped",
+    ])
+    .assert()
+    .code(64);
+    let err = String::from_utf8_lossy(&o.get_output().stderr).into_owned();
+    assert!(
+        err.contains("matches no row") && err.contains("underdamped"),
+        "{err}"
+    );
+    run(&["--x", "wf", "--y", "amplitude", "--where", "c"])
+        .assert()
+        .code(64);
+    assert!(!fig.exists(), "a failed plot left a figure");
+    run(&["--x", "wf", "--y", "amplitude"]).assert().success();
+    let before = std::fs::read(&fig).unwrap();
+    run(&["--x", "wf", "--y", "phase"]).assert().code(73);
+    assert_eq!(std::fs::read(&fig).unwrap(), before);
+    run(&["--x", "wf", "--y", "phase", "--overwrite"])
+        .assert()
+        .success();
+    assert_ne!(std::fs::read(&fig).unwrap(), before);
+    let none: Vec<String> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(none.is_empty(), "temporary files left: {none:?}");
+    bin()
+        .arg("plot")
+        .arg(tmp.path().join("nope.parquet"))
+        .args(["--x", "wf", "--y", "amplitude", "-o"])
+        .arg(tmp.path().join("g.svg"))
+        .assert()
+        .code(66);
+}
+
+/// `inspect`: the rows, the grid text, the axes, the class counts and each
+/// column's range agree with the data; a file msd-sweep did not write gets
+/// its schema and statistics and a note that the grid is unknown.
+#[test]
+fn inspect_agrees_with_the_data() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = sweep(tmp.path(), "seed-resonance");
+    let o = bin()
+        .arg("inspect")
+        .arg(&out)
+        .arg("--json")
+        .assert()
+        .success();
+    let r: serde_json::Value = serde_json::from_slice(&o.get_output().stdout).unwrap();
+    assert_eq!(r["rows"], 1505);
+    let grid_text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/seed-resonance.toml"),
+    )
+    .unwrap();
+    assert_eq!(r["grid"], grid_text);
+    let axes: HashMap<String, u64> = r["axes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| {
+            (
+                a["name"].as_str().unwrap().to_owned(),
+                a["len"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(axes["c"], 5);
+    assert_eq!(axes["wf"], 301);
+    let classes: HashMap<String, u64> = r["damping_classes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p[0].as_str().unwrap().to_owned(), p[1].as_u64().unwrap()))
+        .collect();
+    assert_eq!(classes["undamped"], 301);
+    assert_eq!(classes["underdamped"], 4 * 301);
+    let all = floats(&out);
+    for c in r["columns"].as_array().unwrap() {
+        let name = c["name"].as_str().unwrap();
+        let Some(v) = all.get(name) else { continue };
+        let finite_or_inf: Vec<f64> = v.iter().copied().filter(|x| !x.is_nan()).collect();
+        let lo = finite_or_inf.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = finite_or_inf
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        let num = |j: &serde_json::Value| {
+            j.as_f64()
+                .unwrap_or_else(|| j.as_str().unwrap().parse().unwrap())
+        };
+        assert_eq!(num(&c["min"]), lo, "{name} min");
+        assert_eq!(num(&c["max"]), hi, "{name} max");
+        assert!(c["bytes"].as_u64().unwrap() > 0);
+    }
+    let text = bin().arg("inspect").arg(&out).assert().success();
+    let text = String::from_utf8_lossy(&text.get_output().stdout).into_owned();
+    assert!(text.contains("1505 rows") && text.contains("wf") && text.contains("301 values"));
+
+    // A file of the stock writer, without our metadata.
+    let foreign = tmp.path().join("foreign.parquet");
+    let batch = RecordBatch::try_from_iter([(
+        "x",
+        std::sync::Arc::new(arrow_array::Float64Array::from(vec![1.5, -2.0, 4.0])) as _,
+    )])
+    .unwrap();
+    let mut w =
+        parquet::arrow::ArrowWriter::try_new(File::create(&foreign).unwrap(), batch.schema(), None)
+            .unwrap();
+    w.write(&batch).unwrap();
+    w.close().unwrap();
+    let o = bin().arg("inspect").arg(&foreign).assert().success();
+    let text = String::from_utf8_lossy(&o.get_output().stdout).into_owned();
+    assert!(
+        text.contains("grid: unknown") && text.contains("3 rows"),
+        "{text}"
+    );
+    assert!(text.contains("-2") && text.contains("4"), "{text}");
+}
+
+/// The gallery: `scripts/figures` plots every figure from `sweeps/`; its
+/// points, regenerated here, are those committed beside the PNGs.
+#[test]
+fn the_gallery_regenerates_the_same_points() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let tmp = tempfile::tempdir().unwrap();
+    let status = std::process::Command::new(root.join("scripts/figures"))
+        .arg(tmp.path())
+        .env("MSD_SWEEP", assert_cmd::cargo::cargo_bin("msd-sweep"))
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let mut n = 0;
+    for e in std::fs::read_dir(root.join("docs/figures")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "csv") {
+            let name = p.file_name().unwrap();
+            let fresh = tmp.path().join(name);
+            assert_eq!(
+                std::fs::read_to_string(&fresh).unwrap(),
+                std::fs::read_to_string(&p).unwrap(),
+                "{}",
+                name.to_string_lossy()
+            );
+            assert!(tmp.path().join(name).with_extension("png").exists());
+            n += 1;
+        }
+    }
+    assert!(n >= 7, "{n} figures");
+}
+
+/// The library call behind `plot`: what it drew is what `--points` writes.
+#[test]
+fn the_points_file_is_what_was_drawn() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = sweep(tmp.path(), "seed-resonance");
+    let req = PlotRequest {
+        x: "wf".into(),
+        ys: vec!["amplitude".into()],
+        by: Some("c".into()),
+        heat: None,
+        heat_y: None,
+        conds: vec![],
+        frame: frame(),
+    };
+    let (drawn, _) = draw(&out, &req, &tmp.path().join("a.svg")).unwrap();
+    let Drawn::Lines(curves) = &drawn else {
+        panic!("lines")
+    };
+    let csv = tmp.path().join("a.csv");
+    bin()
+        .arg("plot")
+        .arg(&out)
+        .args([
+            "--x",
+            "wf",
+            "--y",
+            "amplitude",
+            "--by",
+            "c",
+            "--size",
+            "640x400",
+            "--points",
+        ])
+        .arg(&csv)
+        .arg("-o")
+        .arg(tmp.path().join("b.svg"))
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text, msd_sweep::view::points_csv(&drawn));
+    assert_eq!(
+        text.lines().count(),
+        1 + curves.iter().map(|c| c.points.len()).sum::<usize>()
+    );
+    assert!(text.lines().any(|l| l == "\"amplitude, c=0\",1.0,inf"));
+}
