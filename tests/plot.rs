@@ -492,7 +492,22 @@ fn the_gallery_regenerates_the_same_points() {
                 "{}",
                 name.to_string_lossy()
             );
-            assert!(tmp.path().join(name).with_extension("png").exists());
+            // Each figure: a PNG of the script's 800 x 480, not blank.
+            let png = tmp.path().join(name).with_extension("png");
+            let mut reader = png::Decoder::new(File::open(&png).unwrap())
+                .read_info()
+                .unwrap();
+            let mut buf = vec![0; reader.output_buffer_size()];
+            let info = reader.next_frame(&mut buf).unwrap();
+            assert_eq!((info.width, info.height), (800, 480), "{}", png.display());
+            let px = &buf[..info.buffer_size()];
+            let mean = px.iter().map(|&b| f64::from(b)).sum::<f64>() / px.len() as f64;
+            let var = px
+                .iter()
+                .map(|&b| (f64::from(b) - mean).powi(2))
+                .sum::<f64>()
+                / px.len() as f64;
+            assert!(var > 100.0, "{}: variance {var}", png.display());
             n += 1;
         }
     }

@@ -28,7 +28,11 @@ mkdir -p "$out"
 command -v hyperfine >/dev/null || { echo "hyperfine is needed: apt-get install hyperfine" >&2; exit 1; }
 [ -x "$venv/bin/python" ] || { python3 -m venv "$venv" && "$venv/bin/pip" install -q numpy polars pyarrow numba; }
 (cd "$here" && cargo build --release --locked -q)
-bin=$here/target/release/msd-sweep
+# Where cargo put it: CARGO_TARGET_DIR (relative to the repository, as cargo
+# takes it there) or target/.
+target=${CARGO_TARGET_DIR:-target}
+case "$target" in /*) ;; *) target=$here/$target ;; esac
+bin=$target/release/msd-sweep
 
 # One run first, for the output's size (the disk floor writes as many bytes).
 "$bin" "$grid" -o "$out/msd.parquet" --overwrite
