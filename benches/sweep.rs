@@ -193,13 +193,17 @@ fn evaluate(c: &mut Criterion) {
     g.finish();
 }
 
+/// Criterion's default configuration, once the font its report plots are
+/// drawn in is registered: the crate's plotters is built with `ab_glyph`,
+/// whose text knows only registered fonts.
+fn config() -> Criterion {
+    msd_sweep::view::plot::register_font();
+    Criterion::default()
+}
+
 criterion_group!(
-    benches,
-    kernel,
-    e2e,
-    time_domain,
-    smoke,
-    chain_physics,
-    evaluate
+    name = benches;
+    config = config();
+    targets = kernel, e2e, time_domain, smoke, chain_physics, evaluate
 );
 criterion_main!(benches);

@@ -14,7 +14,11 @@ use super::table::ViewError;
 /// DejaVu Sans (Bitstream Vera licence, `assets/fonts/DejaVuSans-LICENSE.txt`).
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
-fn register_font() {
+/// Registers the shipped font as plotters' `sans-serif` (once per process).
+/// plotters is built with its `ab_glyph` text, which knows no system font:
+/// every program of this crate that draws with plotters (the figures here,
+/// criterion's reports in the benches) calls this first.
+pub fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
