@@ -265,8 +265,13 @@ fn run_shard(
         .as_ref()
         .zip(traj_dir.as_ref())
         .map(|(t, d)| (t, d.join(shard.part_name()), rows * t.t.len() as u64));
-    let version = env!("CARGO_PKG_VERSION");
-    let hash = shard::grid_hash(&grid.source, version);
+    // The float encoding can come from the command line: a part of the
+    // other encoding (other bytes, the same values) is another sweep's.
+    let version = match grid.float_encoding {
+        output::FloatEncoding::ByteStreamSplit => env!("CARGO_PKG_VERSION").to_owned(),
+        output::FloatEncoding::Plain => format!("{}+plain", env!("CARGO_PKG_VERSION")),
+    };
+    let hash = shard::grid_hash(&grid.source, &version);
     let mut complete = true;
     for (p, r) in std::iter::once((&path, rows)).chain(traj_part.iter().map(|t| (&t.1, t.2))) {
         match dataset::part_state(p, &hash, r) {

@@ -74,6 +74,11 @@ struct Cli {
     /// AWS_BATCH_JOB_ARRAY_INDEX (AWS Batch) with --shards N.
     #[arg(long, value_name = "I/N|auto")]
     shard: Option<String>,
+    /// The per-row float columns' encoding, over the grid's [output]
+    /// float_encoding: byte_stream_split (smaller; the default) or plain
+    /// (for readers without BYTE_STREAM_SPLIT, such as fastparquet).
+    #[arg(long, value_name = "ENC", value_parser = ["byte_stream_split", "plain"])]
+    float_encoding: Option<String>,
     /// The shard count, for --shard auto where the scheduler does not
     /// export it.
     #[arg(long, value_name = "N", requires = "shard")]
@@ -478,7 +483,12 @@ fn run(cli: Cli) -> Result<(), msd_sweep::Error> {
             cli.max_rows
         },
     };
-    let grid = grid::load(&cli.grid, limits)?;
+    let mut grid = grid::load(&cli.grid, limits)?;
+    match cli.float_encoding.as_deref() {
+        Some("plain") => grid.float_encoding = msd_sweep::output::FloatEncoding::Plain,
+        Some(_) => grid.float_encoding = msd_sweep::output::FloatEncoding::ByteStreamSplit,
+        None => {}
+    }
     if let Some(s) = shard {
         let r = s.range(grid.rows);
         if r.end - r.start > cli.max_rows {

@@ -99,6 +99,7 @@ fn layout(grid: &Grid, columns: Vec<Column>) -> Layout {
     Layout {
         columns,
         compression: grid.compression,
+        float_encoding: grid.float_encoding,
         row_group_rows: grid.row_group_rows,
         metadata: vec![
             (META_GRID.to_owned(), grid.source.clone()),

@@ -52,6 +52,8 @@ pub struct Grid {
     pub output: PathBuf,
     /// Output compression.
     pub compression: Compression,
+    /// The per-row float columns' encoding (`[output] float_encoding`).
+    pub float_encoding: crate::output::FloatEncoding,
     /// Rows per Parquet row group.
     pub row_group_rows: usize,
     /// Number of combinations (rows).

@@ -75,6 +75,7 @@ pub(super) struct RawOutput {
     pub(super) path: Option<Spanned<String>>,
     pub(super) compression: Option<Spanned<String>>,
     pub(super) row_group_rows: Option<Spanned<i64>>,
+    pub(super) float_encoding: Option<Spanned<String>>,
 }
 
 /// One parameter's values as written: a number, a list, or a range table.
@@ -109,7 +110,7 @@ const METRICS_KEYS: &[&str] = &[
     "settling_threshold",
     "rise_limits",
 ];
-const OUTPUT_KEYS: &[&str] = &["path", "compression", "row_group_rows"];
+const OUTPUT_KEYS: &[&str] = &["path", "compression", "row_group_rows", "float_encoding"];
 const TRAJECTORY_KEYS: &[&str] = &["t", "output"];
 const RANGE_KEYS: &[&str] = &["start", "stop", "num", "step", "scale"];
 
@@ -707,7 +708,7 @@ impl<'s> Reader<'s, '_> {
             t,
             OUTPUT_KEYS,
             "in [output]",
-            "the keys of [output] are path, compression and row_group_rows",
+            "the keys of [output] are path, compression, row_group_rows and float_encoding",
         );
         let path = e.get("path").and_then(|v| {
             self.string(
@@ -731,10 +732,18 @@ impl<'s> Reader<'s, '_> {
                 "row_group_rows = 1048576",
             )
         });
+        let float_encoding = e.get("float_encoding").and_then(|v| {
+            self.string(
+                "output.float_encoding",
+                v,
+                "float_encoding = \"byte_stream_split\" or \"plain\"",
+            )
+        });
         Some(RawOutput {
             path,
             compression,
             row_group_rows,
+            float_encoding,
         })
     }
 

@@ -31,7 +31,7 @@ pub(super) fn validate(
     let trajectory = raw
         .trajectory
         .map(|t| validate_trajectory(t, swept.as_ref().map(|s| s.rows), limits, src, errors));
-    let (model, swept, metrics, (output, compression, row_group_rows)) =
+    let (model, swept, metrics, (output, compression, row_group_rows, float_encoding)) =
         (model?, swept?, metrics?, output?);
     let trajectory = match trajectory {
         None => None,
@@ -52,6 +52,7 @@ pub(super) fn validate(
         trajectory,
         output,
         compression,
+        float_encoding,
         row_group_rows,
         rows: swept.rows,
         source: src.text.to_owned(),
@@ -703,7 +704,7 @@ pub(super) fn validate_output(
     src: &Source,
     stem: &str,
     errors: &mut Errors,
-) -> Option<(PathBuf, Compression, usize)> {
+) -> Option<(PathBuf, Compression, usize, crate::output::FloatEncoding)> {
     let raw = raw.unwrap_or_default();
     let path = match raw.path {
         None => Some(PathBuf::from(format!("{stem}.parquet"))),
@@ -757,7 +758,28 @@ pub(super) fn validate_output(
             }
         }
     };
-    Some((path?, compression?, row_group_rows?))
+    let float_encoding = match raw.float_encoding {
+        None => Some(crate::output::FloatEncoding::default()),
+        Some(e) => match e.get_ref().as_str() {
+            "byte_stream_split" => Some(crate::output::FloatEncoding::ByteStreamSplit),
+            "plain" => Some(crate::output::FloatEncoding::Plain),
+            other => {
+                let guess = closest(other, ["byte_stream_split", "plain"]);
+                errors.push(src.error(
+                    "output.float_encoding",
+                    e.span(),
+                    format!("unknown float encoding \"{other}\""),
+                    &format!(
+                        "{}use \"byte_stream_split\" (the default) or \"plain\" (for readers \
+                         without BYTE_STREAM_SPLIT, such as fastparquet)",
+                        did_you_mean(guess).replace('`', "\"")
+                    ),
+                ));
+                None
+            }
+        },
+    };
+    Some((path?, compression?, row_group_rows?, float_encoding?))
 }
 
 /// For a chain, a key such as `m3` with `dofs = 2` names a mass the chain

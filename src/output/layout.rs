@@ -8,7 +8,6 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use arrow_schema::{DataType, Field, Metadata, Schema, SchemaRef};
-use parquet::basic::Encoding;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::{WriterProperties, WriterVersion};
 use parquet::schema::types::ColumnPath;
@@ -91,6 +90,8 @@ pub struct Layout {
     pub columns: Vec<Column>,
     /// The codec of every page.
     pub compression: Compression,
+    /// The per-row float columns' encoding.
+    pub float_encoding: super::FloatEncoding,
     /// Rows per row group.
     pub row_group_rows: usize,
     /// The file's metadata (grid text, version): in its key-value metadata and
@@ -124,7 +125,8 @@ impl Layout {
 
     /// Writer properties: the codec (zstd level 1 by default), the key-value
     /// metadata, and for unique per-row floats no dictionary and
-    /// `BYTE_STREAM_SPLIT`, which lets zstd find the shared exponent bytes.
+    /// `BYTE_STREAM_SPLIT`, which lets zstd find the shared exponent bytes
+    /// (or `PLAIN`, with [`super::FloatEncoding::Plain`]).
     /// Repeating columns get dictionaries; `point` is delta-encoded.
     pub fn writer_properties(&self) -> WriterProperties {
         let metadata = self
@@ -144,7 +146,7 @@ impl Layout {
             } else if c.unique_floats() {
                 b = b
                     .set_column_dictionary_enabled(path.clone(), false)
-                    .set_column_encoding(path, Encoding::BYTE_STREAM_SPLIT);
+                    .set_column_encoding(path, self.float_encoding.encoding());
             }
         }
         b.build()

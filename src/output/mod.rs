@@ -38,7 +38,7 @@ use std::io;
 
 use ::parquet::errors::ParquetError;
 
-pub use parquet::Compression;
+pub use parquet::{Compression, FloatEncoding};
 
 /// Why writing a table failed. Each variant keeps the error it comes from as
 /// its [`source`](std::error::Error::source); the message says a full disk,

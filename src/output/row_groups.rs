@@ -111,6 +111,7 @@ fn encode(
 #[derive(Clone, Debug)]
 pub struct PageEncoder {
     codec: Compression,
+    float_encoding: super::FloatEncoding,
     /// (buffer index, nullable) of each per-row column, in file order.
     columns: Vec<(usize, bool)>,
 }
@@ -119,11 +120,9 @@ impl PageEncoder {
     /// Replaces `pages` with one page per per-row column of `chunk`.
     pub fn encode(&self, chunk: &Chunk, pages: &mut Vec<FloatPage>) {
         pages.clear();
-        pages.extend(
-            self.columns
-                .iter()
-                .map(|&(i, nullable)| encode_float_page(self.codec, &chunk.metrics[i], nullable)),
-        );
+        pages.extend(self.columns.iter().map(|&(i, nullable)| {
+            encode_float_page(self.codec, self.float_encoding, &chunk.metrics[i], nullable)
+        }));
     }
 }
 
@@ -155,6 +154,7 @@ impl<'l> RowGroups<'l> {
     pub fn page_encoder(&self) -> PageEncoder {
         PageEncoder {
             codec: self.layout.compression,
+            float_encoding: self.layout.float_encoding,
             columns: self.layout.row_metrics(),
         }
     }

@@ -338,6 +338,128 @@ def check_dataset(binary: str, grid: Path, single: Path, scratch: Path) -> None:
     )
 
 
+# One small grid per model (and a trajectory table): the plain-encoded output
+# of each must be readable by fastparquet and hold the default file's values.
+MODEL_GRIDS = {
+    "mechanical": GRID,
+    "electrical": """model = "electrical"
+[parameters]
+L = [0.5, 1.0]
+C = 1.0
+R = [0.0, 0.5, 3.0]
+V0 = 0.1
+wf = { start = 0.0, stop = 3.0, num = 31 }
+[metrics]
+groups = ["system", "response", "transient"]
+""",
+    "chain": """model = "chain"
+dofs = 3
+excitation = "base"
+[parameters]
+m1 = 1.0
+m2 = [0.5, 1.0]
+m3 = 1.0
+k1 = 1.0
+k2 = 2.0
+k3 = [1.0, 3.0]
+c1 = 0.05
+c2 = [0.0, 0.1]
+c3 = 0.1
+u0 = 0.01
+wf = { start = 0.0, stop = 3.0, num = 41 }
+""",
+    "absorber": """model = "absorber"
+[parameters]
+m = 1.0
+k = 1.0
+c = 0.0
+mu = 0.05
+tuning = [0.9, 0.95]
+zeta_a = [0.0, 0.1]
+f0 = 1.0
+wf = { start = 0.0, stop = 2.0, num = 41 }
+""",
+    "quarter_car": """model = "quarter_car"
+[parameters]
+ms = [250.0, 400.0]
+mu_s = 40.0
+ks = 20000.0
+cs = [0.0, 1500.0]
+kt = 200000.0
+ct = 0.0
+z0 = 0.01
+f_hz = { start = 0.5, stop = 25.0, num = 30, scale = "log" }
+""",
+    "trajectory": """[parameters]
+m = 1.0
+k = [1.0, 4.0]
+c = [0.0, 0.5, 3.0]
+f0 = 0.1
+wf = [0.0, 1.0]
+y0 = 0.1
+[trajectory]
+t = { start = 0.0, stop = 10.0, num = 101 }
+""",
+}
+
+
+def same_frames(a, b, what: str) -> None:
+    check(list(a.columns) == list(b.columns), f"{what}: columns {list(a.columns)} vs {list(b.columns)}")
+    check(len(a) == len(b), f"{what}: {len(a)} rows vs {len(b)}")
+    for name in b.columns:
+        x, y = a[name], b[name]
+        if str(y.dtype) == "category" or y.dtype == object:
+            xs = [None if v is None or (isinstance(v, float) and np.isnan(v)) else str(v) for v in x]
+            ys = [None if v is None or (isinstance(v, float) and np.isnan(v)) else str(v) for v in y]
+            check(xs == ys, f"{what}: column {name} differs")
+        else:
+            xv = np.asarray(x, dtype="float64")
+            yv = np.asarray(y, dtype="float64")
+            ok = np.array_equal(np.isnan(xv), np.isnan(yv)) and np.array_equal(
+                xv[~np.isnan(xv)], yv[~np.isnan(yv)]
+            )
+            check(ok, f"{what}: column {name} differs")
+
+
+def check_fastparquet(binary: str, scratch: Path) -> None:
+    """Every model's `--float-encoding plain` output (and a trajectory table)
+    read by fastparquet equals pyarrow's reading of the default file; the
+    default file is refused by fastparquet (its missing BYTE_STREAM_SPLIT)."""
+    import fastparquet
+
+    refused = False
+    for name, text in MODEL_GRIDS.items():
+        grid = scratch / f"fp-{name}.toml"
+        grid.write_text(text, encoding="utf-8")
+        outs = {}
+        for enc in ("byte_stream_split", "plain"):
+            out = scratch / f"fp-{name}-{enc}.parquet"
+            run = subprocess.run(
+                [binary, str(grid), "-o", str(out), "--overwrite", "--float-encoding", enc],
+                capture_output=True,
+                text=True,
+            )
+            check(run.returncode == 0, f"{name} {enc}: exited {run.returncode}: {run.stderr}")
+            outs[enc] = out
+        tables = [(outs["plain"], outs["byte_stream_split"])]
+        if name == "trajectory":
+            tables.append(
+                (
+                    scratch / f"fp-{name}-plain-trajectory.parquet",
+                    scratch / f"fp-{name}-byte_stream_split-trajectory.parquet",
+                )
+            )
+        for plain, default in tables:
+            got = fastparquet.ParquetFile(str(plain)).to_pandas()
+            want = pq.read_table(default).to_pandas()
+            same_frames(got, want, f"fastparquet {plain.name}")
+            try:
+                fastparquet.ParquetFile(str(default)).to_pandas()
+            except NotImplementedError:
+                refused = True
+    check(refused, "fastparquet read a BYTE_STREAM_SPLIT file: the README's table is wrong")
+
+
 def main() -> int:
     if len(sys.argv) != 3:
         print(f"usage: {sys.argv[0]} MSD_SWEEP_BINARY SCRATCH_DIR", file=sys.stderr)
@@ -368,6 +490,7 @@ def main() -> int:
         ("polars and duckdb metadata", lambda: check_metadata_polars_duckdb(out, binary)),
         ("duckdb", lambda: check_duckdb(out, exp, exp_class)),
         ("sharded dataset", lambda: check_dataset(binary, grid, out, scratch)),
+        ("fastparquet", lambda: check_fastparquet(binary, scratch)),
     ]:
         try:
             fn()
@@ -382,7 +505,8 @@ def main() -> int:
     print(
         f"check_outputs: ok: {len(exp['m'])} rows, classes {counts(exp_class)}; "
         f"pandas {pd.__version__}, polars {pl.__version__}, duckdb {duckdb.__version__}, "
-        f"pyarrow {pyarrow.__version__}, numpy {np.__version__}"
+        f"pyarrow {pyarrow.__version__}, numpy {np.__version__}, "
+        f"fastparquet {__import__('fastparquet').__version__}"
     )
     return 0
 

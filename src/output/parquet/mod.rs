@@ -73,6 +73,38 @@ pub enum Compression {
     None,
 }
 
+/// How the per-row float columns are encoded.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FloatEncoding {
+    /// `BYTE_STREAM_SPLIT` (the default): each value's eight bytes in eight
+    /// streams, so the codec finds the shared sign and exponent bytes.
+    /// Smaller files; pyarrow, polars and DuckDB read it, older readers
+    /// (fastparquet, older Spark, Hive and Trino) do not.
+    #[default]
+    ByteStreamSplit,
+    /// `PLAIN`: the values' little-endian bytes, which every Parquet reader
+    /// reads.
+    Plain,
+}
+
+impl FloatEncoding {
+    /// The Parquet encoding of the data pages.
+    pub fn encoding(self) -> parquet::basic::Encoding {
+        match self {
+            FloatEncoding::ByteStreamSplit => parquet::basic::Encoding::BYTE_STREAM_SPLIT,
+            FloatEncoding::Plain => parquet::basic::Encoding::PLAIN,
+        }
+    }
+
+    /// The name in grid files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            FloatEncoding::ByteStreamSplit => "byte_stream_split",
+            FloatEncoding::Plain => "plain",
+        }
+    }
+}
+
 /// A copy of `e` for an error that is returned again (an `io::Error` is not
 /// `Clone`): the same OS error code where there is one, else the same kind
 /// and message.

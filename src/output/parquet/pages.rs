@@ -1,5 +1,5 @@
-//! Per-row float columns as `BYTE_STREAM_SPLIT` data pages, encoded where the
-//! chunk was computed.
+//! Per-row float columns as `BYTE_STREAM_SPLIT` (or, with `float_encoding =
+//! "plain"`, `PLAIN`) data pages, encoded where the chunk was computed.
 //!
 //! Every per-row metric of a chunk becomes one data page: the values split
 //! into their eight byte streams (so that zstd finds the shared sign and
@@ -21,7 +21,7 @@ use parquet::file::metadata::{ColumnIndexBuilder, OffsetIndexBuilder};
 use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
 use parquet::schema::types::ColumnDescPtr;
 
-use super::Compression;
+use super::{Compression, FloatEncoding};
 use crate::output::parquet::encode::{self, ChunkSummary, EncodedChunk, Hybrid, Pieces};
 
 /// One encoded data page of a per-row float column.
@@ -41,6 +41,8 @@ pub struct FloatPage {
     /// `min > max` when every row is null.
     min: i64,
     max: i64,
+    /// The page's encoding.
+    encoding: Encoding,
 }
 
 /// The integer whose signed order is the IEEE 754 total order of `x`
@@ -182,11 +184,16 @@ thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
 }
 
-/// Encodes `values` as one `BYTE_STREAM_SPLIT` data page (format v1) with the
+/// Encodes `values` as one data page (format v1) in `float_encoding` with the
 /// output's codec. With `nullable`, NaN values are nulls: the page starts with
 /// their definition levels (RLE / bit-packed hybrid) and holds only the other
 /// values.
-pub fn encode_float_page(codec: Compression, values: &[f64], nullable: bool) -> FloatPage {
+pub fn encode_float_page(
+    codec: Compression,
+    float_encoding: FloatEncoding,
+    values: &[f64],
+    nullable: bool,
+) -> FloatPage {
     debug_assert!(
         nullable || !values.iter().any(|v| v.is_nan()),
         "NaN in a non-nullable column"
@@ -227,7 +234,10 @@ pub fn encode_float_page(codec: Compression, values: &[f64], nullable: bool) -> 
             raw[..4].copy_from_slice(&(levels.len() as u32).to_le_bytes());
             raw[4..at].copy_from_slice(&levels);
         }
-        let (min, max) = split_streams(present, &mut raw[at..]);
+        let (min, max) = match float_encoding {
+            FloatEncoding::ByteStreamSplit => split_streams(present, &mut raw[at..]),
+            FloatEncoding::Plain => plain_bytes(present, &mut raw[at..]),
+        };
         let body = Bytes::from(match codec {
             Compression::Zstd => zstd
                 .get_or_insert_with(float_page_compressor)
@@ -235,7 +245,8 @@ pub fn encode_float_page(codec: Compression, values: &[f64], nullable: bool) -> 
                 .expect("in-memory zstd cannot fail"),
             other => encode::compress(other, raw),
         });
-        let (header, uncompressed) = page_header(&body, values.len() as u32, raw.len());
+        let encoding = float_encoding.encoding();
+        let (header, uncompressed) = page_header(&body, values.len() as u32, raw.len(), encoding);
         FloatPage {
             header,
             body,
@@ -244,8 +255,25 @@ pub fn encode_float_page(codec: Compression, values: &[f64], nullable: bool) -> 
             nulls: (values.len() - present.len()) as u64,
             min,
             max,
+            encoding,
         }
     })
+}
+
+/// Writes `values`' little-endian bytes into `out` (the `PLAIN` encoding)
+/// and returns the [`key`]s of the smallest and largest value, as
+/// [`split_streams`] does.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512bw+avx512vl", "x86_64+avx2"))]
+fn plain_bytes(values: &[f64], out: &mut [u8]) -> (i64, i64) {
+    assert_eq!(out.len(), 8 * values.len());
+    let (mut lo, mut hi) = (i64::MAX, i64::MIN);
+    for (dst, &v) in out.chunks_exact_mut(8).zip(values) {
+        let k = key(v);
+        lo = lo.min(k);
+        hi = hi.max(k);
+        dst.copy_from_slice(&v.to_le_bytes());
+    }
+    (lo, hi)
 }
 
 /// The zstd context of a thread's float pages: the output's level, without
@@ -261,7 +289,7 @@ fn float_page_compressor() -> zstd::bulk::Compressor<'static> {
     z
 }
 
-/// The header of a `BYTE_STREAM_SPLIT` data page of `num_values` rows whose
+/// The header of a data page in `encoding` of `num_values` rows whose
 /// compressed body is `body` (`raw_len` bytes before compression), and the
 /// page's uncompressed size with that header.
 ///
@@ -270,11 +298,16 @@ fn float_page_compressor() -> zstd::bulk::Compressor<'static> {
 /// `pub(crate)`, the thrift `PageHeader` crate-private), so the whole page is
 /// written into [`HeaderOnly`], which keeps the header; with those public,
 /// this and `HeaderOnly` reduce to serializing the header.
-fn page_header(body: &Bytes, num_values: u32, raw_len: usize) -> (Bytes, usize) {
+fn page_header(
+    body: &Bytes,
+    num_values: u32,
+    raw_len: usize,
+    encoding: Encoding,
+) -> (Bytes, usize) {
     let page = Page::DataPage {
         buf: body.clone(),
         num_values,
-        encoding: Encoding::BYTE_STREAM_SPLIT,
+        encoding,
         def_level_encoding: Encoding::RLE,
         rep_level_encoding: Encoding::RLE,
         statistics: None,
@@ -372,7 +405,11 @@ impl FloatColumn {
             (false, true) => BoundaryOrder::DESCENDING,
             (false, false) => BoundaryOrder::UNORDERED,
         });
-        let mut encodings = vec![Encoding::BYTE_STREAM_SPLIT];
+        let mut encodings = vec![
+            pages
+                .first()
+                .map_or(Encoding::BYTE_STREAM_SPLIT, |p| p.encoding),
+        ];
         if nullable {
             encodings.push(Encoding::RLE);
         }

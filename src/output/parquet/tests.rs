@@ -22,7 +22,13 @@ use parquet::schema::types::{ColumnDescPtr, ColumnPath};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
-use super::Compression;
+use super::{Compression, FloatEncoding};
+
+thread_local! {
+    /// The float encoding of the pages the helpers below write and of the
+    /// stock writer they are compared with; [`check`] runs both.
+    static FLOAT: std::cell::Cell<FloatEncoding> = const { std::cell::Cell::new(FloatEncoding::ByteStreamSplit) };
+}
 use super::encode::{self, EncodedChunk};
 use super::file::ChunkFileWriter;
 use super::pages::{FloatColumn, encode_float_page};
@@ -42,7 +48,7 @@ fn properties(codec: Compression) -> WriterProperties {
     for c in ["a", "b"] {
         b = b
             .set_column_dictionary_enabled(ColumnPath::from(c), false)
-            .set_column_encoding(ColumnPath::from(c), Encoding::BYTE_STREAM_SPLIT);
+            .set_column_encoding(ColumnPath::from(c), FLOAT.get().encoding());
     }
     b.build()
 }
@@ -65,7 +71,7 @@ fn chunks(
             let mut column = FloatColumn::default();
             for (a, b) in pages {
                 let values = if leaf == 0 { a } else { b };
-                column.push(encode_float_page(codec, values, nullable));
+                column.push(encode_float_page(codec, FLOAT.get(), values, nullable));
             }
             column.finish(descrs[leaf].clone(), codec)
         })
@@ -148,7 +154,28 @@ fn column(batches: &[RecordBatch], i: usize) -> Vec<Option<f64>> {
 }
 
 /// Checks the direct file against its input and against the stock file.
+/// [`check_one`] for each float encoding: `BYTE_STREAM_SPLIT`, then `PLAIN`.
 fn check(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) {
+    for fe in [FloatEncoding::ByteStreamSplit, FloatEncoding::Plain] {
+        FLOAT.set(fe);
+        check_one(codec, groups);
+        // Every page of every chunk in the encoding asked for.
+        let (_, meta) = read(direct_file(properties(codec), codec, groups));
+        for rg in meta.row_groups() {
+            for c in rg.columns() {
+                assert!(c.encodings().any(|e| e == fe.encoding()), "{fe:?}");
+                let other = match fe {
+                    FloatEncoding::Plain => Encoding::BYTE_STREAM_SPLIT,
+                    FloatEncoding::ByteStreamSplit => Encoding::PLAIN,
+                };
+                assert!(c.encodings().all(|e| e != other), "{fe:?}");
+            }
+        }
+    }
+    FLOAT.set(FloatEncoding::ByteStreamSplit);
+}
+
+fn check_one(codec: Compression, groups: &[Vec<(Vec<f64>, Vec<f64>)>]) {
     let direct = direct_file(properties(codec), codec, groups);
     // The file is the stock writer's from the same chunks, byte for byte.
     assert!(
