@@ -188,7 +188,7 @@ fn view_exit(e: &msd_sweep::view::table::ViewError) -> u8 {
 fn write_new(
     path: &std::path::Path,
     overwrite: bool,
-    write: impl FnOnce(&std::path::Path) -> Result<(), String>,
+    write: impl FnOnce(&std::path::Path) -> Result<(), (u8, String)>,
 ) -> Result<(), (u8, String)> {
     if path.exists() && !overwrite {
         return Err((
@@ -206,12 +206,13 @@ fn write_new(
         .unwrap_or_default();
     let temp = path.with_file_name(format!(".{name}.{}.tmp.{ext}", std::process::id()));
     let result = write(&temp).and_then(|()| {
-        std::fs::rename(&temp, path).map_err(|e| format!("{}: {e}", path.display()))
+        std::fs::rename(&temp, path)
+            .map_err(|e| (exit::IO_ERR as u8, format!("{}: {e}", path.display())))
     });
     if result.is_err() {
         let _ = std::fs::remove_file(&temp);
     }
-    result.map_err(|m| (exit::IO_ERR as u8, m))
+    result
 }
 
 fn view_command(cli: Result<View, clap::Error>) -> ExitCode {
@@ -294,17 +295,10 @@ fn view_command(cli: Result<View, clap::Error>) -> ExitCode {
                         drawn = Some(d);
                         Ok(())
                     }
-                    Err(e) => Err(e.to_string()),
+                    Err(e) => Err((view_exit(&e), e.to_string())),
                 }
             });
-            // The figure's own errors keep their exit codes: re-run the
-            // classification on a failed plot.
             if let Err((code, msg)) = result {
-                let code =
-                    match view::plot(&c.input, &req, std::path::Path::new("/nonexistent/x.svg")) {
-                        Err(e) if !matches!(e, view::table::ViewError::Draw(_)) => view_exit(&e),
-                        _ => code,
-                    };
                 return fail(code, msg);
             }
             let (drawn, resolved) = drawn.expect("drawn when written");
@@ -318,7 +312,8 @@ fn view_command(cli: Result<View, clap::Error>) -> ExitCode {
             if let Some(p) = &c.points {
                 let csv = view::points_csv(&drawn);
                 if let Err((code, msg)) = write_new(p, c.overwrite, |temp| {
-                    std::fs::write(temp, &csv).map_err(|e| format!("{}: {e}", p.display()))
+                    std::fs::write(temp, &csv)
+                        .map_err(|e| (exit::IO_ERR as u8, format!("{}: {e}", p.display())))
                 }) {
                     return fail(code, msg);
                 }
