@@ -207,6 +207,8 @@ pub struct ChainWorkspace {
     pub(crate) vectors: Mat<f64>,
     /// Polynomial scratch of [`peaks`].
     pub(crate) poly: Box<poly::Scratch>,
+    /// The maxima [`peaks`] collects per mass (taken while it runs).
+    pub(crate) found: Option<Box<peaks::Found>>,
 }
 
 impl std::fmt::Debug for ChainWorkspace {
@@ -250,6 +252,7 @@ impl ChainWorkspace {
             square: Mat::zeros(side, side),
             vectors: Mat::zeros(MAX_DOFS, MAX_DOFS),
             poly: Box::default(),
+            found: Some(peaks::found_scratch()),
         }
     }
 }

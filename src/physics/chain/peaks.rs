@@ -18,8 +18,8 @@
 //! from anywhere in its window, where Newton on u_s itself converges only
 //! within about a third of a half-width (the stationary points are the same).
 //!
-//! The iterations start from three sources, and a point counts once however
-//! many reach it:
+//! The iterations start from up to three sources, and a point counts once
+//! however many reach it:
 //!
 //! 1. **The roots of P_j**: the eigenvalues of its companion matrix with a
 //!    positive real part and |Im| ≤ 1e−4 Re (rounding moves a close pair of
@@ -38,6 +38,18 @@
 //! 3. **The stationary points of the undamped X_j** (the roots of Q_j, real,
 //!    of half P_j's degree): a lightly damped X_j has its other maxima (the
 //!    shallow ones between resonances of a transfer response) near those.
+//!
+//! **When the first source is proof enough.** Sources 2 and 3 run only for
+//! the masses where source 1 does not prove that every stationary point was
+//! found. The proof ([`poly::certified_positive_roots`]): Smith's inclusion
+//! disks about the computed roots, with the rounding of P_j's coefficients
+//! bounded by a second computation on magnitudes, show how many roots of the
+//! exact P_j are real and positive (each in its own disk); when Newton, from
+//! the roots of source 1, reached that many distinct stationary points (maxima
+//! and minima), there is no other. Clusters (a lightly damped mode, close
+//! roots) give overlapping disks and no proof, and those masses get all three
+//! sources. For the 2-mass grids of the peers every mass is proven; for long
+//! lightly damped chains few are.
 //!
 //! A converged point with g' < 0 (or a bracket) is a local maximum. Then, per
 //! mass j:
@@ -134,6 +146,15 @@ const BRACKETS: usize = 4 * MAX_DOFS;
 /// The most local maxima collected for one mass before deduplication.
 const MAX_FOUND: usize = MAX_PEAK_DEGREE + SEEDS + BRACKETS;
 
+/// The local maxima (w, |X̂_j(w)|) collected for each mass: scratch of the
+/// workspace, so that no search initialises its 40 kB.
+pub(crate) type Found = [List<(f64, f64), MAX_FOUND>; MAX_DOFS];
+
+/// A fresh [`Found`].
+pub(crate) fn found_scratch() -> Box<Found> {
+    Box::new([List::new((0.0, 0.0)); MAX_DOFS])
+}
+
 /// The exact peaks of every mass of `chain` (see the module doc); `modes`
 /// are the chain's own, from [`super::modes`]. Allocates nothing.
 pub fn peaks(chain: &Chain, modes: &Modes, ws: &mut ChainWorkspace) -> Peaks {
@@ -156,13 +177,36 @@ pub fn peaks(chain: &Chain, modes: &Modes, ws: &mut ChainWorkspace) -> Peaks {
 
 /// [`peaks`] by the general method, whatever n (the tests run it on one mass too).
 pub(super) fn general(chain: &Chain, modes: &Modes, ws: &mut ChainWorkspace) -> Peaks {
+    general_by(chain, modes, ws, 0, Method::Proven)
+}
+
+/// The peaks of the weighted amplitude w^q |X_j| of every mass by the general
+/// method, with the starts of `method` (the tests compare the two methods).
+pub(super) fn general_by(
+    chain: &Chain,
+    modes: &Modes,
+    ws: &mut ChainWorkspace,
+    q: u32,
+    method: Method,
+) -> Peaks {
     let n = chain.n;
     let mut out = Peaks {
         n,
         peaks: [NO_PEAK; MAX_DOFS],
     };
-    search(chain, modes, ws, Weight::NONE, 0..n, &mut out.peaks);
+    search(chain, modes, ws, (Weight(q), method), 0..n, &mut out.peaks);
     out
+}
+
+/// Which starts of the damped search run (module doc).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Method {
+    /// The roots of P_j; the other two sources only for the masses where the
+    /// roots do not prove that Newton found every stationary point.
+    Proven,
+    /// All three sources for every mass (the tests' reference).
+    #[cfg(test)]
+    Full,
 }
 
 /// The peak over w ≥ 0 of the weighted amplitude w^q·|X_j(w)| of mass `j`
@@ -186,7 +230,14 @@ pub fn weighted_peak(
     assert!(q.is_multiple_of(2), "the weight w^q needs an even q");
     assert!(j < chain.n, "no mass {j} in a chain of {}", chain.n);
     let mut out = [NO_PEAK; MAX_DOFS];
-    search(chain, modes, ws, Weight(q), j..j + 1, &mut out);
+    search(
+        chain,
+        modes,
+        ws,
+        (Weight(q), Method::Proven),
+        j..j + 1,
+        &mut out,
+    );
     out[j]
 }
 
@@ -226,14 +277,14 @@ fn search(
     chain: &Chain,
     modes: &Modes,
     ws: &mut ChainWorkspace,
-    weight: Weight,
+    (weight, method): (Weight, Method),
     masses: std::ops::Range<usize>,
     out: &mut [Peak; MAX_DOFS],
 ) {
     if chain.is_undamped() {
         undamped(chain, ws, weight, masses.clone(), out);
     } else {
-        damped(chain, modes, ws, weight, masses.clone(), out);
+        damped(chain, modes, ws, (weight, method), masses.clone(), out);
     }
     let drive = chain.drive.abs();
     for p in &mut out[masses] {
@@ -368,13 +419,13 @@ fn static_response(chain: &Chain) -> [f64; MAX_DOFS] {
 
 /// Up to N values of f64 (or pairs), without allocation.
 #[derive(Clone, Copy)]
-struct List<T: Copy, const N: usize> {
+pub(crate) struct List<T: Copy, const N: usize> {
     items: [T; N],
     len: usize,
 }
 
 impl<T: Copy, const N: usize> List<T, N> {
-    fn new(fill: T) -> Self {
+    pub(crate) fn new(fill: T) -> Self {
         List {
             items: [fill; N],
             len: 0,
@@ -413,7 +464,7 @@ fn mode_windows(
     modes: &Modes,
     probe: &mut Probe,
     weight: Weight,
-    masses: std::ops::Range<usize>,
+    masses: &[usize],
     brackets: &mut [List<(f64, f64), BRACKETS>; MAX_DOFS],
 ) {
     let theta = WINDOW_WIDTHS.atan();
@@ -433,7 +484,7 @@ fn mode_windows(
                 have_prev = false;
                 continue;
             }
-            for j in masses.clone() {
+            for &j in masses {
                 let (x, dx) = (probe.x[j], probe.dx[j]);
                 // Only the sign of g̃ matters, and it needs no g'.
                 let (g, _) = weight.slopes(w, x.norm_sqr(), slope(x, dx), 0.0);
@@ -447,14 +498,22 @@ fn mode_windows(
     }
 }
 
-/// Distinct maxima (ascending in w) of the `found` ones.
+/// Distinct maxima (ascending in w) of the `found` (w, value) ones: points
+/// within [`SAME_ROOT`] of the first of their group are one, and it keeps the
+/// largest value (and its w) of the group, which is the better converged
+/// start on a peak narrower than that.
 fn distinct(found: &mut [(f64, f64)]) -> usize {
     found.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut count = 0;
+    let mut first = 0.0;
     for i in 0..found.len() {
-        if count > 0 && found[i].0 - found[count - 1].0 <= SAME_ROOT * found[i].0 {
+        if count > 0 && found[i].0 - first <= SAME_ROOT * found[i].0 {
+            if found[i].1 > found[count - 1].1 {
+                found[count - 1] = found[i];
+            }
             continue;
         }
+        first = found[i].0;
         found[count] = found[i];
         count += 1;
     }
@@ -465,49 +524,86 @@ fn damped(
     chain: &Chain,
     modes: &Modes,
     ws: &mut ChainWorkspace,
-    weight: Weight,
+    (weight, method): (Weight, Method),
     masses: std::ops::Range<usize>,
     out: &mut [Peak; MAX_DOFS],
 ) {
-    let mut seeds = [List::<f64, SEEDS>::new(0.0); MAX_DOFS];
-    ws.poly.build(chain, true);
+    let mut probe = Probe::new(chain);
+    // Taken out of the workspace for the search (which lends the rest of it
+    // to the root finder), and put back at the end.
+    let mut found = ws.found.take().unwrap_or_else(found_scratch);
+    for list in &mut found[masses.clone()] {
+        list.len = 0;
+    }
+    // The masses whose stationary points are not proven all found.
+    let mut open = List::<usize, MAX_DOFS>::new(0);
+    let mut failed = [false; MAX_DOFS];
+    ws.poly.build(chain, false);
     for j in masses.clone() {
         ws.poly.peak_polynomial(chain, j, weight.0);
-        // A failed eigensolver only costs these seeds.
-        let seed = &mut seeds[j];
-        let _ = positive_roots(ws, |s| seed.push(s));
-    }
-    let mut probe = Probe::new(chain);
-    let mut brackets = [List::<(f64, f64), BRACKETS>::new((0.0, 0.0)); MAX_DOFS];
-    mode_windows(
-        chain,
-        modes,
-        &mut probe,
-        weight,
-        masses.clone(),
-        &mut brackets,
-    );
-    ws.poly.build(chain, false);
-    let x0 = static_response(chain);
-    for j in masses {
-        let mut found = List::<(f64, f64), MAX_FOUND>::new((0.0, 0.0));
-        let mut start = |s: f64| {
-            if let Some((w, value, true)) = newton(chain, &mut probe, weight, j, s)
+        // Every stationary point Newton reaches, maxima or not, for the proof.
+        let mut stationary = List::<(f64, f64), MAX_PEAK_DEGREE>::new((0.0, 0.0));
+        let found = &mut found[j];
+        let roots = positive_roots(ws, |s| {
+            if let Some((w, value, is_max)) = newton(chain, &mut probe, weight, j, s)
                 && value.is_finite()
             {
-                found.push((w, value));
+                stationary.push((w, value));
+                if is_max {
+                    found.push((w, value));
+                }
             }
-        };
-        ws.poly.peak_polynomial(chain, j, weight.0);
-        if positive_roots(ws, &mut start).is_none() {
-            continue; // NaN: no eigensolver converged
+        });
+        if roots.is_none() {
+            failed[j] = true; // NaN: no eigensolver converged
+            continue;
         }
-        seeds[j].as_slice().iter().for_each(|&s| start(s));
-        for &(lo, hi) in brackets[j].as_slice() {
-            if let Some(max) = bracketed(chain, &mut probe, weight, j, lo, hi) {
-                found.push(max);
+        let reached = distinct(&mut stationary.items[..stationary.len]);
+        let proven = method == Method::Proven
+            && poly::certified_positive_roots(&ws.poly, chain.n) == Some(reached);
+        if !proven {
+            open.push(j);
+        }
+    }
+    if open.len > 0 {
+        // Sources 2 and 3 for the masses left open.
+        ws.poly.build(chain, true);
+        for &j in open.as_slice() {
+            ws.poly.peak_polynomial(chain, j, weight.0);
+            let mut seeds = List::<f64, SEEDS>::new(0.0);
+            // A failed eigensolver only costs these seeds.
+            let _ = positive_roots(ws, |s| seeds.push(s));
+            for &s in seeds.as_slice() {
+                if let Some((w, value, true)) = newton(chain, &mut probe, weight, j, s)
+                    && value.is_finite()
+                {
+                    found[j].push((w, value));
+                }
             }
         }
+        let mut brackets = [List::<(f64, f64), BRACKETS>::new((0.0, 0.0)); MAX_DOFS];
+        mode_windows(
+            chain,
+            modes,
+            &mut probe,
+            weight,
+            open.as_slice(),
+            &mut brackets,
+        );
+        for &j in open.as_slice() {
+            for &(lo, hi) in brackets[j].as_slice() {
+                if let Some(max) = bracketed(chain, &mut probe, weight, j, lo, hi) {
+                    found[j].push(max);
+                }
+            }
+        }
+    }
+    let x0 = static_response(chain);
+    for j in masses {
+        if failed[j] {
+            continue;
+        }
+        let found = &mut found[j];
         let count = distinct(&mut found.items[..found.len]);
         // The weighted amplitude is 0 at w = 0.
         let mut peak = Peak {
@@ -530,6 +626,7 @@ fn damped(
         }
         out[j] = peak;
     }
+    ws.found = Some(found);
 }
 
 /// lim w^q |X̂_j(w)| as w → ∞ (+inf when it grows without bound). Between

@@ -58,19 +58,44 @@ use super::{Chain, ChainWorkspace, Excitation, MAX_DOFS, MAX_PEAK_DEGREE};
 /// Coefficients of a polynomial of degree ≤ 2 [`MAX_DOFS`] (low order first).
 const MINOR: usize = 2 * MAX_DOFS + 1;
 
-/// The polynomial scratch of a workspace.
+/// The continuants of one chain and |D|² (or D), in the value or the bound
+/// computation ([`Scratch::build`]).
 #[derive(Clone, Debug)]
-pub(crate) struct Scratch {
+struct Minors {
     /// θ_{i−1} at index i (degree 2i in μ), i = 0..=n.
     theta: [[f64; MINOR]; MAX_DOFS + 1],
     /// φ_i at index i (degree 2(n − i) in μ), i = 0..=n.
     phi: [[f64; MINOR]; MAX_DOFS + 1],
     /// |D(iν)|² (damped) or D(t) (undamped).
     b: [f64; MINOR],
+}
+
+impl Default for Minors {
+    fn default() -> Self {
+        Minors {
+            theta: [[0.0; MINOR]; MAX_DOFS + 1],
+            phi: [[0.0; MINOR]; MAX_DOFS + 1],
+            b: [0.0; MINOR],
+        }
+    }
+}
+
+/// The polynomial scratch of a workspace.
+#[derive(Clone, Debug)]
+pub(crate) struct Scratch {
+    /// The continuants, computed.
+    minors: Minors,
+    /// The same computation on the absolute values of the inputs with every
+    /// subtraction an addition (damped chains only): the sums of the
+    /// magnitudes of the terms, which bound the rounding of each coefficient.
+    bound_minors: Minors,
     /// A_j or N_j.
     a: [f64; MINOR],
     /// P_j or Q_j.
     pub(crate) p: [f64; MAX_PEAK_DEGREE + 1],
+    /// The coefficients of P_j by the bound computation: the computed p_k is
+    /// within [`coefficient_error`] · bound_k of the exact one (damped chains).
+    pub(crate) p_bound: [f64; MAX_PEAK_DEGREE + 1],
     /// Degree of `p`.
     pub(crate) p_deg: usize,
     /// The companion matrix of `p`.
@@ -86,11 +111,11 @@ pub(crate) struct Scratch {
 impl Default for Scratch {
     fn default() -> Self {
         Scratch {
-            theta: [[0.0; MINOR]; MAX_DOFS + 1],
-            phi: [[0.0; MINOR]; MAX_DOFS + 1],
-            b: [0.0; MINOR],
+            minors: Minors::default(),
+            bound_minors: Minors::default(),
             a: [0.0; MINOR],
             p: [0.0; MAX_PEAK_DEGREE + 1],
+            p_bound: [0.0; MAX_PEAK_DEGREE + 1],
             p_deg: 0,
             hess: [[0.0; MAX_PEAK_DEGREE]; MAX_PEAK_DEGREE],
             roots_re: [0.0; MAX_PEAK_DEGREE],
@@ -112,13 +137,15 @@ fn mul(a: &[f64], b: &[f64], out: &mut [f64]) {
     }
 }
 
-/// |p(iν)|² as a polynomial in t = ν², into out[..=deg p] (see the module doc).
-fn abs2_on_axis(p: &[f64], out: &mut [f64]) {
+/// |p(iν)|² as a polynomial in t = ν², into out[..=deg p] (see the module
+/// doc); with `bound`, the sums of the magnitudes of its terms instead
+/// (every sign +, for coefficients ≥ 0).
+fn abs2_on_axis(p: &[f64], out: &mut [f64], bound: bool) {
     let deg = p.len() - 1;
     let mut e = [0.0; MAX_DOFS + 1];
     let mut o = [0.0; MAX_DOFS + 1];
     for (k, &x) in p.iter().enumerate() {
-        let sign = if (k / 2) % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if bound || (k / 2) % 2 == 0 { 1.0 } else { -1.0 };
         if k % 2 == 0 {
             e[k / 2] = sign * x;
         } else {
@@ -139,25 +166,37 @@ fn abs2_on_axis(p: &[f64], out: &mut [f64]) {
     }
 }
 
-impl Scratch {
-    /// The continuants of `chain` (module doc): θ and φ in μ (damped) or in t
-    /// (undamped, also when asked to leave the dampers out), and B = |D|² or D.
-    pub(crate) fn build(&mut self, chain: &Chain, without_dampers: bool) {
+/// The relative size γ_K = K u / (1 − K u) of the rounding of the peak
+/// polynomial's coefficients of an n-mass chain: |p̃_k − p_k| ≤ γ_K · bound_k,
+/// with bound_k the coefficient of the bound computation ([`Scratch::p_bound`]).
+/// K counts the roundings along the deepest chain of operations: a few per
+/// input (the scaled d̂_i and ê_i², each a rounded quotient of the chain's
+/// values, and ω itself), four per level of the continuant recurrences (a
+/// product of sums and a subtraction), and the sums of |·|² on the axis and of
+/// A'B − AB'; 20n + 20 is more than that count for every n.
+pub(crate) fn coefficient_error(n: usize) -> f64 {
+    gamma(20 * n + 20)
+}
+
+/// γ_K = K u / (1 − K u), u the unit roundoff (Higham, §3.1).
+pub(crate) fn gamma(k: usize) -> f64 {
+    let ku = k as f64 * f64::EPSILON / 2.0;
+    ku / (1.0 - ku)
+}
+
+impl Minors {
+    /// The continuants of `chain` in μ (or in t when `undamped`) and B, for
+    /// the scale ω² = `w2`; with `bound`, on the magnitudes of the inputs and
+    /// with additions for the subtractions (module doc of [`Scratch::build`]).
+    fn fill(&mut self, chain: &Chain, w2: f64, undamped: bool, bound: bool) {
         let n = chain.n;
-        let mut w2 = 0.0;
-        for i in 0..n {
-            w2 += (chain.k[i] / chain.m[i]).ln();
-        }
-        let w2 = (w2 / n as f64).exp();
         let w = w2.sqrt();
-        self.w2 = w2;
-        let undamped = without_dampers || chain.is_undamped();
-        self.undamped = undamped;
+        let sub = if bound { -1.0 } else { 1.0 };
         // d̂_i and ê_i² as small polynomials (in μ, or in t when undamped).
         let d = |i: usize| -> [f64; 3] {
             let (m, kd, cd) = (chain.m[i], chain.k_diag(i), chain.c_diag(i));
             if undamped {
-                [kd / m / w2, -1.0, 0.0]
+                [kd / m / w2, -sub, 0.0]
             } else {
                 [kd / m / w2, cd / m / w, 1.0]
             }
@@ -185,7 +224,7 @@ impl Scratch {
                 let lp = step * (i - 1) + 1; // θ_{i−2}
                 mul(&e2(i)[..=step], &self.theta[i - 1][..lp], &mut tmp);
                 for k in 0..lp + step {
-                    next[k] -= tmp[k];
+                    next[k] -= sub * tmp[k];
                 }
             }
             self.theta[i + 1] = next;
@@ -201,16 +240,43 @@ impl Scratch {
                 let lp = step * (n - 2 - i) + 1; // φ_{i+2}
                 mul(&e2(i + 1)[..=step], &self.phi[i + 2][..lp], &mut tmp);
                 for k in 0..lp + step {
-                    next[k] -= tmp[k];
+                    next[k] -= sub * tmp[k];
                 }
             }
             self.phi[i] = next;
         }
         let dlen = step * n + 1;
-        if self.undamped {
+        if undamped {
             self.b[..dlen].copy_from_slice(&self.theta[n][..dlen]);
         } else {
-            abs2_on_axis(&self.theta[n][..dlen], &mut self.b);
+            abs2_on_axis(&self.theta[n][..dlen], &mut self.b, bound);
+        }
+    }
+}
+
+impl Scratch {
+    /// The continuants of `chain` (module doc): θ and φ in μ (damped) or in t
+    /// (undamped, also when asked to leave the dampers out), and B = |D|² or D.
+    ///
+    /// For a damped chain also the bound computation: the same recurrences on
+    /// the magnitudes of the inputs with every subtraction an addition, whose
+    /// coefficients are the sums of the magnitudes of the terms of the
+    /// computed ones. The rounding error of any coefficient computed by sums
+    /// and products is at most γ_K times that sum (Higham, §3.1), which is
+    /// what [`Scratch::p_bound`] bounds.
+    pub(crate) fn build(&mut self, chain: &Chain, without_dampers: bool) {
+        let n = chain.n;
+        let mut w2 = 0.0;
+        for i in 0..n {
+            w2 += (chain.k[i] / chain.m[i]).ln();
+        }
+        let w2 = (w2 / n as f64).exp();
+        self.w2 = w2;
+        let undamped = without_dampers || chain.is_undamped();
+        self.undamped = undamped;
+        self.minors.fill(chain, w2, undamped, false);
+        if !undamped {
+            self.bound_minors.fill(chain, w2, false, true);
         }
     }
 
@@ -219,90 +285,206 @@ impl Scratch {
     /// weighted amplitude w^q |X_j| (q even, see [`super::weighted_peak`]) the
     /// stationary points of t^q A_j/B, the roots of q A_j B + t P_j (damped),
     /// or of t^{q/2} N_j/D, the roots of (q/2) N_j D + t Q_j (undamped).
+    /// For a damped chain also `p_bound`, by the bound computation.
     pub(crate) fn peak_polynomial(&mut self, chain: &Chain, j: usize, q: u32) {
-        let n = chain.n;
-        let w2 = self.w2;
-        let w = w2.sqrt();
-        let step = if self.undamped { 1 } else { 2 };
-        let (f, base) = match chain.excitation {
-            Excitation::Force { mass } => (mass - 1, false),
-            Excitation::Base => (0, true),
-        };
-        let (a, b) = (j.min(f), j.max(f));
-        // N_j in μ (or t): θ_{a−1} φ_{b+1} Π ê_i (ê_i linear in μ; constant in t).
-        let mut num = [0.0; MINOR];
-        let mut tmp = [0.0; MINOR + 2];
-        let lt = step * a + 1;
-        let lp = step * (n - 1 - b) + 1;
-        mul(&self.theta[a][..lt], &self.phi[b + 1][..lp], &mut tmp);
-        let mut len = lt + lp - 1;
-        num[..len].copy_from_slice(&tmp[..len]);
-        let undamped = self.undamped;
-        let mut factor = |num: &mut [f64; MINOR], len: &mut usize, k: f64, c: f64| {
-            if undamped {
-                for x in &mut num[..*len] {
-                    *x *= k;
-                }
-            } else {
-                mul(&[k, c], &num[..*len], &mut tmp);
-                *len += 1;
-                num[..*len].copy_from_slice(&tmp[..*len]);
-            }
-        };
-        for i in a + 1..=b {
-            let s = (chain.m[i - 1] * chain.m[i]).sqrt();
-            factor(&mut num, &mut len, chain.k[i] / w2 / s, chain.c[i] / w / s);
-        }
-        if base {
-            let m = chain.m[0];
-            factor(&mut num, &mut len, chain.k[0] / w2 / m, chain.c[0] / w / m);
-        }
-        // Drop exact zero leading coefficients (a ground damper c_1 = 0, …).
-        while len > 1 && num[len - 1] == 0.0 {
-            len -= 1;
-        }
-        let dlen = step * n + 1;
-        let (alen, blen) = if self.undamped {
-            self.a[..len].copy_from_slice(&num[..len]);
-            (len, dlen)
-        } else {
-            abs2_on_axis(&num[..len], &mut self.a);
-            (len, dlen)
-        };
-        // P = A' B − A B' (the same with N, D when undamped).
-        let deg = alen + blen - 3;
-        let p = &mut self.p;
-        p[..=deg].fill(0.0);
-        for i in 1..alen {
-            for k in 0..blen {
-                p[i - 1 + k] += i as f64 * self.a[i] * self.b[k];
-            }
-        }
-        for i in 0..alen {
-            for k in 1..blen {
-                p[i + k - 1] -= k as f64 * self.a[i] * self.b[k];
-            }
-        }
-        let mut deg = deg;
-        if q > 0 {
-            // p ← t p + weight · A B (one degree more).
-            let weight = if self.undamped { q / 2 } else { q } as f64;
-            for k in (0..=deg).rev() {
-                p[k + 1] = p[k];
-            }
-            p[0] = 0.0;
-            deg += 1;
-            for i in 0..alen {
-                for k in 0..blen {
-                    p[i + k] += weight * self.a[i] * self.b[k];
-                }
-            }
-        }
-        while deg > 0 && p[deg] == 0.0 {
-            deg -= 1;
+        let (w2, undamped) = (self.w2, self.undamped);
+        let deg = polynomial(
+            &self.minors,
+            chain,
+            (j, q),
+            (w2, undamped, false),
+            &mut self.a,
+            &mut self.p,
+        );
+        if !undamped {
+            let bound_deg = polynomial(
+                &self.bound_minors,
+                chain,
+                (j, q),
+                (w2, false, true),
+                &mut self.a,
+                &mut self.p_bound,
+            );
+            // The bound has no cancellations: its degree is at least p's.
+            debug_assert!(bound_deg >= deg);
         }
         self.p_deg = deg;
     }
+}
+
+/// P_j (or Q_j) of mass j with weight q (`what`) from `minors` into `p`, with
+/// `a` as scratch; `how` = (ω², undamped, bound). Returns the degree.
+fn polynomial(
+    minors: &Minors,
+    chain: &Chain,
+    what: (usize, u32),
+    how: (f64, bool, bool),
+    a_poly: &mut [f64; MINOR],
+    p: &mut [f64; MAX_PEAK_DEGREE + 1],
+) -> usize {
+    let ((j, q), (w2, undamped, bound)) = (what, how);
+    let n = chain.n;
+    let w = w2.sqrt();
+    let sub = if bound { -1.0 } else { 1.0 };
+    let step = if undamped { 1 } else { 2 };
+    let (f, base) = match chain.excitation {
+        Excitation::Force { mass } => (mass - 1, false),
+        Excitation::Base => (0, true),
+    };
+    let (a, b) = (j.min(f), j.max(f));
+    // N_j in μ (or t): θ_{a−1} φ_{b+1} Π ê_i (ê_i linear in μ; constant in t).
+    let mut num = [0.0; MINOR];
+    let mut tmp = [0.0; MINOR + 2];
+    let lt = step * a + 1;
+    let lp = step * (n - 1 - b) + 1;
+    mul(&minors.theta[a][..lt], &minors.phi[b + 1][..lp], &mut tmp);
+    let mut len = lt + lp - 1;
+    num[..len].copy_from_slice(&tmp[..len]);
+    let mut factor = |num: &mut [f64; MINOR], len: &mut usize, k: f64, c: f64| {
+        if undamped {
+            for x in &mut num[..*len] {
+                *x *= k;
+            }
+        } else {
+            mul(&[k, c], &num[..*len], &mut tmp);
+            *len += 1;
+            num[..*len].copy_from_slice(&tmp[..*len]);
+        }
+    };
+    for i in a + 1..=b {
+        let s = (chain.m[i - 1] * chain.m[i]).sqrt();
+        factor(&mut num, &mut len, chain.k[i] / w2 / s, chain.c[i] / w / s);
+    }
+    if base {
+        let m = chain.m[0];
+        factor(&mut num, &mut len, chain.k[0] / w2 / m, chain.c[0] / w / m);
+    }
+    // Drop exact zero leading coefficients (a ground damper c_1 = 0, …).
+    while len > 1 && num[len - 1] == 0.0 {
+        len -= 1;
+    }
+    let dlen = step * n + 1;
+    if undamped {
+        a_poly[..len].copy_from_slice(&num[..len]);
+    } else {
+        abs2_on_axis(&num[..len], a_poly, bound);
+    }
+    let (alen, blen, bp) = (len, dlen, &minors.b);
+    // P = A' B − A B' (the same with N, D when undamped).
+    let deg = alen + blen - 3;
+    p[..=deg].fill(0.0);
+    for i in 1..alen {
+        for k in 0..blen {
+            p[i - 1 + k] += i as f64 * a_poly[i] * bp[k];
+        }
+    }
+    for i in 0..alen {
+        for k in 1..blen {
+            p[i + k - 1] -= sub * (k as f64 * a_poly[i] * bp[k]);
+        }
+    }
+    let mut deg = deg;
+    if q > 0 {
+        // p ← t p + weight · A B (one degree more).
+        let weight = if undamped { q / 2 } else { q } as f64;
+        for k in (0..=deg).rev() {
+            p[k + 1] = p[k];
+        }
+        p[0] = 0.0;
+        deg += 1;
+        for i in 0..alen {
+            for k in 0..blen {
+                p[i + k] += weight * a_poly[i] * bp[k];
+            }
+        }
+    }
+    while deg > 0 && p[deg] == 0.0 {
+        deg -= 1;
+    }
+    deg
+}
+
+/// The number of real positive roots of the exact peak polynomial P_j, when
+/// the computed roots (`roots_re/roots_im`) prove it; `None` when they do
+/// not. For a damped chain, after [`Scratch::peak_polynomial`] and [`roots`].
+///
+/// The proof is B. T. Smith's inclusion theorem (1970; the Gerschgorin
+/// theorem for the Weierstrass iteration): for distinct approximations z_i of
+/// the d roots of P, the disks |z − z_i| ≤ d |W_i|, W_i = P(z_i) / (p_d Π_{j≠i}
+/// (z_i − z_j)), contain every root of P, and each connected union of m
+/// disks contains exactly m roots. Here |P(z_i)| is bounded above by the
+/// computed value plus the rounding of the coefficients ([`coefficient_error`]
+/// of the bound computation) and of Horner's rule, and |p_d| below, so the
+/// disks hold for the exact P of the chain.
+///
+/// A disk that touches the half-line t ≥ 0 must be isolated, centred on the
+/// real axis and lie in t > 0: its one root is then real (its conjugate is in
+/// the same disk) and positive. The disks that touch no t ≥ 0 hold no
+/// positive real root, whatever their overlaps. So the count is the number of
+/// disks of the first kind, and `None` is returned as soon as one disk that
+/// touches t ≥ 0 is not of that kind (a cluster: a lightly damped mode, or a
+/// near double root).
+pub(crate) fn certified_positive_roots(s: &Scratch, n: usize) -> Option<usize> {
+    let d = s.p_deg;
+    if d == 0 || s.undamped {
+        return None;
+    }
+    let bound = |k: usize| s.p_bound[k].max(s.p[k].abs());
+    let lead = s.p[d].abs() - coefficient_error(n) * bound(d);
+    if !(lead > 0.0) {
+        return None;
+    }
+    // The rounding of the coefficients and of Horner's rule together.
+    let eval_error = gamma(20 * n + 20 + 4 * d + 8);
+    let slack = 1.0 + gamma(4 * d + 8);
+    let z = |i: usize| (s.roots_re[i], s.roots_im[i]);
+    let mut radius = [0.0; MAX_PEAK_DEGREE];
+    for i in 0..d {
+        let (re, im) = z(i);
+        let (mut pr, mut pi) = (s.p[d], 0.0);
+        let modulus = (re * re + im * im).sqrt();
+        let mut sum = bound(d);
+        for k in (0..d).rev() {
+            (pr, pi) = (pr * re - pi * im + s.p[k], pr * im + pi * re);
+            sum = sum * modulus + bound(k);
+        }
+        let mut prod = 1.0;
+        for j in (0..d).filter(|&j| j != i) {
+            let (rj, ij) = z(j);
+            let (dr, di) = (re - rj, im - ij);
+            prod *= (dr * dr + di * di).sqrt();
+        }
+        // A product that underflows or overflows proves nothing.
+        if !(prod > 0.0 && prod.is_finite() && modulus.is_finite()) {
+            return None;
+        }
+        radius[i] =
+            d as f64 * ((pr * pr + pi * pi).sqrt() + eval_error * sum) / (lead * prod) * slack;
+        if !radius[i].is_finite() {
+            return None;
+        }
+    }
+    let mut count = 0;
+    for i in 0..d {
+        let (re, im) = z(i);
+        let dist = if re >= 0.0 {
+            im.abs()
+        } else {
+            (re * re + im * im).sqrt()
+        };
+        if dist > radius[i] {
+            continue; // no positive real root in this disk
+        }
+        let isolated = (0..d).filter(|&j| j != i).all(|j| {
+            let (dr, di) = (re - z(j).0, im - z(j).1);
+            (dr * dr + di * di).sqrt() > (radius[i] + radius[j]) * slack
+        });
+        if im != 0.0 || re - radius[i] <= 0.0 || !isolated {
+            return None;
+        }
+        count += 1;
+    }
+    Some(count)
 }
 
 /// An upper Hessenberg matrix of the largest companion degree, row-major.

@@ -1126,3 +1126,134 @@ fn companion_roots_of_peak_polynomials_are_backward_stable() {
         }
     }
 }
+
+/// Whether the roots of mass j's peak polynomial (weight q) prove, by
+/// themselves, how many stationary points it has (the proven search then
+/// skips the mode windows and the undamped seeds for that mass).
+fn proven_count(chain: &Chain, ws: &mut ChainWorkspace, j: usize, q: u32) -> Option<usize> {
+    ws.poly.build(chain, false);
+    ws.poly.peak_polynomial(chain, j, q);
+    poly::roots(ws)?;
+    poly::certified_positive_roots(&ws.poly, chain.dofs())
+}
+
+#[test]
+fn the_proven_search_finds_what_every_source_of_starts_finds() {
+    // Seeded random chains of 1 to 8 masses, damping from ζ ~ 1e−7 to
+    // overdamped, both excitations, the amplitude and the acceleration
+    // (q = 2): the search that skips the mode windows and the undamped seeds
+    // where the roots prove every stationary point found gives the same
+    // peaks as the search with all three sources.
+    let mut rng = Rng(21);
+    let mut ws = ChainWorkspace::new();
+    let (mut proven, mut open, mut total) = (0, 0, 0);
+    for case in 0..360 {
+        let n = [1, 2, 2, 3, 3, 4, 5, 8][case % 8];
+        let eta = [(1e-7, 1e-5), (1e-4, 1e-2), (1e-2, 0.3), (0.3, 3.0)][(case / 8) % 4];
+        let chain = random_chain(&mut rng, n, case % 3 == 2, eta);
+        let md = modes::general(&chain, TOL, &mut ws);
+        for q in [0, 2] {
+            let fast = peaks::general_by(&chain, &md, &mut ws, q, peaks::Method::Proven);
+            let full = peaks::general_by(&chain, &md, &mut ws, q, peaks::Method::Full);
+            for j in 0..n {
+                let (a, b) = (fast.peaks()[j], full.peaks()[j]);
+                let what = format!("case {case} n {n} q {q} mass {j}: {a:?} vs {b:?}");
+                assert_eq!(a.count, b.count, "{what}");
+                close(a.amplitude, b.amplitude, 1e-12, &what);
+                match (a.frequency, b.frequency) {
+                    (None, None) => {}
+                    (Some(x), Some(y)) => close(x, y, 1e-7, &what),
+                    _ => panic!("{what}"),
+                }
+                total += 1;
+                match proven_count(&chain, &mut ws, j, q) {
+                    Some(_) => proven += 1,
+                    None => open += 1,
+                }
+            }
+        }
+    }
+    // Both ways are exercised: most masses are proven, the lightly damped
+    // clusters and the long chains often are not.
+    assert!(
+        proven * 2 > total && open * 10 > total,
+        "proven {proven}, open {open} of {total}"
+    );
+}
+
+/// p = lead · Π (t − root) with real coefficients, low order first.
+fn from_roots(lead: f64, roots: &[c64]) -> Vec<f64> {
+    let mut p = vec![c64::new(lead, 0.0)];
+    for z in roots {
+        let mut next = vec![c64::new(0.0, 0.0); p.len() + 1];
+        for (k, &c) in p.iter().enumerate() {
+            next[k + 1] += c;
+            next[k] -= c * z;
+        }
+        p = next;
+    }
+    p.iter().map(|c| c.re).collect()
+}
+
+#[test]
+fn smith_disks_count_positive_roots_only_when_they_are_separated() {
+    let r = |x: f64| c64::new(x, 0.0);
+    let pair = |re: f64, im: f64| [c64::new(re, im), c64::new(re, -im)];
+    let cases: Vec<(Vec<c64>, Option<usize>)> = vec![
+        // Three positive, one negative, a complex pair: 3.
+        (
+            vec![
+                r(1.0),
+                r(2.0),
+                r(3.0),
+                r(-1.0),
+                pair(-0.5, 0.8)[0],
+                pair(-0.5, 0.8)[1],
+            ],
+            Some(3),
+        ),
+        // A complex pair near, but clearly off, the positive axis: 2.
+        (
+            vec![r(0.5), r(4.0), pair(2.0, 0.3)[0], pair(2.0, 0.3)[1]],
+            Some(2),
+        ),
+        // No positive root: 0.
+        (
+            vec![r(-1.0), r(-2.0), pair(-1.0, 1.0)[0], pair(-1.0, 1.0)[1]],
+            Some(0),
+        ),
+        // Two positive roots 1e−10 apart: a cluster, no proof.
+        (vec![r(1.0), r(1.0 + 1e-10), r(5.0)], None),
+        // A complex pair 1e−12 off the axis: it could be a real pair, no proof.
+        (vec![r(3.0), pair(1.0, 1e-12)[0], pair(1.0, 1e-12)[1]], None),
+        // A root at t = 0 (w = 0) is not a positive one, and proves nothing.
+        (vec![r(0.0), r(2.0)], None),
+    ];
+    let mut ws = ChainWorkspace::new();
+    for (i, (roots, expected)) in cases.iter().enumerate() {
+        let p = from_roots(1.5, roots);
+        let d = p.len() - 1;
+        ws.poly.p[..=d].copy_from_slice(&p);
+        // The coefficients are exact here: their bound is their size.
+        for k in 0..=d {
+            ws.poly.p_bound[k] = p[k].abs();
+        }
+        ws.poly.p_deg = d;
+        assert_eq!(poly::roots(&mut ws), Some(d), "case {i}");
+        assert_eq!(
+            poly::certified_positive_roots(&ws.poly, 2),
+            *expected,
+            "case {i}: {roots:?}"
+        );
+        // Coefficients that rounding may have changed by their own size
+        // prove nothing.
+        for k in 0..=d {
+            ws.poly.p_bound[k] = 1e16 * p[k].abs().max(1.0);
+        }
+        assert_eq!(
+            poly::certified_positive_roots(&ws.poly, 2),
+            None,
+            "case {i}"
+        );
+    }
+}
