@@ -38,6 +38,7 @@
 mod modes;
 mod peaks;
 mod poly;
+mod quartic;
 mod solve;
 #[cfg(test)]
 mod tests;

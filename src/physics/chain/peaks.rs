@@ -448,13 +448,19 @@ impl<T: Copy, const N: usize> List<T, N> {
 /// `None` when no eigensolver converged on the companion matrix.
 fn positive_roots(ws: &mut ChainWorkspace, mut out: impl FnMut(f64)) -> Option<()> {
     let roots = poly::roots(ws)?;
+    each_positive(ws, roots, &mut out);
+    Some(())
+}
+
+/// The positive, (nearly) real ones of the first `roots` roots in `ws.poly`,
+/// in s = w², to `out`.
+fn each_positive(ws: &ChainWorkspace, roots: usize, out: &mut impl FnMut(f64)) {
     for r in 0..roots {
         let (re, im) = (ws.poly.roots_re[r], ws.poly.roots_im[r]);
         if re > 0.0 && im.abs() <= NEAR_REAL * re {
             out(re * ws.poly.w2);
         }
     }
-    Some(())
 }
 
 /// The brackets of maxima of every mass in the window of each underdamped
@@ -542,26 +548,40 @@ fn damped(
     for j in masses.clone() {
         ws.poly.peak_polynomial(chain, j, weight.0);
         // Every stationary point Newton reaches, maxima or not, for the proof.
-        let mut stationary = List::<(f64, f64), MAX_PEAK_DEGREE>::new((0.0, 0.0));
+        let mut stationary = List::<(f64, f64), MAX_FOUND>::new((0.0, 0.0));
         let found = &mut found[j];
-        let roots = positive_roots(ws, |s| {
-            if let Some((w, value, is_max)) = newton(chain, &mut probe, weight, j, s)
-                && value.is_finite()
-            {
-                stationary.push((w, value));
-                if is_max {
-                    found.push((w, value));
+        // The closed forms first where they apply, then the QR roots should
+        // those prove nothing.
+        let mut proven = false;
+        for fast in [true, false] {
+            let roots = if fast {
+                poly::fast_roots(ws)
+            } else {
+                poly::roots(ws).map(|r| (r, false))
+            };
+            let Some((roots, closed)) = roots else {
+                failed[j] = true; // NaN: no eigensolver converged
+                break;
+            };
+            each_positive(ws, roots, &mut |s: f64| {
+                if let Some((w, value, is_max)) = newton(chain, &mut probe, weight, j, s)
+                    && value.is_finite()
+                {
+                    stationary.push((w, value));
+                    if is_max {
+                        found.push((w, value));
+                    }
                 }
+            });
+            let reached = distinct(&mut stationary.items[..stationary.len]);
+            stationary.len = reached;
+            proven = method == Method::Proven
+                && poly::certified_positive_roots(&ws.poly, chain.n) == Some(reached);
+            if proven || !closed {
+                break;
             }
-        });
-        if roots.is_none() {
-            failed[j] = true; // NaN: no eigensolver converged
-            continue;
         }
-        let reached = distinct(&mut stationary.items[..stationary.len]);
-        let proven = method == Method::Proven
-            && poly::certified_positive_roots(&ws.poly, chain.n) == Some(reached);
-        if !proven {
+        if !proven && !failed[j] {
             open.push(j);
         }
     }

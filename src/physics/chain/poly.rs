@@ -53,7 +53,7 @@ use faer::dyn_stack::MemStack;
 use faer::linalg::evd;
 use faer::{Par, Spec};
 
-use super::{Chain, ChainWorkspace, Excitation, MAX_DOFS, MAX_PEAK_DEGREE};
+use super::{Chain, ChainWorkspace, Excitation, MAX_DOFS, MAX_PEAK_DEGREE, quartic};
 
 /// Coefficients of a polynomial of degree ≤ 2 [`MAX_DOFS`] (low order first).
 const MINOR: usize = 2 * MAX_DOFS + 1;
@@ -515,6 +515,18 @@ pub(crate) fn roots(ws: &mut ChainWorkspace) -> Option<usize> {
         return Some(d);
     }
     roots_by_faer(ws)
+}
+
+/// [`roots`], with the closed forms of [`super::quartic`] for degrees 4 and 5
+/// (approximations that the search proves or replaces by [`roots`]'s).
+/// Returns how many and whether they came from the closed forms.
+pub(crate) fn fast_roots(ws: &mut ChainWorkspace) -> Option<(usize, bool)> {
+    let s = &mut *ws.poly;
+    let d = s.p_deg;
+    if (d == 4 || d == 5) && quartic::roots(&s.p[..=d], &mut s.roots_re, &mut s.roots_im) {
+        return Some((d, true));
+    }
+    roots(ws).map(|r| (r, false))
 }
 
 /// The roots of a x² + b x + c (a ≠ 0) into re[..2], im[..2], without the

@@ -1257,3 +1257,46 @@ fn smith_disks_count_positive_roots_only_when_they_are_separated() {
         );
     }
 }
+
+#[test]
+fn closed_form_quartic_and_quintic_roots_of_known_polynomials() {
+    // Roots 10 % apart at least, real ones and complex pairs, magnitudes in
+    // [0.1, 10]: the closed forms give them to 1e−10, real ones exactly
+    // real, like the QR iteration.
+    let mut rng = Rng(22);
+    for case in 0..2000 {
+        let d = 4 + case % 2;
+        let mut roots: Vec<c64> = Vec::new();
+        while roots.len() < d {
+            let r = rng.log_uniform(0.1, 10.0);
+            let new: Vec<c64> = if roots.len() + 2 <= d && rng.below(2) == 0 {
+                let a = rng.uniform(0.05, PI - 0.05);
+                vec![c64::from_polar(r, a), c64::from_polar(r, -a)]
+            } else {
+                vec![c64::new(if rng.below(2) == 0 { r } else { -r }, 0.0)]
+            };
+            if new.iter().all(|z| {
+                roots
+                    .iter()
+                    .all(|q| (z - q).norm() > 0.1 * z.norm().max(q.norm()))
+            }) {
+                roots.extend(new);
+            }
+        }
+        let p = from_roots(rng.uniform(0.5, 2.0), &roots);
+        let (mut re, mut im) = ([0.0; 5], [0.0; 5]);
+        assert!(quartic::roots(&p, &mut re, &mut im), "case {case}");
+        for z in &roots {
+            let best = (0..d)
+                .map(|r| (c64::new(re[r], im[r]) - z).norm() / z.norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(best <= 1e-10, "case {case} d {d}: {z} off by {best:e}");
+        }
+        let real = roots.iter().filter(|z| z.im == 0.0).count();
+        let exact = (0..d).filter(|&r| im[r] == 0.0).count();
+        assert_eq!(real, exact, "case {case}: {roots:?} {re:?} {im:?}");
+    }
+    // Other degrees are not theirs.
+    let (mut re, mut im) = ([0.0; 5], [0.0; 5]);
+    assert!(!quartic::roots(&[1.0, 2.0, 1.0], &mut re, &mut im));
+}
