@@ -1024,41 +1024,38 @@ fn horner(p: &[f64], z: c64) -> (c64, f64) {
     (v, scale)
 }
 
+/// d roots 10 % apart at least, real ones and complex pairs, magnitudes in
+/// [0.1, 10].
+fn separated_roots(rng: &mut Rng, d: usize) -> Vec<c64> {
+    let mut roots: Vec<c64> = Vec::new();
+    while roots.len() < d {
+        let r = rng.log_uniform(0.1, 10.0);
+        let new: Vec<c64> = if roots.len() + 2 <= d && rng.below(2) == 0 {
+            let a = rng.uniform(0.05, PI - 0.05);
+            vec![c64::from_polar(r, a), c64::from_polar(r, -a)]
+        } else {
+            vec![c64::new(if rng.below(2) == 0 { r } else { -r }, 0.0)]
+        };
+        if new.iter().all(|z| {
+            roots
+                .iter()
+                .all(|q| (z - q).norm() > 0.1 * z.norm().max(q.norm()))
+        }) {
+            roots.extend(new);
+        }
+    }
+    roots
+}
+
 #[test]
 fn companion_roots_of_known_polynomials() {
     let mut rng = Rng(12);
     let mut ws = ChainWorkspace::new();
     for case in 0..300 {
         let d = 1 + case % 24;
-        // Roots 10% apart at least: real ones and complex pairs, magnitudes in [0.1, 10].
-        let mut roots: Vec<c64> = Vec::new();
-        while roots.len() < d {
-            let r = rng.log_uniform(0.1, 10.0);
-            let new: Vec<c64> = if roots.len() + 2 <= d && rng.below(2) == 0 {
-                let a = rng.uniform(0.05, PI - 0.05);
-                vec![c64::from_polar(r, a), c64::from_polar(r, -a)]
-            } else {
-                vec![c64::new(if rng.below(2) == 0 { r } else { -r }, 0.0)]
-            };
-            if new.iter().all(|z| {
-                roots
-                    .iter()
-                    .all(|q| (z - q).norm() > 0.1 * z.norm().max(q.norm()))
-            }) {
-                roots.extend(new);
-            }
-        }
-        // p = lead · Π (t − root), real coefficients.
-        let mut p = vec![c64::new(rng.uniform(0.5, 2.0), 0.0)];
-        for z in &roots {
-            let mut next = vec![c64::new(0.0, 0.0); p.len() + 1];
-            for (k, &c) in p.iter().enumerate() {
-                next[k + 1] += c;
-                next[k] -= c * z;
-            }
-            p = next;
-        }
-        ws.poly.p[..=d].copy_from_slice(&p.iter().map(|c| c.re).collect::<Vec<_>>());
+        let roots = separated_roots(&mut rng, d);
+        let p = from_roots(rng.uniform(0.5, 2.0), &roots);
+        ws.poly.p[..=d].copy_from_slice(&p);
         ws.poly.p_deg = d;
         for by_faer in [false, true] {
             let found = if by_faer {
@@ -1266,23 +1263,7 @@ fn closed_form_quartic_and_quintic_roots_of_known_polynomials() {
     let mut rng = Rng(22);
     for case in 0..2000 {
         let d = 4 + case % 2;
-        let mut roots: Vec<c64> = Vec::new();
-        while roots.len() < d {
-            let r = rng.log_uniform(0.1, 10.0);
-            let new: Vec<c64> = if roots.len() + 2 <= d && rng.below(2) == 0 {
-                let a = rng.uniform(0.05, PI - 0.05);
-                vec![c64::from_polar(r, a), c64::from_polar(r, -a)]
-            } else {
-                vec![c64::new(if rng.below(2) == 0 { r } else { -r }, 0.0)]
-            };
-            if new.iter().all(|z| {
-                roots
-                    .iter()
-                    .all(|q| (z - q).norm() > 0.1 * z.norm().max(q.norm()))
-            }) {
-                roots.extend(new);
-            }
-        }
+        let roots = separated_roots(&mut rng, d);
         let p = from_roots(rng.uniform(0.5, 2.0), &roots);
         let (mut re, mut im) = ([0.0; 5], [0.0; 5]);
         assert!(quartic::roots(&p, &mut re, &mut im), "case {case}");
