@@ -241,8 +241,10 @@ impl Response {
         (y, v, self.h.value(2, b) - wf2 * yp, 0.0)
     }
 
-    /// Bounds on `|y'|`, `|y''|`, `|y'''|` over `[t0, t1]`.
-    pub(super) fn derivative_bounds(&self, t0: f64, t1: f64) -> [f64; 3] {
+    /// Bounds on `|y|`, `|y'|`, `|y''|`, `|y'''|` over `[t0, t1]`: for a damped
+    /// system `|y| <= |Y| + sup |h|`, the steady-state amplitude plus the
+    /// transient's decaying envelope there.
+    pub(super) fn bounds(&self, t0: f64, t1: f64) -> [f64; 4] {
         let wf = self.osc.wf;
         if let Some(u) = self.undamped {
             // Bounds straight from the cancellation-free form (|sinc| <= 1 and
@@ -256,11 +258,17 @@ impl Response {
             let ymax = r0 + fm * (1.0 / wn + tt) / (2.0 * u.s);
             let vmax = wn.mul_add(r0, fm * wf * tt / (2.0 * u.s));
             let wn2 = wn * wn;
-            return [vmax, wn2.mul_add(ymax, fm), wn2.mul_add(vmax, fm * wf)];
+            return [
+                ymax,
+                vmax,
+                wn2.mul_add(ymax, fm),
+                wn2.mul_add(vmax, fm * wf),
+            ];
         }
         let s = self.h.modes.basis_sup(t0, t1);
         let amp = self.amplitude.abs();
         [
+            self.h.sup(0, s) + amp,
             self.h.sup(1, s) + wf * amp,
             self.h.sup(2, s) + wf * wf * amp,
             self.h.sup(3, s) + wf * wf * wf * amp,
@@ -271,6 +279,12 @@ impl Response {
     /// it; see [`transient_metrics`].
     #[must_use]
     pub fn peak(&self, horizon: f64) -> (f64, f64) {
+        self.peak_by(horizon, true)
+    }
+
+    /// [`Response::peak`], with (`envelope`) or without the envelope's
+    /// pruning of whole intervals: the tests compare the two.
+    pub(super) fn peak_by(&self, horizon: f64, envelope: bool) -> (f64, f64) {
         let horizon = if horizon > 0.0 { horizon } else { 0.0 };
         let (y_start, v_start) = self.eval(0.0);
         let mut best = (y_start.abs(), 0.0);
@@ -329,8 +343,15 @@ impl Response {
                 continue;
             }
             let r = 0.5 * (n.t1 - n.t0);
+            let [m0, m1, m2, m3] = self.bounds(n.t0, n.t1);
+            // The envelope: |y| <= |Y| + sup |h| on the whole interval. Once the
+            // transient has decayed below what the peak found so far exceeds
+            // |Y| by, no later interval can win, whatever its oscillation.
+            let bound = m0 * (1.0 + SLACK);
+            if envelope && (bound <= best.0 * (1.0 + TIE) || bound < floor) {
+                continue;
+            }
             let (ym, vm, am, am_err) = self.eval3(tm);
-            let [m1, m2, m3] = self.derivative_bounds(n.t0, n.t1);
             // Non-finite data would fail every test below and make the
             // subdivision exponential; settle for the point value instead.
             if !(ym.is_finite() && vm.is_finite() && m2.is_finite() && m3.is_finite()) {

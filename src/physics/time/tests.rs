@@ -544,7 +544,7 @@ fn peak_matches_dense_scan() {
         assert_eq!(r.eval(tr.peak_time).0.abs(), tr.peak_displacement, "{what}");
         assert!((0.0..=horizon).contains(&tr.peak_time), "{what}");
         if tr.peak_time > 0.0 && tr.peak_time < horizon {
-            let [m1, ..] = r.derivative_bounds(0.0, horizon);
+            let [_, m1, ..] = r.bounds(0.0, horizon);
             assert!(
                 r.eval(tr.peak_time).1.abs() <= 1e-12 * m1,
                 "{what}: v != 0 at peak"
@@ -843,4 +843,47 @@ fn step_undamped_and_degenerate() {
     let st = step_metrics(1.0, 1.0, 0.5, 1.0, TOL, (0.0, 1.0), 0.0);
     assert_eq!(st.settling_time, None);
     assert!(st.rise_time.unwrap() > 0.0);
+}
+
+#[test]
+fn envelope_pruning_keeps_the_peak() {
+    // Seeded random systems of every class, with the hard cases: ζ < 1e−6,
+    // wf within 1e−9 of wn, free and forced. The search that drops whole
+    // intervals under the envelope |Y| + sup|h| finds the same peak as the
+    // one that subdivides them: the same value within 1e−12 and the same
+    // time (the earliest of equal peaks, within TIE of the value).
+    let mut rng = Rng(0x5EED_0017);
+    let (mut same_time, mut cases) = (0, 0);
+    for case in 0..3000 {
+        let mut o = random_system(&mut rng, case % 4);
+        match case % 10 {
+            7 => {
+                let zeta = 10f64.powf(rng.uniform(-9.0, -6.0));
+                o.c = 2.0 * zeta * (o.k * o.m).sqrt();
+            }
+            8 => o.wf = (o.k / o.m).sqrt() * (1.0 + rng.uniform(-1e-9, 1e-9)),
+            9 => o.f0 = 0.0,
+            _ => {}
+        }
+        let r = o.response(DEFAULT_CRITICAL_TOL);
+        let horizon = [5.0, 30.0, 200.0][case % 3];
+        let (fast, fast_t) = r.peak_by(horizon, true);
+        let (full, full_t) = r.peak_by(horizon, false);
+        let what = format!("case {case}: {o:?}");
+        assert!(
+            (fast - full).abs() <= 1e-12 * full.abs(),
+            "{what}: {fast} vs {full}"
+        );
+        // Ties within TIE may resolve to another extremum of equal value.
+        if fast_t == full_t {
+            same_time += 1;
+        } else {
+            assert!(
+                (r.eval(fast_t).0.abs() - full).abs() <= 1e-12 * full.abs(),
+                "{what}"
+            );
+        }
+        cases += 1;
+    }
+    assert!(same_time * 100 >= cases * 99, "{same_time} of {cases}");
 }
