@@ -215,19 +215,23 @@ fn write_new(
     result
 }
 
+/// Prints what clap has to say about the command line: `--help` and
+/// `--version` exit 0, a bad command line 64.
+fn clap_exit(e: clap::Error) -> ExitCode {
+    let code = if e.use_stderr() {
+        exit::USAGE
+    } else {
+        exit::OK
+    };
+    let _ = e.print();
+    ExitCode::from(code as u8)
+}
+
 fn view_command(cli: Result<View, clap::Error>) -> ExitCode {
     use msd_sweep::view;
     let cli = match cli {
         Ok(c) => c,
-        Err(e) => {
-            let code = if e.use_stderr() {
-                exit::USAGE
-            } else {
-                exit::OK
-            };
-            let _ = e.print();
-            return ExitCode::from(code as u8);
-        }
+        Err(e) => return clap_exit(e),
     };
     let fail = |code: u8, msg: String| {
         eprintln!("msd-sweep: error: {msg}");
@@ -345,15 +349,7 @@ fn main() -> ExitCode {
     }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
-        Err(e) => {
-            let code = if e.use_stderr() {
-                exit::USAGE
-            } else {
-                exit::OK
-            };
-            let _ = e.print();
-            return ExitCode::from(code as u8);
-        }
+        Err(e) => return clap_exit(e),
     };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,

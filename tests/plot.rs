@@ -53,6 +53,36 @@ fn same(a: f64, b: f64) -> bool {
     a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
 }
 
+/// `msd-sweep plot OUT --x wf --y amplitude --by c --size SIZE`: the
+/// resonance curves of the seed sweep, one per damping.
+fn resonance_plot(out: &Path, size: &str) -> Command {
+    let mut c = bin();
+    c.arg("plot")
+        .arg(out)
+        .args(["--x", "wf", "--y", "amplitude", "--by", "c", "--size", size]);
+    c
+}
+
+/// The (width, height) and the pixel bytes of a PNG.
+fn png_pixels(path: &Path) -> ((u32, u32), Vec<u8>) {
+    let mut reader = png::Decoder::new(File::open(path).unwrap())
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    ((info.width, info.height), buf)
+}
+
+/// The variance of the pixel bytes: 0 for a blank figure.
+fn variance(px: &[u8]) -> f64 {
+    let mean = px.iter().map(|&b| f64::from(b)).sum::<f64>() / px.len() as f64;
+    px.iter()
+        .map(|&b| (f64::from(b) - mean).powi(2))
+        .sum::<f64>()
+        / px.len() as f64
+}
+
 fn frame() -> msd_sweep::view::plot::Frame {
     msd_sweep::view::plot::Frame {
         title: None,
@@ -182,35 +212,14 @@ fn figures_are_valid_png_and_svg_with_one_curve_per_entry() {
     let tmp = tempfile::tempdir().unwrap();
     let out = sweep(tmp.path(), "seed-resonance");
     let png = tmp.path().join("r.png");
-    bin()
-        .arg("plot")
-        .arg(&out)
-        .args([
-            "--x",
-            "wf",
-            "--y",
-            "amplitude",
-            "--by",
-            "c",
-            "--size",
-            "640x400",
-            "-o",
-        ])
+    resonance_plot(&out, "640x400")
+        .arg("-o")
         .arg(&png)
         .assert()
         .success();
-    let decoder = png::Decoder::new(File::open(&png).unwrap());
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    assert_eq!((info.width, info.height), (640, 400));
-    let px = &buf[..info.buffer_size()];
-    let mean = px.iter().map(|&b| f64::from(b)).sum::<f64>() / px.len() as f64;
-    let var = px
-        .iter()
-        .map(|&b| (f64::from(b) - mean).powi(2))
-        .sum::<f64>()
-        / px.len() as f64;
+    let (size, px) = png_pixels(&png);
+    assert_eq!(size, (640, 400));
+    let var = variance(&px);
     assert!(var > 100.0, "a blank figure: variance {var}");
     // Non-white pixels of each curve's colour: all five curves are drawn.
     let rgb: Vec<[u8; 3]> = px.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
@@ -220,20 +229,8 @@ fn figures_are_valid_png_and_svg_with_one_curve_per_entry() {
     }
 
     let svg = tmp.path().join("r.svg");
-    bin()
-        .arg("plot")
-        .arg(&out)
-        .args([
-            "--x",
-            "wf",
-            "--y",
-            "amplitude",
-            "--by",
-            "c",
-            "--size",
-            "700x450",
-            "-o",
-        ])
+    resonance_plot(&out, "700x450")
+        .arg("-o")
         .arg(&svg)
         .assert()
         .success();
@@ -494,19 +491,9 @@ fn the_gallery_regenerates_the_same_points() {
             );
             // Each figure: a PNG of the script's 800 x 480, not blank.
             let png = tmp.path().join(name).with_extension("png");
-            let mut reader = png::Decoder::new(File::open(&png).unwrap())
-                .read_info()
-                .unwrap();
-            let mut buf = vec![0; reader.output_buffer_size()];
-            let info = reader.next_frame(&mut buf).unwrap();
-            assert_eq!((info.width, info.height), (800, 480), "{}", png.display());
-            let px = &buf[..info.buffer_size()];
-            let mean = px.iter().map(|&b| f64::from(b)).sum::<f64>() / px.len() as f64;
-            let var = px
-                .iter()
-                .map(|&b| (f64::from(b) - mean).powi(2))
-                .sum::<f64>()
-                / px.len() as f64;
+            let (size, px) = png_pixels(&png);
+            assert_eq!(size, (800, 480), "{}", png.display());
+            let var = variance(&px);
             assert!(var > 100.0, "{}: variance {var}", png.display());
             n += 1;
         }
@@ -533,20 +520,8 @@ fn the_points_file_is_what_was_drawn() {
         panic!("lines")
     };
     let csv = tmp.path().join("a.csv");
-    bin()
-        .arg("plot")
-        .arg(&out)
-        .args([
-            "--x",
-            "wf",
-            "--y",
-            "amplitude",
-            "--by",
-            "c",
-            "--size",
-            "640x400",
-            "--points",
-        ])
+    resonance_plot(&out, "640x400")
+        .arg("--points")
         .arg(&csv)
         .arg("-o")
         .arg(tmp.path().join("b.svg"))

@@ -131,22 +131,9 @@ pub fn line_plot(curves: &[Curve], frame: &Frame, path: &Path) -> Result<(), Vie
     let (y0, y1) = range(pts().map(|p| p.1), frame.logy);
     let labels: Vec<&str> = curves.iter().map(|c| c.label.as_str()).collect();
     let axes = ((x0, x1), (y0, y1));
-    match kind(path)? {
-        Kind::Svg => draw_lines(
-            SVGBackend::new(path, size(frame)).into_drawing_area(),
-            axes,
-            &segs,
-            &labels,
-            frame,
-        ),
-        Kind::Png => draw_lines(
-            BitMapBackend::new(path, size(frame)).into_drawing_area(),
-            axes,
-            &segs,
-            &labels,
-            frame,
-        ),
-    }
+    on_backend!(path, frame, |root| draw_lines(
+        root, axes, &segs, &labels, frame
+    ))
 }
 
 type Axes = ((f64, f64), (f64, f64));
@@ -173,6 +160,42 @@ fn draw_lines<DB: DrawingBackend>(
         ),
     }?;
     root.present().map_err(draw_err)
+}
+
+/// Evaluates `$draw` with `$root` the drawing area, of `$frame`'s size, of
+/// the backend that the extension of `$path` names (SVG or PNG): one drawing
+/// function, generic over the backend, serves both formats.
+macro_rules! on_backend {
+    ($path:expr, $frame:expr, |$root:ident| $draw:expr) => {
+        match kind($path)? {
+            Kind::Svg => {
+                let $root = SVGBackend::new($path, size($frame)).into_drawing_area();
+                $draw
+            }
+            Kind::Png => {
+                let $root = BitMapBackend::new($path, size($frame)).into_drawing_area();
+                $draw
+            }
+        }
+    };
+}
+use on_backend;
+
+/// A chart builder on `area` with the figures' margins and label areas, and
+/// `frame`'s title as its caption.
+fn chart_builder<'a, 'b, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    frame: &'b Frame,
+) -> ChartBuilder<'a, 'b, DB> {
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(72);
+    if let Some(t) = &frame.title {
+        builder.caption(t, ("sans-serif", 20));
+    }
+    builder
 }
 
 /// The figure formats.
@@ -212,14 +235,7 @@ where
     X::CoordDescType: ValueFormatter<f64>,
     Y::CoordDescType: ValueFormatter<f64>,
 {
-    let mut builder = ChartBuilder::on(root);
-    builder
-        .margin(12)
-        .x_label_area_size(48)
-        .y_label_area_size(72);
-    if let Some(t) = &frame.title {
-        builder.caption(t, ("sans-serif", 20));
-    }
+    let mut builder = chart_builder(root, frame);
     let mut chart = builder.build_cartesian_2d(x, y).map_err(draw_err)?;
     chart
         .configure_mesh()
@@ -334,20 +350,12 @@ pub fn heat_map(
     path: &Path,
 ) -> Result<(), ViewError> {
     register_font();
-    match kind(path)? {
-        Kind::Svg => draw_heat(
-            SVGBackend::new(path, size(frame)).into_drawing_area(),
-            heat,
-            value_label,
-            frame,
-        ),
-        Kind::Png => draw_heat(
-            BitMapBackend::new(path, size(frame)).into_drawing_area(),
-            heat,
-            value_label,
-            frame,
-        ),
-    }
+    on_backend!(path, frame, |root| draw_heat(
+        root,
+        heat,
+        value_label,
+        frame
+    ))
 }
 
 fn draw_heat<DB: DrawingBackend>(
@@ -372,14 +380,7 @@ fn draw_heat<DB: DrawingBackend>(
             None => viridis(0.5),
         }
     };
-    let mut builder = ChartBuilder::on(&main);
-    builder
-        .margin(12)
-        .x_label_area_size(48)
-        .y_label_area_size(72);
-    if let Some(t) = &frame.title {
-        builder.caption(t, ("sans-serif", 20));
-    }
+    let mut builder = chart_builder(&main, frame);
     let mut chart = builder
         .build_cartesian_2d(ex[0]..ex[ex.len() - 1], ey[0]..ey[ey.len() - 1])
         .map_err(draw_err)?;

@@ -532,7 +532,7 @@ pub(crate) fn fast_roots(ws: &mut ChainWorkspace) -> Option<(usize, bool)> {
 /// The roots of a x² + b x + c (a ≠ 0) into re[..2], im[..2], without the
 /// cancellation of the textbook formula: q = −(b + sign(b) sqrt(b² − 4ac))/2,
 /// x = q/a and c/q for real roots; −b/2a ± i sqrt(4ac − b²)/2|a| otherwise.
-fn quadratic(a: f64, b: f64, c: f64, re: &mut [f64], im: &mut [f64]) {
+pub(super) fn quadratic(a: f64, b: f64, c: f64, re: &mut [f64], im: &mut [f64]) {
     let disc = b * b - 4.0 * a * c;
     if disc >= 0.0 {
         let q = -0.5 * (b + b.signum() * disc.sqrt());

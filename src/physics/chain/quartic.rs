@@ -11,6 +11,8 @@
 //! found, or falls back to the QR roots. A closed form that loses accuracy
 //! (close roots, a large spread of magnitudes) only costs that fallback.
 
+use super::poly::quadratic;
+
 /// The roots of p (low order first, degree 4 or 5, p[d] ≠ 0) into re[..d],
 /// im[..d], complex pairs as (re, +im), (re, −im) and real roots with im = 0
 /// exactly. False when the degree is another or a value is not finite.
@@ -103,12 +105,12 @@ fn ferrari(r: &[f64; 5], re: &mut [f64], im: &mut [f64]) {
     if m > 0.0 && q != 0.0 {
         let s = (2.0 * m).sqrt();
         let t = q / (2.0 * s);
-        quadratic(s, p / 2.0 + m - t, &mut re[0..2], &mut im[0..2]);
-        quadratic(-s, p / 2.0 + m + t, &mut re[2..4], &mut im[2..4]);
+        quadratic(1.0, s, p / 2.0 + m - t, &mut re[0..2], &mut im[0..2]);
+        quadratic(1.0, -s, p / 2.0 + m + t, &mut re[2..4], &mut im[2..4]);
     } else {
         // y⁴ + P y² + R: y² = z for the roots z of z² + P z + R.
         let (mut zr, mut zi) = ([0.0; 2], [0.0; 2]);
-        quadratic(p, rr, &mut zr, &mut zi);
+        quadratic(1.0, p, rr, &mut zr, &mut zi);
         for k in 0..2 {
             let (sr, si) = complex_sqrt(zr[k], zi[k]);
             (re[2 * k], im[2 * k]) = (sr, si);
@@ -117,20 +119,6 @@ fn ferrari(r: &[f64; 5], re: &mut [f64], im: &mut [f64]) {
     }
     for x in &mut re[..4] {
         *x += shift;
-    }
-}
-
-/// The roots of y² + β y + γ into re[..2], im[..2] (the stable formula for
-/// real roots; a conjugate pair otherwise).
-fn quadratic(beta: f64, gamma: f64, re: &mut [f64], im: &mut [f64]) {
-    let disc = beta * beta - 4.0 * gamma;
-    if disc >= 0.0 {
-        let h = -0.5 * (beta + if beta >= 0.0 { 1.0 } else { -1.0 } * disc.sqrt());
-        let (x1, x2) = (h, if h == 0.0 { 0.0 } else { gamma / h });
-        (re[0], re[1], im[0], im[1]) = (x1, x2, 0.0, 0.0);
-    } else {
-        let (mid, half) = (-beta / 2.0, (-disc).sqrt() / 2.0);
-        (re[0], re[1], im[0], im[1]) = (mid, mid, half, -half);
     }
 }
 
