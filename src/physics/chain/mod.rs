@@ -35,6 +35,7 @@
 // negated comparison is how a NaN is turned away with the values it guards.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
+mod isolate;
 mod modes;
 mod peaks;
 mod poly;

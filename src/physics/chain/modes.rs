@@ -62,9 +62,25 @@ pub struct Modes {
     n: usize,
     wn: [f64; MAX_DOFS],
     modes: [Mode; MAX_DOFS],
+    /// The 2n poles re + i·im from the state matrix (`poles` of them: 0 for
+    /// one mass, an undamped chain, or a failed eigensolver), for the peaks.
+    pub(crate) poles_re: [f64; 2 * MAX_DOFS],
+    pub(crate) poles_im: [f64; 2 * MAX_DOFS],
+    pub(crate) poles: usize,
 }
 
 impl Modes {
+    fn empty(n: usize) -> Modes {
+        Modes {
+            n,
+            wn: [f64::NAN; MAX_DOFS],
+            modes: [NO_MODE; MAX_DOFS],
+            poles_re: [0.0; 2 * MAX_DOFS],
+            poles_im: [0.0; 2 * MAX_DOFS],
+            poles: 0,
+        }
+    }
+
     /// The undamped natural frequencies wn_1..wn_n, ascending, rad/s.
     pub fn wn(&self) -> &[f64] {
         &self.wn[..self.n]
@@ -93,11 +109,7 @@ pub fn modes(chain: &Chain, tol: f64, ws: &mut ChainWorkspace) -> Modes {
         return general(chain, tol, ws);
     }
     let s = System::new(chain.m[0], chain.k[0], chain.c[0], 1.0, tol);
-    let mut out = Modes {
-        n: 1,
-        wn: [f64::NAN; MAX_DOFS],
-        modes: [NO_MODE; MAX_DOFS],
-    };
+    let mut out = Modes::empty(1);
     out.wn[0] = s.wn;
     out.modes[0] = Mode {
         magnitude: s.wn,
@@ -111,11 +123,7 @@ pub fn modes(chain: &Chain, tol: f64, ws: &mut ChainWorkspace) -> Modes {
 /// [`modes`] by the eigensolvers, whatever n (the tests run it on one mass too).
 pub(super) fn general(chain: &Chain, tol: f64, ws: &mut ChainWorkspace) -> Modes {
     let n = chain.n;
-    let mut out = Modes {
-        n,
-        wn: [f64::NAN; MAX_DOFS],
-        modes: [NO_MODE; MAX_DOFS],
-    };
+    let mut out = Modes::empty(n);
     let ok = natural_frequencies(chain, ws, false, &mut out.wn);
     if chain.is_undamped() {
         if ok {
@@ -130,7 +138,7 @@ pub(super) fn general(chain: &Chain, tol: f64, ws: &mut ChainWorkspace) -> Modes
         }
         return out;
     }
-    damped_modes(chain, tol, ws, &mut out.modes);
+    damped_modes(chain, tol, ws, &mut out);
     out
 }
 
@@ -179,34 +187,68 @@ pub(crate) fn natural_frequencies(
     res.is_ok()
 }
 
-/// The damped modes of a chain with some damping, from the state matrix.
-fn damped_modes(chain: &Chain, tol: f64, ws: &mut ChainWorkspace, out: &mut [Mode; MAX_DOFS]) {
-    let n = chain.n;
-    let dim = 2 * n;
+/// The damped modes of a chain with some damping, from the state matrix, and
+/// its poles.
+fn damped_modes(chain: &Chain, tol: f64, ws: &mut ChainWorkspace, out: &mut Modes) {
+    let dim = 2 * chain.n;
+    let mut re = [0.0; 2 * MAX_DOFS];
+    let mut im = [0.0; 2 * MAX_DOFS];
+    let Some(w0) = block_poles(chain, 0..chain.n, ws, &mut re, &mut im) else {
+        return;
+    };
+    for r in 0..dim {
+        out.poles_re[r] = re[r] * w0;
+        out.poles_im[r] = im[r] * w0;
+    }
+    out.poles = dim;
+    form_modes(
+        &mut re[..dim],
+        &im[..dim],
+        w0,
+        chain.dampers().iter().sum(),
+        tol,
+        &mut out.modes,
+    );
+}
+
+/// The 2·len roots of det(λ² M_b + λ C_b + K_b) for the principal block of
+/// the masses `block` (len of them) of the dynamic stiffness: for the whole
+/// chain its poles, for a shorter block the zeros that the block contributes
+/// to a response (see [`super::peaks`]). They are the eigenvalues of the block's
+/// state matrix, scaled as the module doc says: into `re`, `im` divided by
+/// the returned ω₀; `None` when faer does not converge.
+pub(crate) fn block_poles(
+    chain: &Chain,
+    block: std::ops::Range<usize>,
+    ws: &mut ChainWorkspace,
+    re: &mut [f64; 2 * MAX_DOFS],
+    im: &mut [f64; 2 * MAX_DOFS],
+) -> Option<f64> {
+    let (lo, len) = (block.start, block.len());
+    let dim = 2 * len;
     let mut w0_2 = 0.0f64;
-    for i in 0..n {
+    for i in block.clone() {
         w0_2 = w0_2.max(chain.k_diag(i) / chain.m[i]);
     }
     let w0 = w0_2.sqrt();
     let mut a = ws.square.as_mut().submatrix_mut(0, 0, dim, dim);
     a.fill(0.0);
-    for i in 0..n {
-        a[(i, n + i)] = 1.0;
-        a[(n + i, i)] = -(chain.k_diag(i) / chain.m[i]) / w0_2;
-        a[(n + i, n + i)] = -(chain.c_diag(i) / chain.m[i]) / w0;
-        if i + 1 < n {
-            let s = (chain.m[i] * chain.m[i + 1]).sqrt();
-            let k = (chain.k[i + 1] / s) / w0_2;
-            let c = (chain.c[i + 1] / s) / w0;
-            a[(n + i, i + 1)] = k;
-            a[(n + i + 1, i)] = k;
-            a[(n + i, n + i + 1)] = c;
-            a[(n + i + 1, n + i)] = c;
+    for i in 0..len {
+        let g = lo + i;
+        a[(i, len + i)] = 1.0;
+        a[(len + i, i)] = -(chain.k_diag(g) / chain.m[g]) / w0_2;
+        a[(len + i, len + i)] = -(chain.c_diag(g) / chain.m[g]) / w0;
+        if i + 1 < len {
+            let s = (chain.m[g] * chain.m[g + 1]).sqrt();
+            let k = (chain.k[g + 1] / s) / w0_2;
+            let c = (chain.c[g + 1] / s) / w0;
+            a[(len + i, i + 1)] = k;
+            a[(len + i + 1, i)] = k;
+            a[(len + i, len + i + 1)] = c;
+            a[(len + i + 1, len + i)] = c;
         }
     }
-    let mut re = [0.0; 2 * MAX_DOFS];
-    let mut im = [0.0; 2 * MAX_DOFS];
-    let res = evd::evd_real(
+    evd::evd_real(
         ws.square.as_ref().submatrix(0, 0, dim, dim),
         faer::ColMut::from_slice_mut(&mut re[..dim]).as_diagonal_mut(),
         faer::ColMut::from_slice_mut(&mut im[..dim]).as_diagonal_mut(),
@@ -215,18 +257,9 @@ fn damped_modes(chain: &Chain, tol: f64, ws: &mut ChainWorkspace, out: &mut [Mod
         Par::Seq,
         MemStack::new(&mut ws.buffer),
         Spec::default(),
-    );
-    if res.is_err() {
-        return;
-    }
-    form_modes(
-        &mut re[..dim],
-        &im[..dim],
-        w0,
-        chain.dampers().iter().sum(),
-        tol,
-        out,
-    );
+    )
+    .ok()?;
+    Some(w0)
 }
 
 /// Forms the n modes from the 2n poles (re + i im) · `scale` (see the module doc).

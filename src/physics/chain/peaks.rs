@@ -51,6 +51,17 @@
 //! sources. For the 2-mass grids of the peers every mass is proven; for long
 //! lightly damped chains few are.
 //!
+//! **First of all, for three masses or more: the factored form.** The poles
+//! (from [`Modes`]) and the zeros of X_j (the roots of the minors it is made
+//! of, by the same eigensolver on their blocks, and the links' −k_i/c_i)
+//! write d ln |X_j|²/ds as a short sum of simple terms, on which interval
+//! bounds isolate every stationary point ([`super::isolate`]). Each maximum
+//! so isolated is polished by Newton on the exact response from the model's
+//! root, and must stay in its interval. When the model declines (an undamped
+//! zero, a zero that cancels a pole, a root on an interval's end) or a
+//! polish strays, the mass takes the sources below. On the lightly damped
+//! 8-mass grids every mass is settled this way, and no polynomial is formed.
+//!
 //! A converged point with g' < 0 (or a bracket) is a local maximum. Then, per
 //! mass j:
 //!
@@ -84,7 +95,8 @@
 
 use faer::c64;
 
-use super::modes::natural_frequencies;
+use super::isolate::{Maximum, Model};
+use super::modes::{block_poles, natural_frequencies};
 use super::solve::{Lu, Probe, unit_rhs};
 use super::{Chain, ChainWorkspace, Excitation, MAX_DOFS, MAX_PEAK_DEGREE, Modes, poly};
 use crate::physics::sdof::System;
@@ -130,6 +142,10 @@ const MAX_ITERATIONS: usize = 60;
 /// one that close to the axis makes Newton wander and fail, which costs
 /// iterations but never a wrong result.
 const NEAR_REAL: f64 = 1e-4;
+
+/// The fewest masses for which the factored form is tried first: for two,
+/// the closed-form roots of P_j (degree ≤ 5) are cheaper.
+const ISOLATE_FROM: usize = 3;
 
 /// Two maxima closer than this (relative) are one.
 const SAME_ROOT: f64 = 1e-7;
@@ -544,8 +560,19 @@ fn damped(
     // The masses whose stationary points are not proven all found.
     let mut open = List::<usize, MAX_DOFS>::new(0);
     let mut failed = [false; MAX_DOFS];
-    ws.poly.build(chain, false);
+    // The polynomials only for the masses the factored form does not settle.
+    let mut built = false;
     for j in masses.clone() {
+        if method == Method::Proven
+            && chain.n >= ISOLATE_FROM
+            && isolated(chain, modes, ws, &mut probe, weight, j, &mut found[j])
+        {
+            continue;
+        }
+        if !built {
+            ws.poly.build(chain, false);
+            built = true;
+        }
         ws.poly.peak_polynomial(chain, j, weight.0);
         // Every stationary point Newton reaches, maxima or not, for the proof.
         let mut stationary = List::<(f64, f64), MAX_FOUND>::new((0.0, 0.0));
@@ -647,6 +674,95 @@ fn damped(
         out[j] = peak;
     }
     ws.found = Some(found);
+}
+
+/// The maxima of mass `j` from the factored form of |X_j|² ([`isolate`]),
+/// each polished by Newton on the exact response from the model's root and
+/// kept only if it stays in its interval and is a maximum there, into
+/// `found`. False, and `found` as it was, when the model declines or a polish
+/// fails: the search then takes its other sources.
+fn isolated(
+    chain: &Chain,
+    modes: &Modes,
+    ws: &mut ChainWorkspace,
+    probe: &mut Probe,
+    weight: Weight,
+    j: usize,
+    found: &mut List<(f64, f64), MAX_FOUND>,
+) -> bool {
+    let n = chain.n;
+    if modes.poles != 2 * n {
+        return false;
+    }
+    let mut model = Model::new(weight.0);
+    for r in 0..modes.poles {
+        if !model.pole(modes.poles_re[r], modes.poles_im[r]) {
+            return false;
+        }
+    }
+    // The zeros of N_j (super::poly): its leading and trailing minors' roots
+    // and the links' −k_i/c_i between mass j and the drive.
+    let (f, base) = match chain.excitation {
+        Excitation::Force { mass } => (mass - 1, false),
+        Excitation::Base => (0, true),
+    };
+    let (a, b) = (j.min(f), j.max(f));
+    for block in [0..a, b + 1..n] {
+        if block.is_empty() {
+            continue;
+        }
+        let dim = 2 * block.len();
+        let (mut re, mut im) = ([0.0; 2 * MAX_DOFS], [0.0; 2 * MAX_DOFS]);
+        let Some(w0) = block_poles(chain, block, ws, &mut re, &mut im) else {
+            return false;
+        };
+        for r in 0..dim {
+            if !model.zero(re[r] * w0, im[r] * w0) {
+                return false;
+            }
+        }
+    }
+    let links = (a + 1..=b).chain(base.then_some(0));
+    for i in links {
+        if chain.c[i] > 0.0 && !model.zero(-chain.k[i] / chain.c[i], 0.0) {
+            return false;
+        }
+    }
+    let start = found.len;
+    let mut polished = true;
+    let isolated = model.maxima(|max: Maximum| {
+        let slack = 1e-12;
+        match newton(chain, probe, weight, j, max.s) {
+            Some((w, value, true))
+                if value.is_finite()
+                    && w * w >= max.s0 * (1.0 - slack)
+                    && w * w <= max.s1 * (1.0 + slack) =>
+            {
+                found.push((w, value))
+            }
+            _ => polished = false,
+        }
+    });
+    if isolated.is_none() || !polished {
+        found.len = start;
+        return false;
+    }
+    true
+}
+
+/// The number of maxima of mass `j` when the factored form settles it
+/// ([`isolated`]), for the tests' statistics.
+#[cfg(test)]
+pub(super) fn isolated_count(
+    chain: &Chain,
+    modes: &Modes,
+    ws: &mut ChainWorkspace,
+    j: usize,
+    q: u32,
+) -> Option<usize> {
+    let mut probe = Probe::new(chain);
+    let mut found = List::new((0.0, 0.0));
+    isolated(chain, modes, ws, &mut probe, Weight(q), j, &mut found).then_some(found.len)
 }
 
 /// lim w^q |X̂_j(w)| as w → ∞ (+inf when it grows without bound). Between

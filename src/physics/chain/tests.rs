@@ -17,7 +17,8 @@ use crate::physics::sdof::{DampingClass, System};
 
 const TOL: f64 = 1e-9;
 
-struct Rng(u64);
+/// A seeded generator (splitmix64) for the chain's property tests.
+pub(super) struct Rng(pub(super) u64);
 
 impl Rng {
     fn next(&mut self) -> u64 {
@@ -27,7 +28,7 @@ impl Rng {
         z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
         z ^ (z >> 31)
     }
-    fn uniform(&mut self, a: f64, b: f64) -> f64 {
+    pub(super) fn uniform(&mut self, a: f64, b: f64) -> f64 {
         a + (b - a) * ((self.next() >> 11) as f64 / (1u64 << 53) as f64)
     }
     fn log_uniform(&mut self, a: f64, b: f64) -> f64 {
@@ -489,6 +490,21 @@ fn frf_matches_a_time_integration_of_the_ode() {
 
 // ------------------------------------------------------------------ peaks
 
+/// amplitude_j at every w, mass-major (mass j's at j·len + i).
+fn amplitudes(chain: &Chain, w: &[f64]) -> Vec<f64> {
+    let (n, points) = (chain.dofs(), w.len());
+    let (mut amp, mut phase) = (vec![0.0; n * points], vec![0.0; n * points]);
+    let mut out = ResponseRows {
+        stride: points,
+        amplitude: &mut amp,
+        phase: &mut phase,
+        transmissibility: None,
+        unit: None,
+    };
+    chain.response_rows(w, &mut out);
+    amp
+}
+
 /// For every mass: the largest |X_j| on a scan of `points` over [0, top],
 /// each local maximum refined by golden section; and the number of local
 /// maxima on w > 0 when they are well separated (None when two are not: a
@@ -499,16 +515,7 @@ fn scan(chain: &Chain, top: f64, points: usize, floor: f64) -> Vec<(f64, Option<
     let w: Vec<f64> = (0..points)
         .map(|i| top * i as f64 / (points - 1) as f64)
         .collect();
-    let mut amp = vec![0.0; n * points];
-    let mut phase = vec![0.0; n * points];
-    let mut out = ResponseRows {
-        stride: points,
-        amplitude: &mut amp,
-        phase: &mut phase,
-        transmissibility: None,
-        unit: None,
-    };
-    chain.response_rows(&w, &mut out);
+    let amp = amplitudes(chain, &w);
     (0..n)
         .map(|j| {
             let a = &amp[j * points..(j + 1) * points];
@@ -644,6 +651,38 @@ fn peaks_of_lightly_damped_chains_match_a_dense_scan() {
     }
     // Most masses have only well-separated maxima (here 248 of 305).
     assert!(counted * 4 >= masses * 3, "counted {counted} of {masses}");
+}
+
+#[test]
+fn a_shallow_maximum_beside_a_minimum_is_counted() {
+    // A system of benches/compare/chain8.toml: mass 3 has a maximum at
+    // w ≈ 1.6041 only 2.6e−5 (relative) above the minimum at w ≈ 1.6011 beside
+    // it, seven maxima in all. The factored form isolates it; Newton from the
+    // companion roots, the mode windows and the undamped seeds all miss it.
+    let m = [1.0 + 0.5 / 9.0, 1.1, 1.15, 1.2, 1.25, 1.3, 1.35, 1.4];
+    let k = [1.03, 1.0, 1.09, 1.12, 1.15, 1.18, 1.21, 1.24];
+    let c3 = 0.01 + 0.04 * 16.0 / 19.0;
+    let c = [0.014, 0.018, c3, 0.026, 0.03, 0.034, 0.038, 0.042];
+    let chain = Chain::new(&m, &k, &c, Excitation::Force { mass: 8 }, 1.0);
+    let mut ws = ChainWorkspace::new();
+    let p = peaks_of(&chain, &mut ws).peaks()[2];
+    // Every local maximum of a dense scan, however shallow.
+    let points = 2_000_001;
+    let w: Vec<f64> = (0..points)
+        .map(|i| 3.0 * i as f64 / (points - 1) as f64)
+        .collect();
+    let amp = amplitudes(&chain, &w);
+    let a = &amp[2 * points..3 * points];
+    let maxima: Vec<f64> = (1..points - 1)
+        .filter(|&i| a[i] > a[i - 1] && a[i] >= a[i + 1])
+        .map(|i| w[i])
+        .collect();
+    assert_eq!(maxima.len(), 7, "{maxima:?}");
+    assert!(
+        maxima.iter().any(|&x| (x - 1.6041).abs() < 1e-3),
+        "{maxima:?}"
+    );
+    assert_eq!(p.count, 7, "{p:?}");
 }
 
 #[test]
@@ -1139,11 +1178,13 @@ fn the_proven_search_finds_what_every_source_of_starts_finds() {
     // Seeded random chains of 1 to 8 masses, damping from ζ ~ 1e−7 to
     // overdamped, both excitations, the amplitude and the acceleration
     // (q = 2): the search that skips the mode windows and the undamped seeds
-    // where the roots prove every stationary point found gives the same
-    // peaks as the search with all three sources.
+    // where the factored form isolates every maximum, or the roots prove
+    // every stationary point found, gives the same peaks as the search with
+    // all three sources.
     let mut rng = Rng(21);
     let mut ws = ChainWorkspace::new();
     let (mut proven, mut open, mut total) = (0, 0, 0);
+    let (mut isolated, mut longer) = (0, 0);
     for case in 0..360 {
         let n = [1, 2, 2, 3, 3, 4, 5, 8][case % 8];
         let eta = [(1e-7, 1e-5), (1e-4, 1e-2), (1e-2, 0.3), (0.3, 3.0)][(case / 8) % 4];
@@ -1163,6 +1204,13 @@ fn the_proven_search_finds_what_every_source_of_starts_finds() {
                     _ => panic!("{what}"),
                 }
                 total += 1;
+                if n >= 3 {
+                    longer += 1;
+                    if let Some(count) = peaks::isolated_count(&chain, &md, &mut ws, j, q) {
+                        assert_eq!(count as u32, a.count, "{what}");
+                        isolated += 1;
+                    }
+                }
                 match proven_count(&chain, &mut ws, j, q) {
                     Some(_) => proven += 1,
                     None => open += 1,
@@ -1176,6 +1224,8 @@ fn the_proven_search_finds_what_every_source_of_starts_finds() {
         proven * 2 > total && open * 10 > total,
         "proven {proven}, open {open} of {total}"
     );
+    // From three masses on, the factored form settles most masses first.
+    assert!(isolated * 2 > longer, "isolated {isolated} of {longer}");
 }
 
 /// p = lead · Π (t − root) with real coefficients, low order first.
