@@ -62,6 +62,13 @@ struct Pair {
     a: f64,
     b: f64,
     sign: f64,
+    /// b², and the extremes of τ (±1/b) and of τ' (2/b² and −1/(4b²), at
+    /// s = a ± √3 b), computed once.
+    b2: f64,
+    inv_b: f64,
+    slope_max: f64,
+    slope_min: f64,
+    sqrt3_b: f64,
 }
 
 /// A real root: sign / (s − ρ), ρ < 0.
@@ -154,6 +161,11 @@ impl Model {
                 a: im * im - re * re,
                 b,
                 sign,
+                b2: b * b,
+                inv_b: 1.0 / b,
+                slope_max: 2.0 / (b * b),
+                slope_min: -0.25 / (b * b),
+                sqrt3_b: 3f64.sqrt() * b,
             };
             self.np += 1;
             self.degree += 2.0 * sign;
@@ -196,10 +208,10 @@ impl Model {
         };
         for p in &self.pairs[..self.np] {
             let x = s - p.a;
-            let r = 1.0 / (x * x + p.b * p.b);
+            let r = 1.0 / (x * x + p.b2);
             let t = 2.0 * x * r;
             g += p.sign * t;
-            dg += p.sign * 2.0 * (p.b * p.b - x * x) * r * r;
+            dg += p.sign * 2.0 * (p.b2 - x * x) * r * r;
             mag += t.abs();
         }
         for p in &self.reals[..self.nr] {
@@ -231,16 +243,15 @@ impl Model {
             dg.add((-self.q * inv0 * inv0, -self.q * inv1 * inv1), 1.0);
         }
         for p in &self.pairs[..self.np] {
-            let (x0, x1, b) = (s0 - p.a, s1 - p.a, p.b);
-            let b2 = b * b;
+            let (x0, x1, b, b2) = (s0 - p.a, s1 - p.a, p.b, p.b2);
             let (r0, r1) = (1.0 / (x0 * x0 + b2), 1.0 / (x1 * x1 + b2));
             let (t0, t1) = (2.0 * x0 * r0, 2.0 * x1 * r1);
             let (mut lo, mut hi) = (t0.min(t1), t0.max(t1));
             if x0 <= b && b <= x1 {
-                hi = 1.0 / b;
+                hi = p.inv_b;
             }
             if x0 <= -b && -b <= x1 {
-                lo = -1.0 / b;
+                lo = -p.inv_b;
             }
             g.add((lo, hi), p.sign);
             // s·τ = 2x²/(x² + b²) + a·τ: the first part is 2 − 2b² r,
@@ -263,11 +274,11 @@ impl Model {
             );
             let (mut lo, mut hi) = (d0.min(d1), d0.max(d1));
             if x0 <= 0.0 && 0.0 <= x1 {
-                hi = 2.0 / b2;
+                hi = p.slope_max;
             }
-            let c = 3f64.sqrt() * b;
+            let c = p.sqrt3_b;
             if (x0 <= c && c <= x1) || (x0 <= -c && -c <= x1) {
-                lo = -0.25 / b2;
+                lo = p.slope_min;
             }
             dg.add((lo, hi), p.sign);
         }

@@ -96,7 +96,7 @@
 use faer::c64;
 
 use super::isolate::{Maximum, Model};
-use super::modes::{block_poles, natural_frequencies};
+use super::modes::natural_frequencies;
 use super::solve::{Lu, Probe, unit_rhs};
 use super::{Chain, ChainWorkspace, Excitation, MAX_DOFS, MAX_PEAK_DEGREE, Modes, poly};
 use crate::physics::sdof::System;
@@ -563,15 +563,15 @@ fn damped(
     // The polynomials only for the masses the factored form does not settle.
     let mut built = false;
     for j in masses.clone() {
+        if !built {
+            ws.poly.build(chain, false);
+            built = true;
+        }
         if method == Method::Proven
             && chain.n >= ISOLATE_FROM
             && isolated(chain, modes, ws, &mut probe, weight, j, &mut found[j])
         {
             continue;
-        }
-        if !built {
-            ws.poly.build(chain, false);
-            built = true;
         }
         ws.poly.peak_polynomial(chain, j, weight.0);
         // Every stationary point Newton reaches, maxima or not, for the proof.
@@ -677,6 +677,7 @@ fn damped(
 }
 
 /// The maxima of mass `j` from the factored form of |X_j|² ([`isolate`]),
+/// after [`poly::Scratch::build`] (whose minors give the zeros),
 /// each polished by Newton on the exact response from the model's root and
 /// kept only if it stays in its interval and is a maximum there, into
 /// `found`. False, and `found` as it was, when the model declines or a polish
@@ -707,17 +708,15 @@ fn isolated(
         Excitation::Base => (0, true),
     };
     let (a, b) = (j.min(f), j.max(f));
-    for block in [0..a, b + 1..n] {
-        if block.is_empty() {
+    for (leading, len) in [(true, a), (false, b + 1)] {
+        if (leading && len == 0) || (!leading && len == n) {
             continue;
         }
-        let dim = 2 * block.len();
-        let (mut re, mut im) = ([0.0; 2 * MAX_DOFS], [0.0; 2 * MAX_DOFS]);
-        let Some(w0) = block_poles(chain, block, ws, &mut re, &mut im) else {
+        let Some(d) = poly::minor_roots(ws, leading, len) else {
             return false;
         };
-        for r in 0..dim {
-            if !model.zero(re[r] * w0, im[r] * w0) {
+        for r in 0..d {
+            if !model.zero(ws.poly.roots_re[r], ws.poly.roots_im[r]) {
                 return false;
             }
         }
@@ -762,6 +761,7 @@ pub(super) fn isolated_count(
 ) -> Option<usize> {
     let mut probe = Probe::new(chain);
     let mut found = List::new((0.0, 0.0));
+    ws.poly.build(chain, false);
     isolated(chain, modes, ws, &mut probe, Weight(q), j, &mut found).then_some(found.len)
 }
 

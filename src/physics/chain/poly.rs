@@ -517,6 +517,38 @@ pub(crate) fn roots(ws: &mut ChainWorkspace) -> Option<usize> {
     roots_by_faer(ws)
 }
 
+/// The roots λ of a principal minor of the dynamic stiffness: the
+/// determinant of the block of the first `len` masses (`leading`, θ_{len−1})
+/// or of the masses from `len` on (φ_len), into `roots_re/roots_im` (rad/s),
+/// from the companion matrix of its continuant in μ (monic; λ = ω μ).
+/// Returns how many (2 per mass); `None` when the QR iteration does not
+/// converge. After [`Scratch::build`] of a damped chain.
+pub(crate) fn minor_roots(ws: &mut ChainWorkspace, leading: bool, len: usize) -> Option<usize> {
+    let s = &mut *ws.poly;
+    debug_assert!(!s.undamped);
+    let p = if leading {
+        &s.minors.theta[len]
+    } else {
+        &s.minors.phi[len]
+    };
+    let d = p.iter().rposition(|&x| x != 0.0).unwrap_or(0);
+    if d == 2 {
+        quadratic(p[2], p[1], p[0], &mut s.roots_re, &mut s.roots_im);
+    } else if d > 2 {
+        companion(&p[..=d], &mut s.hess);
+        balance(&mut s.hess, d);
+        if !hqr(&mut s.hess, d, &mut s.roots_re, &mut s.roots_im) {
+            return None;
+        }
+    }
+    let w = s.w2.sqrt();
+    for r in 0..d {
+        s.roots_re[r] *= w;
+        s.roots_im[r] *= w;
+    }
+    Some(d)
+}
+
 /// [`roots`], with the closed forms of [`super::quartic`] for degrees 4 and 5
 /// (approximations that the search proves or replaces by [`roots`]'s).
 /// Returns how many and whether they came from the closed forms.
