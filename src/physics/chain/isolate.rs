@@ -32,9 +32,13 @@
 //!
 //! Each interval holding a maximum yields the root of g in it (Newton kept in
 //! the interval); [`super::peaks`] polishes it on the exact response and
-//! checks that it stays there. The model is as accurate as the poles and
-//! zeros from the eigensolvers (backward stable on the state matrices, so a
-//! few ulps of |λ| each); where it could mislead, it declines: an undamped
+//! checks that it stays there. The model is as accurate as its poles and
+//! zeros: the poles from faer's eigensolver on the state matrix (backward
+//! stable: a few ulps of |λ| each), the zeros of a minor from the companion
+//! matrix of its continuant in μ (`poly::minor_roots`), where a lightly
+//! damped pair is 2ω apart, not clustered as it is in s. The count it gives
+//! is exact for the model; the tests compare it with the search from every
+//! source and with dense scans. Where it could mislead, it declines: an undamped
 //! pole or zero (b = 0), a zero within 1e−8 of a pole (a mode that mass j
 //! does not feel, which cancels), an interval narrower than rounding, an end
 //! where g is within rounding of 0, or a supremum at w → ∞ (q + deg A_j −

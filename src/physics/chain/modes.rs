@@ -193,7 +193,7 @@ fn damped_modes(chain: &Chain, tol: f64, ws: &mut ChainWorkspace, out: &mut Mode
     let dim = 2 * chain.n;
     let mut re = [0.0; 2 * MAX_DOFS];
     let mut im = [0.0; 2 * MAX_DOFS];
-    let Some(w0) = block_poles(chain, 0..chain.n, ws, &mut re, &mut im) else {
+    let Some(w0) = state_poles(chain, ws, &mut re, &mut im) else {
         return;
     };
     for r in 0..dim {
@@ -211,41 +211,36 @@ fn damped_modes(chain: &Chain, tol: f64, ws: &mut ChainWorkspace, out: &mut Mode
     );
 }
 
-/// The 2·len roots of det(λ² M_b + λ C_b + K_b) for the principal block of
-/// the masses `block` (len of them) of the dynamic stiffness: for the whole
-/// chain its poles, for a shorter block the zeros that the block contributes
-/// to a response (see [`super::peaks`]). They are the eigenvalues of the block's
-/// state matrix, scaled as the module doc says: into `re`, `im` divided by
-/// the returned ω₀; `None` when faer does not converge.
-pub(crate) fn block_poles(
+/// The 2n poles, the eigenvalues of the scaled state matrix (module doc),
+/// into `re`, `im` divided by the returned ω₀; `None` when faer does not
+/// converge.
+fn state_poles(
     chain: &Chain,
-    block: std::ops::Range<usize>,
     ws: &mut ChainWorkspace,
     re: &mut [f64; 2 * MAX_DOFS],
     im: &mut [f64; 2 * MAX_DOFS],
 ) -> Option<f64> {
-    let (lo, len) = (block.start, block.len());
-    let dim = 2 * len;
+    let n = chain.n;
+    let dim = 2 * n;
     let mut w0_2 = 0.0f64;
-    for i in block.clone() {
+    for i in 0..n {
         w0_2 = w0_2.max(chain.k_diag(i) / chain.m[i]);
     }
     let w0 = w0_2.sqrt();
     let mut a = ws.square.as_mut().submatrix_mut(0, 0, dim, dim);
     a.fill(0.0);
-    for i in 0..len {
-        let g = lo + i;
-        a[(i, len + i)] = 1.0;
-        a[(len + i, i)] = -(chain.k_diag(g) / chain.m[g]) / w0_2;
-        a[(len + i, len + i)] = -(chain.c_diag(g) / chain.m[g]) / w0;
-        if i + 1 < len {
-            let s = (chain.m[g] * chain.m[g + 1]).sqrt();
-            let k = (chain.k[g + 1] / s) / w0_2;
-            let c = (chain.c[g + 1] / s) / w0;
-            a[(len + i, i + 1)] = k;
-            a[(len + i + 1, i)] = k;
-            a[(len + i, len + i + 1)] = c;
-            a[(len + i + 1, len + i)] = c;
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+        a[(n + i, i)] = -(chain.k_diag(i) / chain.m[i]) / w0_2;
+        a[(n + i, n + i)] = -(chain.c_diag(i) / chain.m[i]) / w0;
+        if i + 1 < n {
+            let s = (chain.m[i] * chain.m[i + 1]).sqrt();
+            let k = (chain.k[i + 1] / s) / w0_2;
+            let c = (chain.c[i + 1] / s) / w0;
+            a[(n + i, i + 1)] = k;
+            a[(n + i + 1, i)] = k;
+            a[(n + i, n + i + 1)] = c;
+            a[(n + i + 1, n + i)] = c;
         }
     }
     evd::evd_real(

@@ -53,14 +53,16 @@
 //!
 //! **First of all, for three masses or more: the factored form.** The poles
 //! (from [`Modes`]) and the zeros of X_j (the roots of the minors it is made
-//! of, by the same eigensolver on their blocks, and the links' −k_i/c_i)
+//! of, from their continuants, and the links' −k_i/c_i)
 //! write d ln |X_j|²/ds as a short sum of simple terms, on which interval
 //! bounds isolate every stationary point ([`super::isolate`]). Each maximum
 //! so isolated is polished by Newton on the exact response from the model's
 //! root, and must stay in its interval. When the model declines (an undamped
 //! zero, a zero that cancels a pole, a root on an interval's end) or a
 //! polish strays, the mass takes the sources below. On the lightly damped
-//! 8-mass grids every mass is settled this way, and no polynomial is formed.
+//! 8-mass throughput grid every mass is settled this way, and no peak
+//! polynomial is formed. It also counts maxima the sources below miss: a
+//! shallow one a few 1e−5 above the minimum beside it.
 //!
 //! A converged point with g' < 0 (or a bracket) is a local maximum. Then, per
 //! mass j:
@@ -676,7 +678,7 @@ fn damped(
     ws.found = Some(found);
 }
 
-/// The maxima of mass `j` from the factored form of |X_j|² ([`isolate`]),
+/// The maxima of mass `j` from the factored form of |X_j|² ([`super::isolate`]),
 /// after [`poly::Scratch::build`] (whose minors give the zeros),
 /// each polished by Newton on the exact response from the model's root and
 /// kept only if it stays in its interval and is a maximum there, into
