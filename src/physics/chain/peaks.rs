@@ -562,13 +562,8 @@ fn damped(
     // The masses whose stationary points are not proven all found.
     let mut open = List::<usize, MAX_DOFS>::new(0);
     let mut failed = [false; MAX_DOFS];
-    // The polynomials only for the masses the factored form does not settle.
-    let mut built = false;
+    ws.poly.build(chain, false);
     for j in masses.clone() {
-        if !built {
-            ws.poly.build(chain, false);
-            built = true;
-        }
         if method == Method::Proven
             && chain.n >= ISOLATE_FROM
             && isolated(chain, modes, ws, &mut probe, weight, j, &mut found[j])
@@ -705,15 +700,10 @@ fn isolated(
     }
     // The zeros of N_j (super::poly): its leading and trailing minors' roots
     // and the links' −k_i/c_i between mass j and the drive.
-    let (f, base) = match chain.excitation {
-        Excitation::Force { mass } => (mass - 1, false),
-        Excitation::Base => (0, true),
-    };
+    let (f, base) = (chain.driven(), chain.excitation == Excitation::Base);
     let (a, b) = (j.min(f), j.max(f));
+    // An empty block's minor is 1, without roots.
     for (leading, len) in [(true, a), (false, b + 1)] {
-        if (leading && len == 0) || (!leading && len == n) {
-            continue;
-        }
         let Some(d) = poly::minor_roots(ws, leading, len) else {
             return false;
         };

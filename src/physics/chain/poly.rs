@@ -497,24 +497,33 @@ pub(crate) type Hessenberg = [[f64; MAX_PEAK_DEGREE]; MAX_PEAK_DEGREE];
 pub(crate) fn roots(ws: &mut ChainWorkspace) -> Option<usize> {
     let s = &mut *ws.poly;
     let d = s.p_deg;
-    match d {
-        0 => return Some(0),
-        1 => {
-            (s.roots_re[0], s.roots_im[0]) = (-s.p[0] / s.p[1], 0.0);
-            return Some(1);
-        }
-        2 => {
-            quadratic(s.p[2], s.p[1], s.p[0], &mut s.roots_re, &mut s.roots_im);
-            return Some(2);
-        }
-        _ => {}
-    }
-    companion(&s.p[..=d], &mut s.hess);
-    balance(&mut s.hess, d);
-    if hqr(&mut s.hess, d, &mut s.roots_re, &mut s.roots_im) {
+    if roots_into(&s.p[..=d], &mut s.hess, &mut s.roots_re, &mut s.roots_im) {
         return Some(d);
     }
     roots_by_faer(ws)
+}
+
+/// The roots of `p` (degree p.len() − 1, leading coefficient non-zero) into
+/// `re`, `im`: closed forms up to degree 2, else the eigenvalues of the
+/// balanced companion matrix by [`hqr`]; false when that does not converge.
+fn roots_into(p: &[f64], hess: &mut Hessenberg, re: &mut [f64], im: &mut [f64]) -> bool {
+    let d = p.len() - 1;
+    match d {
+        0 => true,
+        1 => {
+            (re[0], im[0]) = (-p[0] / p[1], 0.0);
+            true
+        }
+        2 => {
+            quadratic(p[2], p[1], p[0], re, im);
+            true
+        }
+        _ => {
+            companion(p, hess);
+            balance(hess, d);
+            hqr(hess, d, re, im)
+        }
+    }
 }
 
 /// The roots λ of a principal minor of the dynamic stiffness: the
@@ -532,14 +541,8 @@ pub(crate) fn minor_roots(ws: &mut ChainWorkspace, leading: bool, len: usize) ->
         &s.minors.phi[len]
     };
     let d = p.iter().rposition(|&x| x != 0.0).unwrap_or(0);
-    if d == 2 {
-        quadratic(p[2], p[1], p[0], &mut s.roots_re, &mut s.roots_im);
-    } else if d > 2 {
-        companion(&p[..=d], &mut s.hess);
-        balance(&mut s.hess, d);
-        if !hqr(&mut s.hess, d, &mut s.roots_re, &mut s.roots_im) {
-            return None;
-        }
+    if !roots_into(&p[..=d], &mut s.hess, &mut s.roots_re, &mut s.roots_im) {
+        return None;
     }
     let w = s.w2.sqrt();
     for r in 0..d {
