@@ -168,16 +168,21 @@ impl OutputFile {
         self.direct.load(Ordering::Relaxed)
     }
 
-    /// Makes what was written so far durable where that takes work: buffered
-    /// writes are written out and synced, so that dirty pages do not pile up;
-    /// direct writes need nothing, as full buffers are already on their way to
-    /// the device.
+    /// Makes what was written so far durable, so that the fsync before the
+    /// commit finds little left to do: buffered writes are written out and
+    /// synced, so that dirty pages do not pile up; direct writes are waited
+    /// for and synced too, because a direct write is only in the device's
+    /// cache until a flush. On the CI machines' virtual disk the flush of a
+    /// whole 366 MB file took 0.33 s at the end of the run; flushed after
+    /// each row group while the workers compute the next, an eight-mass chain
+    /// sweep went from 1.87 s to 1.47 s and bench16m from 1.32 s to 1.19 s
+    /// (one hyperfine run, 8 runs each). The partly filled buffer is kept for
+    /// later: a direct write is of whole blocks.
     pub fn write_back(&mut self) -> io::Result<()> {
         self.check()?;
-        if self.is_direct() {
-            return Ok(());
+        if !self.is_direct() {
+            self.submit(self.filled)?;
         }
-        self.submit(self.filled)?;
         self.wait_all()?;
         let synced = self.file.sync_data();
         synced.map_err(|e| self.fail(e))
