@@ -51,6 +51,21 @@ use super::MAX_DOFS;
 const MAX_PAIRS: usize = 2 * MAX_DOFS;
 const MAX_REALS: usize = 5 * MAX_DOFS;
 
+/// Terms evaluated side by side. Each lane keeps its own sums, added up at
+/// the end, so that the loops over the terms vectorize (a single running sum
+/// would fix the order of the additions and keep them scalar); the order is
+/// the same whatever the instruction set, and so are the results.
+const LANES: usize = 8;
+const PAIR_BLOCKS: usize = MAX_PAIRS / LANES;
+const REAL_BLOCKS: usize = MAX_REALS / LANES;
+const _: () = assert!(MAX_PAIRS.is_multiple_of(LANES) && MAX_REALS.is_multiple_of(LANES));
+
+/// One value per lane.
+type Block = [f64; LANES];
+
+/// The most maxima one model reports (more, and it declines).
+const MAX_MAXIMA: usize = 2 * MAX_PAIRS;
+
 /// The most intervals examined before the model gives up.
 const BUDGET: usize = 4000;
 
@@ -60,26 +75,61 @@ const ROUNDING: f64 = 1e-13;
 /// A zero this close (relative) to a pole is taken to cancel it.
 const CANCELS: f64 = 1e-8;
 
-/// A conjugate pair of roots: sign · 2(s − a)/((s − a)² + b²).
-#[derive(Clone, Copy, Debug, Default)]
-struct Pair {
-    a: f64,
-    b: f64,
-    sign: f64,
+/// The conjugate pairs of roots, field by field, [`LANES`] to a block: the
+/// term of pair i is ±2(s − a)/((s − a)² + b²), + for a zero (`pos` 1) and −
+/// for a pole (`neg` 1). Past the last pair both are 0, and the padding
+/// (a = 0, b = 1) keeps every value finite, so those lanes add exactly 0.
+#[derive(Clone, Debug)]
+struct Pairs {
+    a: [Block; PAIR_BLOCKS],
+    b: [Block; PAIR_BLOCKS],
     /// b², and the extremes of τ (±1/b) and of τ' (2/b² and −1/(4b²), at
     /// s = a ± √3 b), computed once.
-    b2: f64,
-    inv_b: f64,
-    slope_max: f64,
-    slope_min: f64,
-    sqrt3_b: f64,
+    b2: [Block; PAIR_BLOCKS],
+    inv_b: [Block; PAIR_BLOCKS],
+    slope_max: [Block; PAIR_BLOCKS],
+    slope_min: [Block; PAIR_BLOCKS],
+    sqrt3_b: [Block; PAIR_BLOCKS],
+    pos: [Block; PAIR_BLOCKS],
+    neg: [Block; PAIR_BLOCKS],
+    len: usize,
 }
 
-/// A real root: sign / (s − ρ), ρ < 0.
-#[derive(Clone, Copy, Debug, Default)]
-struct Real {
-    rho: f64,
-    sign: f64,
+/// The real roots, as [`Pairs`]: the term of root i is ±1/(s − ρ), ρ < 0
+/// (padding ρ = −1).
+#[derive(Clone, Debug)]
+struct Reals {
+    rho: [Block; REAL_BLOCKS],
+    pos: [Block; REAL_BLOCKS],
+    neg: [Block; REAL_BLOCKS],
+    len: usize,
+}
+
+/// Entry i of a field.
+#[inline(always)]
+fn at(field: &[Block], i: usize) -> f64 {
+    field[i / LANES][i % LANES]
+}
+
+/// Sets entry i of a field.
+fn set(field: &mut [Block], i: usize, value: f64) {
+    field[i / LANES][i % LANES] = value;
+}
+
+#[inline(always)]
+fn min(x: f64, y: f64) -> f64 {
+    if x < y { x } else { y }
+}
+
+#[inline(always)]
+fn max(x: f64, y: f64) -> f64 {
+    if x > y { x } else { y }
+}
+
+/// Whether [x0, x1] contains c.
+#[inline(always)]
+fn spans(x0: f64, x1: f64, c: f64) -> bool {
+    x0 <= c && c <= x1
 }
 
 /// Lower and upper bounds, with the sums of the magnitudes of the terms that
@@ -93,34 +143,70 @@ struct Bounds {
 }
 
 impl Bounds {
-    fn add(&mut self, (lo, hi): (f64, f64), sign: f64) {
-        let (lo, hi) = if sign > 0.0 { (lo, hi) } else { (-hi, -lo) };
-        self.lo += lo;
-        self.hi += hi;
-        self.lo_mag += lo.abs();
-        self.hi_mag += hi.abs();
-    }
-
     /// Whether 0 is outside the bounds, rounding allowed for.
     fn excludes_zero(&self) -> bool {
         self.lo - ROUNDING * self.lo_mag > 0.0 || self.hi + ROUNDING * self.hi_mag < 0.0
     }
 }
 
+/// [`Bounds`] summed lane by lane.
+#[derive(Clone, Copy, Default)]
+struct LaneBounds {
+    lo: Block,
+    hi: Block,
+    lo_mag: Block,
+    hi_mag: Block,
+}
+
+impl LaneBounds {
+    /// Adds the range (lo, hi) of a term to lane l, with its sign: (lo, hi)
+    /// for a zero (pos = 1), (−hi, −lo) for a pole (neg = 1), nothing for
+    /// padding.
+    #[inline(always)]
+    fn add(&mut self, l: usize, (lo, hi): (f64, f64), pos: f64, neg: f64) {
+        let (lo, hi) = (pos * lo - neg * hi, pos * hi - neg * lo);
+        self.lo[l] += lo;
+        self.hi[l] += hi;
+        self.lo_mag[l] += lo.abs();
+        self.hi_mag[l] += hi.abs();
+    }
+
+    /// The lanes' sums, with `first` (added first).
+    #[inline(always)]
+    fn total(&self, first: Bounds) -> Bounds {
+        let mut b = first;
+        for l in 0..LANES {
+            b.lo += self.lo[l];
+            b.hi += self.hi[l];
+            b.lo_mag += self.lo_mag[l];
+            b.hi_mag += self.hi_mag[l];
+        }
+        b
+    }
+}
+
+/// The bounds of one term outside the lanes (the weight's q/s).
+fn scalar(lo: f64, hi: f64) -> Bounds {
+    Bounds {
+        lo,
+        hi,
+        lo_mag: lo.abs(),
+        hi_mag: hi.abs(),
+    }
+}
+
 /// g(s) = d ln(s^q |X_j|²)/ds as a sum of terms (module doc).
 #[derive(Clone, Debug)]
 pub(super) struct Model {
-    pairs: [Pair; MAX_PAIRS],
-    np: usize,
-    reals: [Real; MAX_REALS],
-    nr: usize,
+    pairs: Pairs,
+    reals: Reals,
     q: f64,
     /// q + (roots of A_j) − (roots of B): the limit of s·g(s).
     degree: f64,
 }
 
 /// A maximum of u isolated: the interval (s0, s1) and the root of g in it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(super) struct Maximum {
     pub(super) s0: f64,
     pub(super) s1: f64,
@@ -131,11 +217,26 @@ impl Model {
     /// The model of u = s^q · (constant), to which [`Model::zero`] and
     /// [`Model::pole`] add the roots.
     pub(super) fn new(q: u32) -> Model {
+        let (zero, one) = ([[0.0; LANES]; PAIR_BLOCKS], [[1.0; LANES]; PAIR_BLOCKS]);
         Model {
-            pairs: [Pair::default(); MAX_PAIRS],
-            np: 0,
-            reals: [Real::default(); MAX_REALS],
-            nr: 0,
+            pairs: Pairs {
+                a: zero,
+                b: one,
+                b2: one,
+                inv_b: one,
+                slope_max: [[2.0; LANES]; PAIR_BLOCKS],
+                slope_min: [[-0.25; LANES]; PAIR_BLOCKS],
+                sqrt3_b: [[3f64.sqrt(); LANES]; PAIR_BLOCKS],
+                pos: zero,
+                neg: zero,
+                len: 0,
+            },
+            reals: Reals {
+                rho: [[-1.0; LANES]; REAL_BLOCKS],
+                pos: [[0.0; LANES]; REAL_BLOCKS],
+                neg: [[0.0; LANES]; REAL_BLOCKS],
+                len: 0,
+            },
             q: q as f64,
             degree: q as f64,
         }
@@ -156,30 +257,36 @@ impl Model {
         if !(re.is_finite() && im.is_finite()) {
             return false;
         }
+        let (pos, neg) = if sign > 0.0 { (1.0, 0.0) } else { (0.0, 1.0) };
         if im > 0.0 {
             let b = 2.0 * re.abs() * im;
-            if !(b > 0.0) || self.np == MAX_PAIRS {
+            let i = self.pairs.len;
+            let p = &mut self.pairs;
+            if !(b > 0.0) || i == MAX_PAIRS {
                 return false;
             }
-            self.pairs[self.np] = Pair {
-                a: im * im - re * re,
-                b,
-                sign,
-                b2: b * b,
-                inv_b: 1.0 / b,
-                slope_max: 2.0 / (b * b),
-                slope_min: -0.25 / (b * b),
-                sqrt3_b: 3f64.sqrt() * b,
-            };
-            self.np += 1;
+            set(&mut p.a, i, im * im - re * re);
+            set(&mut p.b, i, b);
+            set(&mut p.b2, i, b * b);
+            set(&mut p.inv_b, i, 1.0 / b);
+            set(&mut p.slope_max, i, 2.0 / (b * b));
+            set(&mut p.slope_min, i, -0.25 / (b * b));
+            set(&mut p.sqrt3_b, i, 3f64.sqrt() * b);
+            set(&mut p.pos, i, pos);
+            set(&mut p.neg, i, neg);
+            p.len += 1;
             self.degree += 2.0 * sign;
         } else if im == 0.0 {
             let rho = -re * re;
-            if !(rho < 0.0) || self.nr == MAX_REALS {
+            let i = self.reals.len;
+            let r = &mut self.reals;
+            if !(rho < 0.0) || i == MAX_REALS {
                 return false;
             }
-            self.reals[self.nr] = Real { rho, sign };
-            self.nr += 1;
+            set(&mut r.rho, i, rho);
+            set(&mut r.pos, i, pos);
+            set(&mut r.neg, i, neg);
+            r.len += 1;
             self.degree += sign;
         }
         true
@@ -187,47 +294,63 @@ impl Model {
 
     /// Whether some zero is within [`CANCELS`] of a pole.
     fn cancels(&self) -> bool {
-        let pairs = &self.pairs[..self.np];
-        let reals = &self.reals[..self.nr];
+        let (p, r) = (&self.pairs, &self.reals);
         let near = |x: f64, y: f64, scale: f64| (x - y).abs() <= CANCELS * scale;
-        pairs.iter().filter(|z| z.sign > 0.0).any(|z| {
-            pairs.iter().filter(|p| p.sign < 0.0).any(|p| {
-                let scale = p.a.abs() + p.b;
-                near(z.a, p.a, scale) && near(z.b, p.b, scale)
+        let pair_zeros = (0..p.len).filter(|&i| at(&p.pos, i) > 0.0);
+        let real_zeros = (0..r.len).filter(|&i| at(&r.pos, i) > 0.0);
+        pair_zeros.clone().any(|z| {
+            (0..p.len).filter(|&i| at(&p.neg, i) > 0.0).any(|k| {
+                let scale = at(&p.a, k).abs() + at(&p.b, k);
+                near(at(&p.a, z), at(&p.a, k), scale) && near(at(&p.b, z), at(&p.b, k), scale)
             })
-        }) || reals.iter().filter(|z| z.sign > 0.0).any(|z| {
-            reals
-                .iter()
-                .filter(|p| p.sign < 0.0)
-                .any(|p| near(z.rho, p.rho, p.rho.abs()))
+        }) || real_zeros.clone().any(|z| {
+            (0..r.len)
+                .filter(|&i| at(&r.neg, i) > 0.0)
+                .any(|k| near(at(&r.rho, z), at(&r.rho, k), at(&r.rho, k).abs()))
         })
     }
 
     /// (g(s), g'(s), the sum of the magnitudes of the terms of g).
+    #[inline(always)]
     fn eval(&self, s: f64) -> (f64, f64, f64) {
-        let (mut g, mut dg, mut mag) = if self.q > 0.0 {
+        let (mut g, mut dg, mut mag) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        let p = &self.pairs;
+        for k in 0..p.len.div_ceil(LANES) {
+            for l in 0..LANES {
+                let (sign, on) = (p.pos[k][l] - p.neg[k][l], p.pos[k][l] + p.neg[k][l]);
+                let (x, b2) = (s - p.a[k][l], p.b2[k][l]);
+                let r = 1.0 / (x * x + b2);
+                let t = 2.0 * x * r;
+                g[l] += sign * t;
+                dg[l] += sign * 2.0 * (b2 - x * x) * r * r;
+                mag[l] += on * t.abs();
+            }
+        }
+        let r = &self.reals;
+        for k in 0..r.len.div_ceil(LANES) {
+            for l in 0..LANES {
+                let (sign, on) = (r.pos[k][l] - r.neg[k][l], r.pos[k][l] + r.neg[k][l]);
+                let t = 1.0 / (s - r.rho[k][l]);
+                g[l] += sign * t;
+                dg[l] -= sign * t * t;
+                mag[l] += on * t;
+            }
+        }
+        let (mut g_sum, mut dg_sum, mut mag_sum) = if self.q > 0.0 {
             (self.q / s, -self.q / (s * s), self.q / s)
         } else {
             (0.0, 0.0, 0.0)
         };
-        for p in &self.pairs[..self.np] {
-            let x = s - p.a;
-            let r = 1.0 / (x * x + p.b2);
-            let t = 2.0 * x * r;
-            g += p.sign * t;
-            dg += p.sign * 2.0 * (p.b2 - x * x) * r * r;
-            mag += t.abs();
+        for l in 0..LANES {
+            g_sum += g[l];
+            dg_sum += dg[l];
+            mag_sum += mag[l];
         }
-        for p in &self.reals[..self.nr] {
-            let t = 1.0 / (s - p.rho);
-            g += p.sign * t;
-            dg -= p.sign * t * t;
-            mag += t;
-        }
-        (g, dg, mag)
+        (g_sum, dg_sum, mag_sum)
     }
 
     /// The sign of g at s (+1 or −1); `None` within rounding of 0.
+    #[inline(always)]
     fn sign_at(&self, s: f64) -> Option<f64> {
         let (g, _, mag) = self.eval(s);
         if g.abs() > ROUNDING * mag {
@@ -237,68 +360,93 @@ impl Model {
         }
     }
 
-    /// Bounds of g and of g' over [s0, s1] (0 ≤ s0 < s1 < ∞).
+    /// Bounds of g, of g' and of s·g over [s0, s1] (0 ≤ s0 < s1 < ∞).
+    #[inline(always)]
     fn bounds(&self, s0: f64, s1: f64) -> [Bounds; 3] {
-        let (mut g, mut dg, mut sg) = (Bounds::default(), Bounds::default(), Bounds::default());
-        sg.add((self.q, self.q), 1.0);
-        if self.q > 0.0 {
+        let (mut g, mut dg, mut sg) = (
+            LaneBounds::default(),
+            LaneBounds::default(),
+            LaneBounds::default(),
+        );
+        let p = &self.pairs;
+        for k in 0..p.len.div_ceil(LANES) {
+            for l in 0..LANES {
+                let (a, b, b2) = (p.a[k][l], p.b[k][l], p.b2[k][l]);
+                let (pos, neg) = (p.pos[k][l], p.neg[k][l]);
+                let (x0, x1) = (s0 - a, s1 - a);
+                let (r0, r1) = (1.0 / (x0 * x0 + b2), 1.0 / (x1 * x1 + b2));
+                let (t0, t1) = (2.0 * x0 * r0, 2.0 * x1 * r1);
+                // τ is monotone but for its extremes ±1/b at x = ±b.
+                let hi = if spans(x0, x1, b) {
+                    p.inv_b[k][l]
+                } else {
+                    max(t0, t1)
+                };
+                let lo = if spans(x0, x1, -b) {
+                    -p.inv_b[k][l]
+                } else {
+                    min(t0, t1)
+                };
+                g.add(l, (lo, hi), pos, neg);
+                // s·τ = 2x²/(x² + b²) + a·τ: the first part is 2 − 2b² r,
+                // monotone in |x|, least (0) at x = 0.
+                let (p0, p1) = (2.0 - 2.0 * b2 * r0, 2.0 - 2.0 * b2 * r1);
+                let across = spans(x0, x1, 0.0);
+                let plo = if across { 0.0 } else { min(p0, p1) };
+                let (alo, ahi) = (a * lo, a * hi);
+                sg.add(
+                    l,
+                    (plo + min(alo, ahi), max(p0, p1) + max(alo, ahi)),
+                    pos,
+                    neg,
+                );
+                // τ' is monotone but for its extremes 2/b² at x = 0 and
+                // −1/(4b²) at x = ±√3 b.
+                let (d0, d1) = (
+                    2.0 * (b2 - x0 * x0) * r0 * r0,
+                    2.0 * (b2 - x1 * x1) * r1 * r1,
+                );
+                let hi = if across {
+                    p.slope_max[k][l]
+                } else {
+                    max(d0, d1)
+                };
+                let c = p.sqrt3_b[k][l];
+                let lo = if spans(x0, x1, c) || spans(x0, x1, -c) {
+                    p.slope_min[k][l]
+                } else {
+                    min(d0, d1)
+                };
+                dg.add(l, (lo, hi), pos, neg);
+            }
+        }
+        let r = &self.reals;
+        for k in 0..r.len.div_ceil(LANES) {
+            for l in 0..LANES {
+                let (rho, pos, neg) = (r.rho[k][l], r.pos[k][l], r.neg[k][l]);
+                let (t0, t1) = (1.0 / (s0 - rho), 1.0 / (s1 - rho));
+                g.add(l, (t1, t0), pos, neg);
+                dg.add(l, (-t0 * t0, -t1 * t1), pos, neg);
+                // s/(s − ρ) increases (ρ < 0).
+                sg.add(l, (s0 * t0, s1 * t1), pos, neg);
+            }
+        }
+        let (g0, dg0) = if self.q > 0.0 {
             let (inv0, inv1) = (1.0 / s0, 1.0 / s1);
-            g.add((self.q * inv1, self.q * inv0), 1.0);
-            dg.add((-self.q * inv0 * inv0, -self.q * inv1 * inv1), 1.0);
-        }
-        for p in &self.pairs[..self.np] {
-            let (x0, x1, b, b2) = (s0 - p.a, s1 - p.a, p.b, p.b2);
-            let (r0, r1) = (1.0 / (x0 * x0 + b2), 1.0 / (x1 * x1 + b2));
-            let (t0, t1) = (2.0 * x0 * r0, 2.0 * x1 * r1);
-            let (mut lo, mut hi) = (t0.min(t1), t0.max(t1));
-            if x0 <= b && b <= x1 {
-                hi = p.inv_b;
-            }
-            if x0 <= -b && -b <= x1 {
-                lo = -p.inv_b;
-            }
-            g.add((lo, hi), p.sign);
-            // s·τ = 2x²/(x² + b²) + a·τ: the first part is 2 − 2b² r,
-            // monotone in |x|.
-            let (p0, p1) = (2.0 - 2.0 * b2 * r0, 2.0 - 2.0 * b2 * r1);
-            let (plo, phi) = if x0 <= 0.0 && 0.0 <= x1 {
-                (0.0, p0.max(p1))
-            } else {
-                (p0.min(p1), p0.max(p1))
-            };
-            let (alo, ahi) = if p.a >= 0.0 {
-                (p.a * lo, p.a * hi)
-            } else {
-                (p.a * hi, p.a * lo)
-            };
-            sg.add((plo + alo, phi + ahi), p.sign);
-            let (d0, d1) = (
-                2.0 * (b2 - x0 * x0) * r0 * r0,
-                2.0 * (b2 - x1 * x1) * r1 * r1,
-            );
-            let (mut lo, mut hi) = (d0.min(d1), d0.max(d1));
-            if x0 <= 0.0 && 0.0 <= x1 {
-                hi = p.slope_max;
-            }
-            let c = p.sqrt3_b;
-            if (x0 <= c && c <= x1) || (x0 <= -c && -c <= x1) {
-                lo = p.slope_min;
-            }
-            dg.add((lo, hi), p.sign);
-        }
-        for p in &self.reals[..self.nr] {
-            let (t0, t1) = (1.0 / (s0 - p.rho), 1.0 / (s1 - p.rho));
-            g.add((t1, t0), p.sign);
-            dg.add((-t0 * t0, -t1 * t1), p.sign);
-            // s/(s − ρ) increases (ρ < 0).
-            sg.add((s0 * t0, s1 * t1), p.sign);
-        }
-        [g, dg, sg]
+            (
+                scalar(self.q * inv1, self.q * inv0),
+                scalar(-self.q * inv0 * inv0, -self.q * inv1 * inv1),
+            )
+        } else {
+            (Bounds::default(), Bounds::default())
+        };
+        [g.total(g0), dg.total(dg0), sg.total(scalar(self.q, self.q))]
     }
 
     /// Whether the mean-value form g(m) + g'([s0, s1])·[−h, h] (m the
     /// midpoint, h the half-width) excludes 0: much tighter than the sum of
     /// the terms' ranges on a short interval, where they nearly cancel.
+    #[inline(always)]
     fn mean_value_excludes_zero(&self, s0: f64, s1: f64, dg: &Bounds) -> bool {
         let (m, h) = (0.5 * (s0 + s1), 0.5 * (s1 - s0));
         let (g, _, mag) = self.eval(m);
@@ -311,118 +459,43 @@ impl Model {
 
     /// Whether s·g(s) < 0 on [s_tail, ∞), bounded term by term (module doc).
     fn tail_negative(&self, s_tail: f64) -> bool {
-        let mut sg = Bounds::default();
-        sg.add((self.q, self.q), 1.0);
-        for p in &self.pairs[..self.np] {
-            // s·τ = 2x²/(x² + b²) + a·2x/(x² + b²), x = s − a ≥ x0 > b.
-            let (x0, b2) = (s_tail - p.a, p.b * p.b);
-            let r = 1.0 / (x0 * x0 + b2);
-            let c0 = 2.0 * x0 * r;
-            let (lo, hi) = (2.0 * x0 * x0 * r, 2.0);
-            let (alo, ahi) = ((p.a * c0).min(0.0), (p.a * c0).max(0.0));
-            sg.add((lo + alo, hi + ahi), p.sign);
+        let mut sg = LaneBounds::default();
+        let p = &self.pairs;
+        for k in 0..p.len.div_ceil(LANES) {
+            for l in 0..LANES {
+                // s·τ = 2x²/(x² + b²) + a·2x/(x² + b²), x = s − a ≥ x0 > b.
+                let (a, x0, b2) = (p.a[k][l], s_tail - p.a[k][l], p.b2[k][l]);
+                let r = 1.0 / (x0 * x0 + b2);
+                let c0 = 2.0 * x0 * r;
+                let (alo, ahi) = (min(a * c0, 0.0), max(a * c0, 0.0));
+                let range = (2.0 * x0 * x0 * r + alo, 2.0 + ahi);
+                sg.add(l, range, p.pos[k][l], p.neg[k][l]);
+            }
         }
-        for p in &self.reals[..self.nr] {
-            // s/(s − ρ) increases from s_tail/(s_tail − ρ) to 1 (ρ < 0).
-            sg.add((s_tail / (s_tail - p.rho), 1.0), p.sign);
+        let r = &self.reals;
+        for k in 0..r.len.div_ceil(LANES) {
+            for l in 0..LANES {
+                // s/(s − ρ) increases from s_tail/(s_tail − ρ) to 1 (ρ < 0).
+                let range = (s_tail / (s_tail - r.rho[k][l]), 1.0);
+                sg.add(l, range, r.pos[k][l], r.neg[k][l]);
+            }
         }
+        let sg = sg.total(scalar(self.q, self.q));
         sg.hi + ROUNDING * sg.hi_mag < 0.0
     }
 
-    /// The maxima of u on s > 0, in ascending order, to `out`; `None` when
-    /// the model declines (module doc), and then `out` may have had some.
+    /// The maxima of u on s > 0, in ascending order, to `out`; `None`, and
+    /// nothing to `out`, when the model declines (module doc).
     pub(super) fn maxima(&self, mut out: impl FnMut(Maximum)) -> Option<()> {
-        if self.degree >= 0.0 || self.cancels() {
-            return None;
-        }
-        let mut reach = 0.0f64;
-        for p in &self.pairs[..self.np] {
-            reach = reach.max(p.a.abs() + p.b);
-        }
-        for p in &self.reals[..self.nr] {
-            reach = reach.max(-p.rho);
-        }
-        // The bound tightens as s_tail grows (each term tends to its limit).
-        let mut s_tail = 4.0 * reach;
-        if !(s_tail > 0.0 && s_tail.is_finite()) {
-            return None;
-        }
-        let mut doublings = 0;
-        while !self.tail_negative(s_tail) {
-            doublings += 1;
-            if doublings > 12 {
-                return None;
-            }
-            s_tail *= 2.0;
-        }
-        // The breakpoints, ascending: the intervals start between them.
-        let mut breaks = [0.0; 3 * MAX_PAIRS + 1];
-        let mut nb = 0;
-        breaks[nb] = s_tail;
-        nb += 1;
-        for p in &self.pairs[..self.np] {
-            for s in [p.a - p.b, p.a, p.a + p.b] {
-                if s > 0.0 && s < s_tail {
-                    breaks[nb] = s;
-                    nb += 1;
-                }
-            }
-        }
-        let breaks = &mut breaks[..nb];
-        breaks.sort_unstable_by(f64::total_cmp);
-        let mut stack = [(0.0, 0.0); 128];
-        let mut budget = BUDGET;
-        let mut start = 0.0;
-        for &end in breaks.iter() {
-            if end <= start {
-                continue;
-            }
-            stack[0] = (start, end);
-            let mut top = 1;
-            while top > 0 {
-                top -= 1;
-                let (s0, s1) = stack[top];
-                budget = budget.checked_sub(1)?;
-                let [g, dg, sg] = self.bounds(s0, s1);
-                if g.excludes_zero()
-                    || sg.excludes_zero()
-                    || self.mean_value_excludes_zero(s0, s1, &dg)
-                {
-                    continue;
-                }
-                if dg.excludes_zero() {
-                    // g is monotone: one root when its ends differ in sign.
-                    let (g0, g1) = (self.sign_at(s0)?, self.sign_at(s1)?);
-                    if g0 > 0.0 && g1 < 0.0 {
-                        out(Maximum {
-                            s0,
-                            s1,
-                            s: self.root(s0, s1),
-                        });
-                    }
-                    continue;
-                }
-                // Halved, or geometrically where it spans decades (the tail).
-                let mid = if s1 > 4.0 * s0 && s0 > 0.0 {
-                    (s0 * s1).sqrt()
-                } else {
-                    0.5 * (s0 + s1)
-                };
-                if !(mid > s0 && mid < s1) || s1 - s0 <= ROUNDING * s1 || top + 2 > stack.len() {
-                    return None;
-                }
-                // The left half on top: the maxima come out ascending.
-                stack[top] = (mid, s1);
-                stack[top + 1] = (s0, mid);
-                top += 2;
-            }
-            start = end;
-        }
+        let mut found = [Maximum::default(); MAX_MAXIMA];
+        let count = maxima_into(self, &mut found)?;
+        found[..count].iter().for_each(|&m| out(m));
         Some(())
     }
 
     /// The root of g in (s0, s1), where g(s0) > 0 > g(s1): Newton, bisecting
     /// whenever it would leave the shrinking bracket.
+    #[inline(always)]
     fn root(&self, mut s0: f64, mut s1: f64) -> f64 {
         let mut s = 0.5 * (s0 + s1);
         for _ in 0..200 {
@@ -449,6 +522,105 @@ impl Model {
         }
         s
     }
+}
+
+/// [`Model::maxima`] into `found`, with their number: compiled for AVX-512
+/// and AVX2 besides the baseline, chosen at run time, so that the terms'
+/// loops run eight or four lanes at a time (same results: the same operations
+/// in the same order, no fused multiply-adds).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512dq+avx512vl", "x86_64+avx2"))]
+fn maxima_into(model: &Model, found: &mut [Maximum; MAX_MAXIMA]) -> Option<usize> {
+    if model.degree >= 0.0 || model.cancels() {
+        return None;
+    }
+    let (p, r) = (&model.pairs, &model.reals);
+    let mut reach = 0.0f64;
+    for i in 0..p.len {
+        reach = reach.max(at(&p.a, i).abs() + at(&p.b, i));
+    }
+    for i in 0..r.len {
+        reach = reach.max(-at(&r.rho, i));
+    }
+    // The bound tightens as s_tail grows (each term tends to its limit).
+    let mut s_tail = 4.0 * reach;
+    if !(s_tail > 0.0 && s_tail.is_finite()) {
+        return None;
+    }
+    let mut doublings = 0;
+    while !model.tail_negative(s_tail) {
+        doublings += 1;
+        if doublings > 12 {
+            return None;
+        }
+        s_tail *= 2.0;
+    }
+    // The breakpoints, ascending: the intervals start between them.
+    let mut breaks = [0.0; 3 * MAX_PAIRS + 1];
+    let mut nb = 0;
+    breaks[nb] = s_tail;
+    nb += 1;
+    for i in 0..p.len {
+        let (a, b) = (at(&p.a, i), at(&p.b, i));
+        for s in [a - b, a, a + b] {
+            if s > 0.0 && s < s_tail {
+                breaks[nb] = s;
+                nb += 1;
+            }
+        }
+    }
+    let breaks = &mut breaks[..nb];
+    breaks.sort_unstable_by(f64::total_cmp);
+    let mut count = 0;
+    let mut stack = [(0.0, 0.0); 128];
+    let mut budget = BUDGET;
+    let mut start = 0.0;
+    for &end in breaks.iter() {
+        if end <= start {
+            continue;
+        }
+        stack[0] = (start, end);
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (s0, s1) = stack[top];
+            budget = budget.checked_sub(1)?;
+            let [g, dg, sg] = model.bounds(s0, s1);
+            if g.excludes_zero()
+                || sg.excludes_zero()
+                || model.mean_value_excludes_zero(s0, s1, &dg)
+            {
+                continue;
+            }
+            if dg.excludes_zero() {
+                // g is monotone: one root when its ends differ in sign.
+                let (g0, g1) = (model.sign_at(s0)?, model.sign_at(s1)?);
+                if g0 > 0.0 && g1 < 0.0 {
+                    *found.get_mut(count)? = Maximum {
+                        s0,
+                        s1,
+                        s: model.root(s0, s1),
+                    };
+                    count += 1;
+                }
+                continue;
+            }
+            // Halved, or geometrically where it spans decades (the tail).
+            let mid = if s1 > 4.0 * s0 && s0 > 0.0 {
+                (s0 * s1).sqrt()
+            } else {
+                0.5 * (s0 + s1)
+            };
+            if !(mid > s0 && mid < s1) || s1 - s0 <= ROUNDING * s1 || top + 2 > stack.len() {
+                return None;
+            }
+            // The left half on top: the maxima come out ascending.
+            stack[top] = (mid, s1);
+            stack[top + 1] = (s0, mid);
+            top += 2;
+        }
+        start = end;
+    }
+    Some(count)
 }
 
 #[cfg(test)]
