@@ -329,7 +329,6 @@ fn view_command(cli: Result<View, clap::Error>) -> ExitCode {
 }
 
 fn main() -> ExitCode {
-    keep_freed_memory();
     // Before any other thread exists, so that every thread blocks the signals
     // and only the cleanup thread receives them.
     if let Err(e) = msd_sweep::remove_temp_files_on_signals() {
@@ -704,6 +703,7 @@ fn print_dry_run(grid: &Grid, options: &RunOptions) {
         .collect();
     println!("axes: {}", sizes.join(" "));
     println!("output: {}", path.display());
+    println!("row groups: {} rows each", grid.row_group_rows);
     if let Some(note) = existing_output_note(&path, options.overwrite) {
         println!("{note}");
     }
@@ -748,26 +748,23 @@ fn print_dry_run(grid: &Grid, options: &RunOptions) {
     }
 }
 
-/// Tells glibc's allocator to keep freed memory for reuse. A sweep allocates
-/// and frees page buffers of a few hundred KiB at a steady rate, on worker
-/// threads and the file thread; by default glibc maps the larger ones afresh
-/// and hands freed memory back to the kernel, so the same bytes are faulted
-/// in and zeroed again and again (a quarter of the page faults, and a tenth
-/// of the time on one core). The heap stays bounded by what the pipeline
-/// holds at once.
-fn keep_freed_memory() {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    // SAFETY: `mallopt` only sets allocator parameters; it is called before
-    // any other thread exists.
-    unsafe {
-        // 32 MiB is the largest threshold every glibc accepts; setting the
-        // trim threshold too would stop glibc adapting the mmap threshold by
-        // itself, so only after the first setting took.
-        if libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20) == 1 {
-            libc::mallopt(libc::M_TRIM_THRESHOLD, 512 << 20);
-        }
-    }
-}
+/// The program's allocator: mimalloc, whose arenas are backed by
+/// transparent huge pages (2 MiB) where the kernel offers them.
+///
+/// A sweep streams its pages through buffers of a few hundred KiB, and the
+/// process touches its peak memory once: with glibc's allocator and 4 KiB
+/// pages that is a page fault per 4 KiB, 38 000 of them for bench16m, and
+/// on the CI machines' virtual machines a fault costs far more than its
+/// system time shows (each stalls the thread that touches the page). With
+/// mimalloc the run takes about 1 000. One hyperfine run, 8 runs each
+/// (2026-12-17): bench16m 1.52 → 0.94 s, the eight-mass chain8 1.43 → 1.21
+/// s, bench16m as 16 shards 2.36 → 1.44 s; without huge pages
+/// (`MIMALLOC_ALLOW_THP=0`) bench16m is back at 1.46 s, so the pages, not the
+/// allocator's speed, make the difference. Peak RSS rises (bench16m 160 →
+/// 250 MB: whole 2 MiB pages are resident), still bounded by the pipeline.
+/// The library and its tests and benches keep the system allocator.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 /// `--threads`: 0 workers could not run the sweep, so it is a usage error
 /// (64) before anything starts.

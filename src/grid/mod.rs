@@ -19,8 +19,28 @@ pub use diagnostics::{GridError, GridErrors, LoadError, MAX_SHOWN_ERRORS};
 
 /// Default row limit: refuse sweeps beyond ten billion rows unless overridden.
 pub const DEFAULT_MAX_ROWS: u64 = 10_000_000_000;
-/// Default `[output] row_group_rows`.
+/// Default `[output] row_group_rows`, for tables of up to eight columns
+/// that change every row (see [`default_row_group_rows`]).
 pub const DEFAULT_ROW_GROUP_ROWS: usize = 1 << 20;
+/// The raw bytes (8 a value) of the columns that change every row that a
+/// default row group holds at most: 64 MiB, which [`DEFAULT_ROW_GROUP_ROWS`]
+/// rows of up to eight such columns fit.
+pub const ROW_GROUP_BYTES: usize = 64 << 20;
+
+/// The default `row_group_rows` of a table with `per_row` columns that change
+/// every row: [`DEFAULT_ROW_GROUP_ROWS`], or fewer, in whole chunks of 2^15
+/// rows, so that their values fit [`ROW_GROUP_BYTES`].
+///
+/// A row group's pages are held in memory until its last row is computed,
+/// and the pipeline holds up to three (one assembled, one queued, one being
+/// written): for an eight-mass chain (16 response columns and `wf`) a row
+/// group of 2^20 rows is 90 MB of compressed pages, and its peak RSS was
+/// above 300 MB; at 491 520 rows it stays in bounds whatever the width.
+pub fn default_row_group_rows(per_row: usize) -> usize {
+    let chunk = 1 << 15;
+    let rows = ROW_GROUP_BYTES / (8 * per_row.max(1));
+    (rows / chunk * chunk).clamp(chunk, DEFAULT_ROW_GROUP_ROWS)
+}
 /// Default `[metrics] critical_tolerance`.
 pub const DEFAULT_CRITICAL_TOLERANCE: f64 = 1e-9;
 
@@ -146,6 +166,18 @@ impl Grid {
     /// The selected metric columns, in output order.
     pub fn selected_metrics(&self) -> Vec<MetricSpec> {
         self.def().selected_metrics(&self.groups)
+    }
+
+    /// How many columns of the metrics table change every row: the metrics
+    /// of the `response` and `transient` groups and the fastest axis (with
+    /// its alias), the ones written as pages of values rather than runs.
+    pub fn per_row_columns(&self) -> usize {
+        let metrics = self.selected_metrics();
+        let per_row = metrics
+            .iter()
+            .filter(|m| matches!(m.group, Group::Response | Group::Transient))
+            .count();
+        per_row + 1 + usize::from(self.fast_alias.is_some())
     }
 
     /// Every column of the metrics table, in file order.

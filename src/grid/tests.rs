@@ -588,3 +588,43 @@ fn a_num_range_from_high_to_low_runs_descending() {
     assert_eq!(e.key, "parameters.c");
     assert!(e.hint.contains("use num for a descending range"), "{e}");
 }
+
+/// A force chain of `n` equal masses, with `[output]` lines `extra`.
+fn chain_grid(n: usize, extra: &str) -> Grid {
+    let mut text = format!("model = \"chain\"\ndofs = {n}\nforced_mass = {n}\n[parameters]\n");
+    for i in 1..=n {
+        text += &format!("m{i} = 1.0\nk{i} = 1.0\nc{i} = 0.01\n");
+    }
+    text += "wf = { start = 0.0, stop = 2.0, num = 11 }\n";
+    grid(&format!("{text}{extra}")).unwrap()
+}
+
+#[test]
+fn default_row_groups_shrink_for_wide_tables_only() {
+    // Up to eight columns that change every row keep 2^20 rows: the
+    // mechanical model's six response metrics and wf, with f_hz too.
+    let g =
+        grid("[parameters]\nm=1\nk=1\nc=0\nwf = { start = 0.0, stop = 2.0, num = 5 }\n").unwrap();
+    assert_eq!(g.per_row_columns(), 7);
+    assert_eq!(g.row_group_rows, DEFAULT_ROW_GROUP_ROWS);
+    let g = grid("[parameters]\nm=1\nk=1\nc=0\nf_hz = [1.0, 2.0]\n").unwrap();
+    assert_eq!(g.per_row_columns(), 8);
+    assert_eq!(g.row_group_rows, DEFAULT_ROW_GROUP_ROWS);
+    // A two-mass chain (4 response columns and wf) too.
+    assert_eq!(chain_grid(2, "").row_group_rows, DEFAULT_ROW_GROUP_ROWS);
+    // Eight masses: 16 response columns and wf, 64 MiB / (17 · 8 B) =
+    // 493 447 rows, cut to whole chunks of 2^15: 15 of them.
+    let g = chain_grid(8, "");
+    assert_eq!(g.per_row_columns(), 17);
+    assert_eq!(g.row_group_rows, 15 << 15);
+    // Sixteen: 33 columns, 254 200 rows, 7 chunks.
+    assert_eq!(chain_grid(16, "").row_group_rows, 7 << 15);
+    // Without the response group only wf changes every row.
+    let g = chain_grid(8, "[metrics]\ngroups = [\"system\"]\n");
+    assert_eq!(g.row_group_rows, DEFAULT_ROW_GROUP_ROWS);
+    // A value the grid gives is kept, however wide the table.
+    let g = chain_grid(8, "[output]\nrow_group_rows = 1048576\n");
+    assert_eq!(g.row_group_rows, 1 << 20);
+    // Never below one chunk.
+    assert_eq!(default_row_group_rows(10_000), 1 << 15);
+}

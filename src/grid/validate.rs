@@ -40,7 +40,7 @@ pub(super) fn validate(
     if !errors.is_empty() {
         return None;
     }
-    Some(Grid {
+    let mut grid = Grid {
         model,
         axes: swept.axes,
         fast_alias: swept.fast_alias,
@@ -53,10 +53,14 @@ pub(super) fn validate(
         output,
         compression,
         float_encoding,
-        row_group_rows,
+        row_group_rows: row_group_rows.unwrap_or(DEFAULT_ROW_GROUP_ROWS),
         rows: swept.rows,
         source: src.text.to_owned(),
-    })
+    };
+    if row_group_rows.is_none() {
+        grid.row_group_rows = default_row_group_rows(grid.per_row_columns());
+    }
+    Some(grid)
 }
 
 fn validate_model(raw: &Field<String>, src: &Source, errors: &mut Errors) -> Option<Model> {
@@ -704,7 +708,12 @@ pub(super) fn validate_output(
     src: &Source,
     stem: &str,
     errors: &mut Errors,
-) -> Option<(PathBuf, Compression, usize, crate::output::FloatEncoding)> {
+) -> Option<(
+    PathBuf,
+    Compression,
+    Option<usize>,
+    crate::output::FloatEncoding,
+)> {
     let raw = raw.unwrap_or_default();
     let path = match raw.path {
         None => Some(PathBuf::from(format!("{stem}.parquet"))),
@@ -741,12 +750,13 @@ pub(super) fn validate_output(
             }
         },
     };
+    // Some(None): not given, the default for the grid's columns.
     let row_group_rows = match raw.row_group_rows {
-        None => Some(DEFAULT_ROW_GROUP_ROWS),
+        None => Some(None),
         Some(r) => {
             let n = *r.get_ref();
             if (1..=(1 << 26)).contains(&n) {
-                Some(n as usize)
+                Some(Some(n as usize))
             } else {
                 errors.push(src.error(
                     "output.row_group_rows",
