@@ -36,7 +36,7 @@ use rayon::prelude::*;
 
 use crate::columns::{Kind, MetricSpec};
 use crate::engine::kernel::{Chunk, Kernel};
-use crate::engine::sweep::CHUNK_ROWS;
+use crate::engine::sweep::chunk_rows;
 use crate::grid::Grid;
 use crate::physics::sdof::DampingClass;
 
@@ -204,7 +204,7 @@ type Task<'a> = (usize, Vec<&'a mut [f64]>, Vec<&'a mut [DampingClass]>);
 /// a chunk's per-run values are repeated over its runs' rows in place.
 fn fill(grid: &Grid, specs: &[MetricSpec], rows: usize) -> (Vec<Vec<f64>>, Vec<Vec<DampingClass>>) {
     let kernel = Kernel::new(grid);
-    let step = CHUNK_ROWS.max(grid.inner_len());
+    let step = chunk_rows(grid).max(grid.inner_len());
     let (class_specs, float_specs): (Vec<&MetricSpec>, Vec<&MetricSpec>) =
         specs.iter().partition(|s| s.kind == Kind::Category);
     let mut floats: Vec<Vec<f64>> = float_specs.iter().map(|_| vec![0.0; rows]).collect();

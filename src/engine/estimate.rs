@@ -28,7 +28,7 @@ use std::ops::Range;
 use rayon::prelude::*;
 
 use crate::engine::kernel::Kernel;
-use crate::engine::sweep::{self, CHUNK_ROWS, Chunks};
+use crate::engine::sweep::{self, Chunks, chunk_rows};
 use crate::engine::{layout, trajectory};
 use crate::grid::{Grid, Trajectory};
 use crate::output::measure::{self, Measured, TrajectoryMeasure};
@@ -101,7 +101,7 @@ fn metrics(grid: &Grid) -> (u64, bool) {
         out.extend(groups.take());
         return (measure::metrics_file(&layout, out).file, true);
     }
-    let chunks = Chunks::new(grid.rows, grid.row_group_rows, CHUNK_ROWS);
+    let chunks = Chunks::new(grid.rows, grid.row_group_rows, chunk_rows(grid));
     let pieces: Vec<Range<u64>> = spread(chunks.total(), PIECES)
         .into_iter()
         .map(|i| chunks.get(i).expect("a chunk of the sweep"))

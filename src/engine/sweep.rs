@@ -12,11 +12,34 @@ use std::panic::{self, AssertUnwindSafe};
 use std::sync::mpsc;
 use std::thread;
 
+use crate::columns::Group;
 use crate::engine::kernel::{Chunk, Kernel};
 use crate::grid::Grid;
 
 /// Rows per chunk: small enough that a window of chunks stays a few tens of MB.
 pub const CHUNK_ROWS: usize = 1 << 15;
+
+/// Rows per chunk when a time-domain group (`transient`, `step`) is asked
+/// for. A row of those costs microseconds instead of nanoseconds, so a chunk
+/// of [`CHUNK_ROWS`] is milliseconds of one thread's work: a sweep of a few
+/// thousand systems would be one chunk on one core. Smaller chunks keep both
+/// cores busy on such sweeps; their per-chunk overhead is negligible there.
+pub const TIME_CHUNK_ROWS: usize = 1 << 12;
+
+/// The chunk size of `grid`'s sweep: [`TIME_CHUNK_ROWS`] with a time-domain
+/// group, [`CHUNK_ROWS`] otherwise. It depends on the grid alone, so the rows
+/// and bytes of a run stay the same whatever the thread count.
+pub fn chunk_rows(grid: &Grid) -> usize {
+    if grid
+        .groups
+        .iter()
+        .any(|g| matches!(g, Group::Transient | Group::Step))
+    {
+        TIME_CHUNK_ROWS
+    } else {
+        CHUNK_ROWS
+    }
+}
 
 /// The chunk ranges of a sweep of `rows` rows, cut at multiples of
 /// `row_group_rows` and then every `chunk_rows` rows within a row group.
@@ -124,8 +147,12 @@ pub fn run_staged_range<S: Default + Send, E>(
 ) -> Result<(), E> {
     let kernel = Kernel::new(grid);
     let offset = points.start;
-    let mut chunks = Chunks::new(points.end - points.start, grid.row_group_rows, CHUNK_ROWS)
-        .map(|r| r.start + offset..r.end + offset);
+    let mut chunks = Chunks::new(
+        points.end - points.start,
+        grid.row_group_rows,
+        chunk_rows(grid),
+    )
+    .map(|r| r.start + offset..r.end + offset);
     let window = WINDOW_PER_THREAD * rayon::current_num_threads();
     let (done_tx, done_rx) = mpsc::channel::<Done<S>>();
     let (kernel, stage) = (&kernel, &stage);
@@ -200,7 +227,7 @@ pub fn run_sequential<E>(
 ) -> Result<(), E> {
     let kernel = Kernel::new(grid);
     let mut buf = Chunk::default();
-    for r in Chunks::new(grid.rows, grid.row_group_rows, CHUNK_ROWS) {
+    for r in Chunks::new(grid.rows, grid.row_group_rows, chunk_rows(grid)) {
         kernel.evaluate_into(r.start, r.end, &mut buf);
         consume(&mut buf)?;
     }
@@ -288,7 +315,7 @@ mod tests {
             Ok(())
         })
         .unwrap();
-        let expected = Chunks::new(g.rows, g.row_group_rows, CHUNK_ROWS).count();
+        let expected = Chunks::new(g.rows, g.row_group_rows, chunk_rows(&g)).count();
         assert_eq!(reference.len(), expected);
         assert!(
             expected > WINDOW_PER_THREAD * 3,
@@ -324,7 +351,7 @@ mod tests {
     #[test]
     fn a_panicking_stage_panics_the_caller_instead_of_hanging() {
         let g = test_grid();
-        let third = 2 * CHUNK_ROWS as u64;
+        let third = 2 * chunk_rows(&g) as u64;
         let caught = panic::catch_unwind(AssertUnwindSafe(|| {
             run_staged(
                 &g,

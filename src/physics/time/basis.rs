@@ -146,7 +146,8 @@ impl Modes {
         match self.form {
             Form::Osc { w } => {
                 let e = (-self.a * t).exp();
-                [e * (w * t).cos(), e * t_sinc(w, t)]
+                let (s, c) = (w * t).sin_cos();
+                [e * c, e * if w == 0.0 { t } else { s / w }]
             }
             Form::Double => {
                 let e = (-self.a * t).exp();
@@ -296,6 +297,91 @@ impl Homog {
     /// monotone and the crossing, if any, is unique and bracketed; otherwise the
     /// interval is halved.
     pub(super) fn last_exceedance(&self, level: f64) -> f64 {
+        if let Form::Osc { w } = self.modes.form
+            && let Some(t) = self.last_exit_osc(level, w)
+        {
+            return t;
+        }
+        self.last_exceedance_search(level)
+    }
+
+    /// [`Homog::last_exceedance`] of a decaying oscillation in closed form,
+    /// or `None` for the search to decide.
+    ///
+    /// `h'` is again a homogeneous solution, `e^(-a t) rho cos(w t - chi')`,
+    /// so its zeros are `t1 + j pi/w` from the first one `t1 > 0`, and `|h|`
+    /// at them is the geometric sequence `|h(t1)| e^(-a j pi/w)`. The last
+    /// extremum above `level` is read off its logarithm, and `h` is monotone
+    /// from it to the next one, where `|h|` is at most `level` and of the
+    /// other sign: that half-period brackets the last exit, which Halley's
+    /// method refines. When no extremum after `0` is above the level, the
+    /// exit is on `[0, t1]` (if `|h(0)|` is above it), again monotone.
+    /// `None` when `h` does not decay (`a = 0`), when the sequence would be
+    /// too long to index in a float, or when rounding makes the extremum read
+    /// off the logarithm fall on the level.
+    fn last_exit_osc(&self, level: f64, w: f64) -> Option<f64> {
+        let a = self.modes.a;
+        if !(a > 0.0 && w > 0.0 && level > 0.0) {
+            return None;
+        }
+        let [ga, de] = self.coef[1];
+        let half = PI / w;
+        // h' ∝ ga cos(w t) + (de/w) sin(w t) = rho cos(w t - chi).
+        let chi = (de / w).atan2(ga);
+        // The first zero after 0: the phase chi + pi/2, taken into (0, pi].
+        let mut phase = chi + FRAC_PI_2;
+        if phase > PI {
+            phase -= PI;
+        } else if phase <= 0.0 {
+            phase += PI;
+        }
+        let t1 = phase / w;
+        let eval = |t: f64| {
+            let b = self.modes.basis(t);
+            (self.value(0, b), self.value(1, b), self.value(2, b))
+        };
+        let h1 = eval(t1).0;
+        let q = (h1.abs() / level).ln() / (a * half);
+        if q.is_nan() || q.abs() >= 1e15 {
+            return None;
+        }
+        // The last extremum above the level is j = ceil(q) - 1 (j = -1: the
+        // one before t1, at or before 0).
+        let j = q.ceil() - 1.0;
+        let (lo, hi, h_lo) = if j >= 0.0 {
+            let t = t1 + j * half;
+            let h = eval(t).0;
+            if h.abs() <= level {
+                return None;
+            }
+            (t, t + half, h)
+        } else {
+            let h0 = self.coef[0][0];
+            if h0.abs() <= level {
+                return Some(0.0);
+            }
+            (0.0, t1, h0)
+        };
+        let target = level.copysign(h_lo);
+        // From the extremum t_j (possibly before 0), h = h_j e^(-a s)
+        // (cos ws + (a/w) sin ws) with s = t - t_j: the step response's shape.
+        let t_j = t1 + j * half;
+        let h_j = h1.abs() * (-a * j * half).exp();
+        let guess = t_j + osc_crossing(a, w, level / h_j);
+        Some(halley_bracketed(
+            |t| {
+                let (h, d, d2) = eval(t);
+                (h - target, d, d2)
+            },
+            lo,
+            hi,
+            h_lo < 0.0,
+            guess,
+        ))
+    }
+
+    /// The search behind [`Homog::last_exceedance`], for any form.
+    pub(super) fn last_exceedance_search(&self, level: f64) -> f64 {
         let t_env = self.envelope_time(level);
         if !(t_env > 0.0 && t_env.is_finite()) {
             return 0.0;
@@ -371,6 +457,26 @@ impl Homog {
     }
 }
 
+/// A first estimate of the first `s > 0` with
+/// `e^(-a s) (cos ws + (a/w) sin ws) = level` (`|level| < 1`): the exact
+/// root without the decay over `[0, s]`, corrected once by the decay at it.
+/// The form is `R e^(-a s) cos(ws - psi)`, `R = hypot(1, a/w)`,
+/// `psi = atan(a/w)`.
+///
+/// When the decay is faster than the oscillation (`a > 3 w`, `zeta > 0.95`)
+/// and the level positive, the crossing comes before the first zero and the
+/// shape is close to the critical `(1 + x) e^(-x)`, `x = a s`, whose root
+/// estimate [`critical_crossing`] is used instead.
+pub(super) fn osc_crossing(a: f64, w: f64, level: f64) -> f64 {
+    if a > 3.0 * w && level > 0.0 {
+        return critical_crossing(level) / a;
+    }
+    let r = (a / w).hypot(1.0);
+    let psi = (a / w).atan();
+    let s0 = (psi + (level / r).clamp(-1.0, 1.0).acos()) / w;
+    (psi + (level * (a * s0).exp() / r).clamp(-1.0, 1.0).acos()) / w
+}
+
 /// Interval of the subdivision searches, with function data at both ends.
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Node {
@@ -381,4 +487,18 @@ pub(super) struct Node {
     pub(super) y1: f64,
     pub(super) v1: f64,
     pub(super) depth: u32,
+}
+
+/// An estimate of the root `x > 0` of `(1 + x) e^(-x) = level`,
+/// `0 < level < 1`: `max(sqrt(2 (1 - level)), y + ln(1 + y))` with
+/// `y = -ln(level)`, from its expansions at `x = 0` and at infinity, then
+/// two Newton steps on `ln(1 + x) - x - ln(level)`, which cost a logarithm
+/// each instead of an evaluation of the response.
+pub(super) fn critical_crossing(level: f64) -> f64 {
+    let y = -level.ln();
+    let mut x = (2.0 * (1.0 - level)).sqrt().max(y + y.ln_1p());
+    for _ in 0..2 {
+        x += (x.ln_1p() - x + y) * (1.0 + x) / x;
+    }
+    x
 }

@@ -89,6 +89,34 @@ pub fn step_metrics(
     rise_limits: (f64, f64),
     settling_threshold: f64,
 ) -> Step {
+    step_metrics_by(m, k, c, f0, tol, rise_limits, settling_threshold, true)
+}
+
+/// [`step_metrics`], with the closed-form brackets refined by Halley's
+/// method (`fast`) or with the searches (Brent's method on a monotone
+/// bracket, and [`Homog::last_exceedance_search`]): the tests compare the two.
+///
+/// The fast path brackets every crossing in closed form. The step response's
+/// complement `u = e^(-a t) (C + a S)` has `u' = -(wn²) e^(-a t) S`, so for
+/// the oscillatory classes `u` is monotone between its extrema `j pi / w`,
+/// where it is `(-1)^j e^(-a j pi / w)`; the rise levels are on the first
+/// half-period, and the settling exit follows the last extremum outside the
+/// band (see [`Homog::last_exceedance`]). The other classes decrease
+/// monotonically from 1 to 0 and cross each level once, before the time the
+/// envelope gives. Each root is refined by Halley's method kept inside its
+/// bracket, from the closed-form root of the undecayed oscillation, or of the
+/// slowest mode.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn step_metrics_by(
+    m: f64,
+    k: f64,
+    c: f64,
+    f0: f64,
+    tol: f64,
+    rise_limits: (f64, f64),
+    settling_threshold: f64,
+    fast: bool,
+) -> Step {
     if f0 == 0.0 || !f0.is_finite() {
         return Step::default();
     }
@@ -101,6 +129,10 @@ pub fn step_metrics(
         Form::Osc { w } if w > 0.0 => Some((PI / w, (-modes.a * PI / w).exp())),
         _ => None,
     };
+    let eval = |t: f64| {
+        let b = modes.basis(t);
+        (u.value(0, b), u.value(1, b), u.value(2, b))
+    };
     let level_time = |l: f64| -> Option<f64> {
         if !l.is_finite() {
             return None;
@@ -110,14 +142,24 @@ pub fn step_metrics(
         }
         // y / yf - l, zero where the normalised response reaches level l.
         let f = |t: f64| (1.0 - l) - u.value(0, modes.basis(t));
+        let fd = |t: f64| {
+            let (v, d, d2) = eval(t);
+            ((1.0 - l) - v, -d, -d2)
+        };
         if let Some((tp, over)) = first_peak {
             // Strictly increasing on [0, pi/w]: y' = yf (wn²/w) e^(-at) sin(w t).
             if l > 1.0 + over {
                 return None;
             }
             let fp = f(tp);
-            return Some(if fp <= 0.0 {
-                tp
+            if fp <= 0.0 {
+                return Some(tp);
+            }
+            let Form::Osc { w } = modes.form else {
+                unreachable!("a first peak is an oscillation's")
+            };
+            return Some(if fast {
+                halley_bracketed(fd, 0.0, tp, true, osc_crossing(modes.a, w, 1.0 - l))
             } else {
                 brent(f, 0.0, tp, -l, fp)
             });
@@ -128,6 +170,15 @@ pub fn step_metrics(
         // Monotone approach to 1: once the envelope of u is below 1 - l the
         // level has been passed, which closes the bracket.
         let mut hi = u.envelope_time(1.0 - l);
+        if fast && hi.is_finite() {
+            return Some(halley_bracketed(
+                fd,
+                0.0,
+                hi,
+                true,
+                monotone_crossing(&modes, u.coef[0][0], 1.0 - l),
+            ));
+        }
         let mut fh = f(hi);
         while fh < 0.0 && hi.is_finite() {
             hi *= 2.0;
@@ -154,7 +205,16 @@ pub fn step_metrics(
     {
         None
     } else {
-        Some(u.last_exceedance(settling_threshold))
+        Some(if fast {
+            match modes.form {
+                Form::Osc { .. } => u.last_exceedance(settling_threshold),
+                // u decreases from 1 to 0: the exit is its one crossing.
+                _ if settling_threshold >= 1.0 => 0.0,
+                _ => level_time(1.0 - settling_threshold).unwrap_or(0.0),
+            }
+        } else {
+            u.last_exceedance_search(settling_threshold)
+        })
     };
     Step {
         rise_time,
@@ -162,5 +222,17 @@ pub fn step_metrics(
         peak_time,
         overshoot: Some(overshoot),
         settling_time,
+    }
+}
+
+/// A first estimate of where a monotone decay `u` (of the critical or an
+/// overdamped class, from `u(0) = 1`, `u'(0) = 0`) crosses `level` in
+/// `(0, 1)`. For the modal form, the slowest mode alone,
+/// `c1 e^(-r1 t) = level`; otherwise the critical shape `(1 + x) e^(-x)`,
+/// `x = a t` (see [`critical_crossing`]).
+fn monotone_crossing(modes: &Modes, c1: f64, level: f64) -> f64 {
+    match modes.form {
+        Form::Modal { r1, .. } => (c1 / level).ln() / r1,
+        _ => critical_crossing(level) / modes.a,
     }
 }

@@ -49,7 +49,7 @@
 //! or threshold crossing is missed; see [`transient_metrics`] and
 //! [`step_metrics`]. None of the metric routines allocate.
 
-use std::f64::consts::{E, PI};
+use std::f64::consts::{E, FRAC_PI_2, PI};
 
 /// Default tolerance on `|zeta - 1|` within which the response is treated as
 /// critically damped (`zeta = c / (2 sqrt(k m))`).
@@ -92,6 +92,7 @@ pub use super::sdof::DampingClass;
 
 mod basis;
 mod brent;
+mod halley;
 mod metrics;
 mod response;
 #[cfg(test)]
@@ -100,6 +101,7 @@ mod tests;
 use basis::*;
 pub use basis::{Oscillator, damping_ratio};
 use brent::*;
+use halley::*;
 pub use metrics::{Step, Transient, step_metrics, transient_metrics};
 pub use response::Response;
 #[allow(unused_imports)]

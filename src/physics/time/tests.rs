@@ -1,5 +1,6 @@
 //! Tests of the closed forms and metrics against integrations, scans and the seed.
 
+use super::metrics::step_metrics_by;
 use super::*;
 
 const TOL: f64 = DEFAULT_CRITICAL_TOL;
@@ -886,4 +887,90 @@ fn envelope_pruning_keeps_the_peak() {
         cases += 1;
     }
     assert!(same_time * 100 >= cases * 99, "{same_time} of {cases}");
+}
+
+/// A damping ratio of one of eight kinds: undamped, below 1e-6, any
+/// underdamped, just below 1, critical (within the tolerance), just above 1,
+/// mildly and strongly overdamped.
+fn random_zeta(rng: &mut Rng, kind: usize) -> f64 {
+    match kind % 8 {
+        0 => 0.0,
+        1 => 10f64.powf(rng.uniform(-9.0, -6.0)),
+        2 => rng.uniform(0.0, 1.0),
+        3 => 1.0 - 10f64.powf(rng.uniform(-8.0, -2.0)),
+        4 => 1.0 + rng.uniform(-1e-10, 1e-10),
+        5 => 1.0 + 10f64.powf(rng.uniform(-8.0, -2.0)),
+        6 => rng.uniform(1.0, 3.0),
+        _ => 10f64.powf(rng.uniform(0.5, 3.0)),
+    }
+}
+
+#[test]
+fn fast_step_metrics_match_the_searches() {
+    // Seeded systems of every class, with random rise limits and settling
+    // bands: the closed-form brackets refined by Newton give what the
+    // searches (Brent on a monotone bracket, the proven subdivision for the
+    // settling exit) give, within 1e-12 relative.
+    let mut rng = Rng(0x5EED_0019);
+    for case in 0..40_000 {
+        let (m, k) = (rng.uniform(0.2, 5.0), rng.uniform(0.2, 20.0));
+        let zeta = random_zeta(&mut rng, case);
+        let c = 2.0 * zeta * (k * m).sqrt();
+        let f0 = rng.uniform(-2.0, 2.0);
+        let (limits, thr) = if case % 3 == 0 {
+            (DEFAULT_RISE_LIMITS, DEFAULT_SETTLING_THRESHOLD)
+        } else {
+            let lo = rng.uniform(0.0, 0.5);
+            (
+                (lo, rng.uniform(lo + 0.05, 1.1)),
+                10f64.powf(rng.uniform(-5.0, -0.3)),
+            )
+        };
+        let fast = step_metrics_by(m, k, c, f0, TOL, limits, thr, true);
+        let slow = step_metrics_by(m, k, c, f0, TOL, limits, thr, false);
+        let what = format!("case {case}: m={m} k={k} c={c} f0={f0} {limits:?} thr={thr}");
+        let same = |a: Option<f64>, b: Option<f64>, name: &str| match (a, b) {
+            (Some(a), Some(b)) => assert!(
+                (a - b).abs() <= 1e-12 * b.abs(),
+                "{what}: {name} {a:e} vs {b:e}"
+            ),
+            _ => assert_eq!(a, b, "{what}: {name}"),
+        };
+        same(fast.rise_time, slow.rise_time, "rise time");
+        same(fast.settling_time, slow.settling_time, "settling time");
+        assert_eq!(
+            (fast.peak, fast.peak_time, fast.overshoot),
+            (slow.peak, slow.peak_time, slow.overshoot),
+            "{what}"
+        );
+    }
+}
+
+#[test]
+fn fast_settling_matches_the_search() {
+    // The closed-form bracket of the last exit from the band (oscillatory
+    // classes) against the proven subdivision, on seeded systems of every
+    // class, free and forced, with wf within 1e-9 of wn in one case of ten.
+    let mut rng = Rng(0x5EED_001A);
+    let mut exits = 0;
+    for case in 0..40_000 {
+        let mut o = random_system(&mut rng, 1);
+        let zeta = random_zeta(&mut rng, case);
+        o.c = 2.0 * zeta * (o.k * o.m).sqrt();
+        if case % 10 == 3 {
+            o.wf = (o.k / o.m).sqrt() * (1.0 + rng.uniform(-1e-9, 1e-9));
+        }
+        let r = o.response(TOL);
+        let level = 10f64.powf(rng.uniform(-6.0, 0.5));
+        let (fast, slow) = (
+            r.h.last_exceedance(level),
+            r.h.last_exceedance_search(level),
+        );
+        assert!(
+            (fast - slow).abs() <= 1e-12 * slow,
+            "case {case}: {o:?} level {level}: {fast:e} vs {slow:e}"
+        );
+        exits += usize::from(slow > 0.0);
+    }
+    assert!(exits > 20_000, "{exits} exits");
 }

@@ -1,0 +1,65 @@
+//! Halley's method kept inside a bracket: the refinement of the fast paths,
+//! whose brackets come from closed forms.
+
+use super::*;
+
+/// The root of `f` in the bracket `[lo, hi]` (either order), on which `f`
+/// changes sign once, by Halley's method from `guess`; `fd(t)` returns
+/// `(f(t), f'(t), f''(t))` and `lo_negative` tells the sign of `f` at `lo`.
+/// The closed forms give both derivatives from the basis values that give
+/// `f`, so a step costs one evaluation, as a Newton step would.
+///
+/// Every evaluation shrinks the bracket to the side of the root, and a
+/// step that would leave it (or is not finite) is replaced by the
+/// bisection of what is left. So the result always lies in the bracket, the
+/// iteration cannot diverge, and near a simple root it converges
+/// cubically. It stops once a step is below two ulps of the iterate, as
+/// Brent's method does, or when the bracket is that narrow.
+pub(super) fn halley_bracketed(
+    fd: impl Fn(f64) -> (f64, f64, f64),
+    lo: f64,
+    hi: f64,
+    lo_negative: bool,
+    guess: f64,
+) -> f64 {
+    let (mut neg, mut pos) = if lo_negative { (lo, hi) } else { (hi, lo) };
+    let inside = |t: f64, neg: f64, pos: f64| t > neg.min(pos) && t < neg.max(pos);
+    let mut t = if inside(guess, neg, pos) {
+        guess
+    } else {
+        0.5 * (lo + hi)
+    };
+    for _ in 0..BRENT_MAX_ITER {
+        let (f, d, d2) = fd(t);
+        if f == 0.0 {
+            return t;
+        }
+        if f < 0.0 {
+            neg = t;
+        } else {
+            pos = t;
+        }
+        // The Newton step, stretched by Halley's factor 1 / (1 - f f'' / (2 f'²))
+        // only while that is a correction: far from the root, where f' is
+        // small against f f'', the factor could shrink the step to nothing.
+        let newton = f / d;
+        if newton.abs() <= 2.0 * f64::EPSILON * t.abs() + f64::MIN_POSITIVE {
+            return t;
+        }
+        let x = 0.5 * newton * d2 / d;
+        let step = if x.abs() < 0.5 {
+            newton / (1.0 - x)
+        } else {
+            newton
+        };
+        let mut next = t - step;
+        if !inside(next, neg, pos) {
+            next = 0.5 * (neg + pos);
+        }
+        if (pos - neg).abs() <= 4.0 * f64::EPSILON * next.abs() + f64::MIN_POSITIVE {
+            return next;
+        }
+        t = next;
+    }
+    t
+}
