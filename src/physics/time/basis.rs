@@ -336,48 +336,51 @@ impl Homog {
             phase += PI;
         }
         let t1 = phase / w;
-        let eval = |t: f64| {
-            let b = self.modes.basis(t);
-            (self.value(0, b), self.value(1, b), self.value(2, b))
-        };
-        let h1 = eval(t1).0;
+        let h1 = self.value(0, self.modes.basis(t1));
         let q = (h1.abs() / level).ln() / (a * half);
         if q.is_nan() || q.abs() >= 1e15 {
             return None;
         }
         // The last extremum above the level is j = ceil(q) - 1 (j = -1: the
-        // one before t1, at or before 0).
+        // one before t1, at or before 0); the signs alternate from h1's.
         let j = q.ceil() - 1.0;
-        let (lo, hi, h_lo) = if j >= 0.0 {
+        let (lo, hi, lo_negative) = if j >= 0.0 {
             let t = t1 + j * half;
-            let h = eval(t).0;
-            if h.abs() <= level {
-                return None;
-            }
-            (t, t + half, h)
+            (t, t + half, (h1 < 0.0) == (j as i64 % 2 == 0))
         } else {
             let h0 = self.coef[0][0];
             if h0.abs() <= level {
                 return Some(0.0);
             }
-            (0.0, t1, h0)
+            (0.0, t1, h0 < 0.0)
         };
-        let target = level.copysign(h_lo);
+        let target = if lo_negative { -level } else { level };
         // From the extremum t_j (possibly before 0), h = h_j e^(-a s)
         // (cos ws + (a/w) sin ws) with s = t - t_j: the step response's shape.
         let t_j = t1 + j * half;
         let h_j = h1.abs() * (-a * j * half).exp();
-        let guess = t_j + osc_crossing(a, w, level / h_j);
+        let guess = t_j + OscShape::new(a, w).crossing(level / h_j);
         Some(halley_bracketed(
             |t| {
-                let (h, d, d2) = eval(t);
-                (h - target, d, d2)
+                let [h, d, d2, d3] = self.derivatives(t);
+                [h - target, d, d2, d3]
             },
             lo,
             hi,
-            h_lo < 0.0,
+            lo_negative,
             guess,
         ))
+    }
+
+    /// `[h, h', h'', h''']` at `t`, from one evaluation of the basis.
+    pub(super) fn derivatives(&self, t: f64) -> [f64; 4] {
+        let b = self.modes.basis(t);
+        [
+            self.value(0, b),
+            self.value(1, b),
+            self.value(2, b),
+            self.value(3, b),
+        ]
     }
 
     /// The search behind [`Homog::last_exceedance`], for any form.
@@ -457,24 +460,45 @@ impl Homog {
     }
 }
 
-/// A first estimate of the first `s > 0` with
-/// `e^(-a s) (cos ws + (a/w) sin ws) = level` (`|level| < 1`): the exact
-/// root without the decay over `[0, s]`, corrected once by the decay at it.
-/// The form is `R e^(-a s) cos(ws - psi)`, `R = hypot(1, a/w)`,
-/// `psi = atan(a/w)`.
-///
-/// When the decay is faster than the oscillation (`a > 3 w`, `zeta > 0.95`)
-/// and the level positive, the crossing comes before the first zero and the
-/// shape is close to the critical `(1 + x) e^(-x)`, `x = a s`, whose root
-/// estimate [`critical_crossing`] is used instead.
-pub(super) fn osc_crossing(a: f64, w: f64, level: f64) -> f64 {
-    if a > 3.0 * w && level > 0.0 {
-        return critical_crossing(level) / a;
+/// The shape `e^(-a s) (cos ws + (a/w) sin ws) = R e^(-a s) cos(ws - psi)`,
+/// `R = hypot(1, a/w)`, `psi = atan(a/w)`, of a decaying oscillation from
+/// one of its extrema (the step response's complement from `s = 0`), with
+/// what the estimates of its crossings need computed once.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct OscShape {
+    a: f64,
+    w: f64,
+    r: f64,
+    psi: f64,
+}
+
+impl OscShape {
+    pub(super) fn new(a: f64, w: f64) -> Self {
+        let ratio = a / w;
+        Self {
+            a,
+            w,
+            r: ratio.hypot(1.0),
+            psi: ratio.atan(),
+        }
     }
-    let r = (a / w).hypot(1.0);
-    let psi = (a / w).atan();
-    let s0 = (psi + (level / r).clamp(-1.0, 1.0).acos()) / w;
-    (psi + (level * (a * s0).exp() / r).clamp(-1.0, 1.0).acos()) / w
+
+    /// A first estimate of the first `s > 0` where the shape is `level`
+    /// (`|level| < 1`): the exact root without the decay over `[0, s]`,
+    /// corrected once by the decay at it.
+    ///
+    /// When the decay is much faster than the oscillation (`a > 3 w`,
+    /// `zeta > 0.95`) and the level positive, the crossing comes before the
+    /// first zero and the shape is close to the critical `(1 + x) e^(-x)`,
+    /// `x = a s`, whose root estimate [`critical_crossing`] is used instead.
+    pub(super) fn crossing(&self, level: f64) -> f64 {
+        let Self { a, w, r, psi } = *self;
+        if a > 3.0 * w && level > 0.0 {
+            return critical_crossing(level) / a;
+        }
+        let s0 = (psi + (level / r).clamp(-1.0, 1.0).acos()) / w;
+        (psi + (level * (a * s0).exp() / r).clamp(-1.0, 1.0).acos()) / w
+    }
 }
 
 /// Interval of the subdivision searches, with function data at both ends.

@@ -5,18 +5,22 @@ use super::*;
 
 /// The root of `f` in the bracket `[lo, hi]` (either order), on which `f`
 /// changes sign once, by Halley's method from `guess`; `fd(t)` returns
-/// `(f(t), f'(t), f''(t))` and `lo_negative` tells the sign of `f` at `lo`.
-/// The closed forms give both derivatives from the basis values that give
-/// `f`, so a step costs one evaluation, as a Newton step would.
+/// `[f, f', f'', f''']` at `t` and `lo_negative` tells the sign of `f` at
+/// `lo`. The closed forms give the derivatives from the basis values that
+/// give `f`, so a step costs one evaluation, as a Newton step would.
 ///
 /// Every evaluation shrinks the bracket to the side of the root, and a
 /// step that would leave it (or is not finite) is replaced by the
 /// bisection of what is left. So the result always lies in the bracket, the
 /// iteration cannot diverge, and near a simple root it converges
-/// cubically. It stops once a step is below two ulps of the iterate, as
-/// Brent's method does, or when the bracket is that narrow.
+/// cubically. It stops once a Newton step is below two ulps of the iterate,
+/// as Brent's method does, or when the bracket is that narrow, or after a
+/// Halley step `s` whose own error, `(c2² + |c3|) |s|³` with
+/// `c2 = f''/(2f')` and `c3 = f'''/(6f')` (the leading term of Halley's
+/// error), is below half an ulp of the result: then evaluating once more
+/// could only confirm it.
 pub(super) fn halley_bracketed(
-    fd: impl Fn(f64) -> (f64, f64, f64),
+    fd: impl Fn(f64) -> [f64; 4],
     lo: f64,
     hi: f64,
     lo_negative: bool,
@@ -30,7 +34,7 @@ pub(super) fn halley_bracketed(
         0.5 * (lo + hi)
     };
     for _ in 0..BRENT_MAX_ITER {
-        let (f, d, d2) = fd(t);
+        let [f, d, d2, d3] = fd(t);
         if f == 0.0 {
             return t;
         }
@@ -46,15 +50,18 @@ pub(super) fn halley_bracketed(
         if newton.abs() <= 2.0 * f64::EPSILON * t.abs() + f64::MIN_POSITIVE {
             return t;
         }
-        let x = 0.5 * newton * d2 / d;
-        let step = if x.abs() < 0.5 {
-            newton / (1.0 - x)
-        } else {
-            newton
-        };
+        let c2 = 0.5 * d2 / d;
+        let x = newton * c2;
+        let halley = x.abs() < 0.5;
+        let step = if halley { newton / (1.0 - x) } else { newton };
         let mut next = t - step;
         if !inside(next, neg, pos) {
             next = 0.5 * (neg + pos);
+        } else if halley {
+            let error = (c2 * c2 + (d3 / (6.0 * d)).abs()) * step.abs().powi(3);
+            if error <= 0.5 * f64::EPSILON * next.abs() {
+                return next;
+            }
         }
         if (pos - neg).abs() <= 4.0 * f64::EPSILON * next.abs() + f64::MIN_POSITIVE {
             return next;

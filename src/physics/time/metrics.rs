@@ -129,9 +129,9 @@ pub(super) fn step_metrics_by(
         Form::Osc { w } if w > 0.0 => Some((PI / w, (-modes.a * PI / w).exp())),
         _ => None,
     };
-    let eval = |t: f64| {
-        let b = modes.basis(t);
-        (u.value(0, b), u.value(1, b), u.value(2, b))
+    let shape = match modes.form {
+        Form::Osc { w } => Some(OscShape::new(modes.a, w)),
+        _ => None,
     };
     let level_time = |l: f64| -> Option<f64> {
         if !l.is_finite() {
@@ -143,25 +143,23 @@ pub(super) fn step_metrics_by(
         // y / yf - l, zero where the normalised response reaches level l.
         let f = |t: f64| (1.0 - l) - u.value(0, modes.basis(t));
         let fd = |t: f64| {
-            let (v, d, d2) = eval(t);
-            ((1.0 - l) - v, -d, -d2)
+            let [v, d, d2, d3] = u.derivatives(t);
+            [(1.0 - l) - v, -d, -d2, -d3]
         };
         if let Some((tp, over)) = first_peak {
             // Strictly increasing on [0, pi/w]: y' = yf (wn²/w) e^(-at) sin(w t).
             if l > 1.0 + over {
                 return None;
             }
-            let fp = f(tp);
+            // f(tp) = over - (l - 1) > 0 below the overshoot's level, so
+            // only levels above 1 need it evaluated.
+            let fp = if fast && l <= 1.0 { 1.0 } else { f(tp) };
             if fp <= 0.0 {
                 return Some(tp);
             }
-            let Form::Osc { w } = modes.form else {
-                unreachable!("a first peak is an oscillation's")
-            };
-            return Some(if fast {
-                halley_bracketed(fd, 0.0, tp, true, osc_crossing(modes.a, w, 1.0 - l))
-            } else {
-                brent(f, 0.0, tp, -l, fp)
+            return Some(match shape {
+                Some(shape) if fast => halley_bracketed(fd, 0.0, tp, true, shape.crossing(1.0 - l)),
+                _ => brent(f, 0.0, tp, -l, fp),
             });
         }
         if l >= 1.0 {
