@@ -143,45 +143,53 @@ impl Modes {
 
     /// Basis values `[b0(t), b1(t)]`.
     pub(super) fn basis(&self, t: f64) -> [f64; 2] {
+        self.basis_decay(t).0
+    }
+
+    /// Basis values `[b0(t), b1(t)]` and the decay factors at `t` that
+    /// [`Modes::basis_sup_from`] takes: the same exponentials, so a search
+    /// that bounds an interval from `t` on needs no other.
+    pub(super) fn basis_decay(&self, t: f64) -> ([f64; 2], [f64; 2]) {
         match self.form {
             Form::Osc { w } => {
                 let e = (-self.a * t).exp();
                 let (s, c) = (w * t).sin_cos();
-                [e * c, e * if w == 0.0 { t } else { s / w }]
+                ([e * c, e * if w == 0.0 { t } else { s / w }], [e, e])
             }
             Form::Double => {
                 let e = (-self.a * t).exp();
-                [e, t * e]
+                ([e, t * e], [e, e])
             }
             Form::Hyp { g, r1 } => {
                 let e = (-r1 * t).exp();
                 let x = 2.0 * g * t;
                 let em = (-x).exp_m1();
                 let s = if x > 0.0 { -em / (2.0 * g) } else { t };
-                [e * (1.0 + 0.5 * em), e * s]
+                ([e * (1.0 + 0.5 * em), e * s], [e, e])
             }
-            Form::Modal { r1, r2, .. } => [(-r1 * t).exp(), (-r2 * t).exp()],
+            Form::Modal { r1, r2, .. } => {
+                let d = [(-r1 * t).exp(), (-r2 * t).exp()];
+                (d, d)
+            }
         }
     }
 
     /// Upper bounds of `|b0|` and `|b1|` over `[t0, t1]`, `0 <= t0 <= t1`.
     pub(super) fn basis_sup(&self, t0: f64, t1: f64) -> [f64; 2] {
+        self.basis_sup_from(self.basis_decay(t0).1, t1)
+    }
+
+    /// [`Modes::basis_sup`] from the decay factors `d0` at `t0` (see
+    /// [`Modes::basis_decay`]).
+    pub(super) fn basis_sup_from(&self, d0: [f64; 2], t1: f64) -> [f64; 2] {
+        let e = d0[0];
         match self.form {
             // |sin(w t)/w| <= min(t, 1/w); `1/0 = inf` handles `w = 0`.
-            Form::Osc { w } => {
-                let e = (-self.a * t0).exp();
-                [e, e * t1.min(1.0 / w)]
-            }
-            Form::Double => {
-                let e = (-self.a * t0).exp();
-                [e, e * t1]
-            }
+            Form::Osc { w } => [e, e * t1.min(1.0 / w)],
+            Form::Double => [e, e * t1],
             // (1 + e^(-2gt))/2 <= 1 and (1 - e^(-2gt))/(2g) <= min(t, 1/(2g)).
-            Form::Hyp { g, r1 } => {
-                let e = (-r1 * t0).exp();
-                [e, e * t1.min(0.5 / g)]
-            }
-            Form::Modal { r1, r2, .. } => [(-r1 * t0).exp(), (-r2 * t0).exp()],
+            Form::Hyp { g, .. } => [e, e * t1.min(0.5 / g)],
+            Form::Modal { .. } => d0,
         }
     }
 }
@@ -398,6 +406,7 @@ impl Homog {
             t1: t_env,
             y1: value(t_env),
             v1: 0.0,
+            d0: [1.0; 2],
             depth: 0,
         };
         let mut len = 1;
@@ -510,6 +519,9 @@ pub(super) struct Node {
     pub(super) t1: f64,
     pub(super) y1: f64,
     pub(super) v1: f64,
+    /// The decay factors at `t0` (see [`Modes::basis_decay`]), where a
+    /// search keeps them.
+    pub(super) d0: [f64; 2],
     pub(super) depth: u32,
 }
 

@@ -225,26 +225,35 @@ impl Response {
     }
 
     /// `(y, y', y'')` at `t`, plus an allowance for rounding in `y''`.
-    pub(super) fn eval3(&self, t: f64) -> (f64, f64, f64, f64) {
+    /// The decay factors at `t` come last (see [`Modes::basis_decay`]; unused
+    /// by the undamped drive's bounds, and then `[1, 1]`).
+    pub(super) fn eval3(&self, t: f64) -> (f64, f64, f64, f64, [f64; 2]) {
         if let Some(u) = self.undamped {
             // The ODE itself gives y'' = (f0/m) sin(wf t) - wn² y.
             let (y, v) = self.eval(t);
             let wn2 = self.wn * self.wn;
             let acc = u.fm.mul_add((self.osc.wf * t).sin(), -wn2 * y);
-            return (y, v, acc, SLACK * (u.fm.abs() + wn2 * y.abs()));
+            return (y, v, acc, SLACK * (u.fm.abs() + wn2 * y.abs()), [1.0; 2]);
         }
         let (yp, vp) = self.particular(t);
         let wf2 = self.osc.wf * self.osc.wf;
-        let b = self.h.modes.basis(t);
+        let (b, decay) = self.h.modes.basis_decay(t);
         let y = yp + self.h.value(0, b);
         let v = vp + self.h.value(1, b);
-        (y, v, self.h.value(2, b) - wf2 * yp, 0.0)
+        (y, v, self.h.value(2, b) - wf2 * yp, 0.0, decay)
     }
 
     /// Bounds on `|y|`, `|y'|`, `|y''|`, `|y'''|` over `[t0, t1]`: for a damped
     /// system `|y| <= |Y| + sup |h|`, the steady-state amplitude plus the
     /// transient's decaying envelope there.
     pub(super) fn bounds(&self, t0: f64, t1: f64) -> [f64; 4] {
+        self.bounds_from(self.h.modes.basis_decay(t0).1, t1)
+    }
+
+    /// [`Response::bounds`] over `[t0, t1]` from the decay factors `d0` at
+    /// `t0` (see [`Modes::basis_decay`]), which the search carries from the
+    /// evaluation that made `t0` an interval's end.
+    pub(super) fn bounds_from(&self, d0: [f64; 2], t1: f64) -> [f64; 4] {
         let wf = self.osc.wf;
         if let Some(u) = self.undamped {
             // Bounds straight from the cancellation-free form (|sinc| <= 1 and
@@ -265,7 +274,7 @@ impl Response {
                 wn2.mul_add(vmax, fm * wf),
             ];
         }
-        let s = self.h.modes.basis_sup(t0, t1);
+        let s = self.h.modes.basis_sup_from(d0, t1);
         let amp = self.amplitude.abs();
         [
             self.h.sup(0, s) + amp,
@@ -320,6 +329,7 @@ impl Response {
             t1: horizon,
             y1: y_end,
             v1: v_end,
+            d0: self.h.modes.basis_decay(0.0).1,
             depth: 0,
         };
         // Intervals that stay below |y(horizon)| (outside the tie band) cannot
@@ -343,7 +353,7 @@ impl Response {
                 continue;
             }
             let r = 0.5 * (n.t1 - n.t0);
-            let [m0, m1, m2, m3] = self.bounds(n.t0, n.t1);
+            let [m0, m1, m2, m3] = self.bounds_from(n.d0, n.t1);
             // The envelope: |y| <= |Y| + sup |h| on the whole interval. Once the
             // transient has decayed below what the peak found so far exceeds
             // |Y| by, no later interval can win, whatever its oscillation.
@@ -351,7 +361,7 @@ impl Response {
             if envelope && (bound <= best.0 * (1.0 + TIE) || bound < floor) {
                 continue;
             }
-            let (ym, vm, am, am_err) = self.eval3(tm);
+            let (ym, vm, am, am_err, dm) = self.eval3(tm);
             // Non-finite data would fail every test below and make the
             // subdivision exponential; settle for the point value instead.
             if !(ym.is_finite() && vm.is_finite() && m2.is_finite() && m3.is_finite()) {
@@ -389,6 +399,7 @@ impl Response {
                 t0: tm,
                 y0: ym,
                 v0: vm,
+                d0: dm,
                 depth: n.depth + 1,
                 ..n
             };
