@@ -245,7 +245,9 @@ impl Response {
 
     /// Bounds on `|y|`, `|y'|`, `|y''|`, `|y'''|` over `[t0, t1]`: for a damped
     /// system `|y| <= |Y| + sup |h|`, the steady-state amplitude plus the
-    /// transient's decaying envelope there.
+    /// transient's decaying envelope there. (The search itself uses
+    /// [`Response::bounds_from`].)
+    #[cfg(test)]
     pub(super) fn bounds(&self, t0: f64, t1: f64) -> [f64; 4] {
         self.bounds_from(self.h.modes.basis_decay(t0).1, t1)
     }
