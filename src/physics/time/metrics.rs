@@ -73,10 +73,10 @@ pub struct Step {
 ///   `peak_time = None`, overshoot 0.
 ///
 /// `rise_time` is `t(hi) - t(lo)` where `t(l)` is the first time with
-/// `y = l · yf`, found by Brent's method on a bracket where the response is
-/// monotone; it is `None` unless `0 <= lo <= hi` and both levels are reached.
-/// `settling_time` is the last exit of `|u|` from the band `settling_threshold`
-/// (see [`Response::settling_time`] for the search), `None` when undamped or
+/// `y = l · yf`, found by Halley's method on a closed-form bracket where the
+/// response is monotone; it is `None` unless `0 <= lo <= hi` and both levels
+/// are reached. `settling_time` is the last exit of `|u|` from the band
+/// `settling_threshold` (bracketed as in [`Response::settling_time`]), `None` when undamped or
 /// when the threshold is not positive. Everything is `None` when `f0 == 0` or
 /// `f0` is not finite.
 #[must_use]

@@ -43,11 +43,15 @@
 //!
 //! # Metrics
 //!
-//! All metrics are found by bracketed root finding (Brent's method) on the
-//! closed forms. Brackets come from an interval subdivision that discards an
-//! interval only when a Taylor bound *proves* it cannot matter, so no extremum
-//! or threshold crossing is missed; see [`transient_metrics`] and
-//! [`step_metrics`]. None of the metric routines allocate.
+//! All metrics are found by bracketed root finding on the closed forms.
+//! Where the closed form gives the bracket (the step response's crossings,
+//! the settling exit of an underdamped transient, whose extrema are a
+//! geometric sequence), Halley's method refines the root inside it. Otherwise
+//! brackets come from an interval subdivision that discards an interval only
+//! when a Taylor bound *proves* it cannot matter, so no extremum or threshold
+//! crossing is missed, and Brent's method refines them; see
+//! [`transient_metrics`] and [`step_metrics`]. None of the metric routines
+//! allocate.
 
 use std::f64::consts::{E, FRAC_PI_2, PI};
 
