@@ -352,9 +352,9 @@ impl Homog {
         // The last extremum above the level is j = ceil(q) - 1 (j = -1: the
         // one before t1, at or before 0); the signs alternate from h1's.
         let j = q.ceil() - 1.0;
+        let t_j = t1 + j * half;
         let (lo, hi, lo_negative) = if j >= 0.0 {
-            let t = t1 + j * half;
-            (t, t + half, (h1 < 0.0) == (j as i64 % 2 == 0))
+            (t_j, t_j + half, (h1 < 0.0) == (j as i64 % 2 == 0))
         } else {
             let h0 = self.coef[0][0];
             if h0.abs() <= level {
@@ -365,7 +365,6 @@ impl Homog {
         let target = if lo_negative { -level } else { level };
         // From the extremum t_j (possibly before 0), h = h_j e^(-a s)
         // (cos ws + (a/w) sin ws) with s = t - t_j: the step response's shape.
-        let t_j = t1 + j * half;
         let h_j = h1.abs() * (-a * j * half).exp();
         let guess = t_j + OscShape::new(a, w).crossing(level / h_j);
         Some(halley_bracketed(

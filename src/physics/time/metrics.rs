@@ -124,13 +124,12 @@ pub(super) fn step_metrics_by(
     let modes = Modes::new(m, k, c, class);
     let u = Homog::new(modes, 1.0, 0.0);
     let yf = (f0 / k).abs();
-    // First peak of the oscillatory classes: u(pi/w) = -e^(-a pi / w).
+    // First peak of the oscillatory classes, u(pi/w) = -e^(-a pi / w), and
+    // the shape that starts their crossings.
     let first_peak = match modes.form {
-        Form::Osc { w } if w > 0.0 => Some((PI / w, (-modes.a * PI / w).exp())),
-        _ => None,
-    };
-    let shape = match modes.form {
-        Form::Osc { w } => Some(OscShape::new(modes.a, w)),
+        Form::Osc { w } if w > 0.0 => {
+            Some((PI / w, (-modes.a * PI / w).exp(), OscShape::new(modes.a, w)))
+        }
         _ => None,
     };
     let level_time = |l: f64| -> Option<f64> {
@@ -146,7 +145,7 @@ pub(super) fn step_metrics_by(
             let [v, d, d2, d3] = u.derivatives(t);
             [(1.0 - l) - v, -d, -d2, -d3]
         };
-        if let Some((tp, over)) = first_peak {
+        if let Some((tp, over, shape)) = first_peak {
             // Strictly increasing on [0, pi/w]: y' = yf (wn²/w) e^(-at) sin(w t).
             if l > 1.0 + over {
                 return None;
@@ -157,9 +156,10 @@ pub(super) fn step_metrics_by(
             if fp <= 0.0 {
                 return Some(tp);
             }
-            return Some(match shape {
-                Some(shape) if fast => halley_bracketed(fd, 0.0, tp, true, shape.crossing(1.0 - l)),
-                _ => brent(f, 0.0, tp, -l, fp),
+            return Some(if fast {
+                halley_bracketed(fd, 0.0, tp, true, shape.crossing(1.0 - l))
+            } else {
+                brent(f, 0.0, tp, -l, fp)
             });
         }
         if l >= 1.0 {
@@ -194,7 +194,7 @@ pub(super) fn step_metrics_by(
         None
     };
     let (peak, peak_time, overshoot) = match first_peak {
-        Some((tp, over)) => (yf * (1.0 + over), Some(tp), 100.0 * over),
+        Some((tp, over, _)) => (yf * (1.0 + over), Some(tp), 100.0 * over),
         None => (yf, None, 0.0),
     };
     let settling_time = if class == DampingClass::Undamped
