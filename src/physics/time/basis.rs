@@ -153,8 +153,7 @@ impl Modes {
         match self.form {
             Form::Osc { w } => {
                 let e = (-self.a * t).exp();
-                let (s, c) = (w * t).sin_cos();
-                ([e * c, e * if w == 0.0 { t } else { s / w }], [e, e])
+                ([e * (w * t).cos(), e * t_sinc(w, t)], [e, e])
             }
             Form::Double => {
                 let e = (-self.a * t).exp();
@@ -324,9 +323,11 @@ impl Homog {
     /// other sign: that half-period brackets the last exit, which Halley's
     /// method refines. When no extremum after `0` is above the level, the
     /// exit is on `[0, t1]` (if `|h(0)|` is above it), again monotone.
-    /// `None` when `h` does not decay (`a = 0`), when the sequence would be
-    /// too long to index in a float, or when rounding makes the extremum read
-    /// off the logarithm fall on the level.
+    /// The bracket's signs follow from the alternation, not from evaluations:
+    /// only an extremum within rounding of the level, where the exit is that
+    /// extremum's time to within rounding too, could be misread. `None` when
+    /// `h` does not decay (`a = 0`) or when the sequence would be too long to
+    /// index in a float.
     fn last_exit_osc(&self, level: f64, w: f64) -> Option<f64> {
         let a = self.modes.a;
         if !(a > 0.0 && w > 0.0 && level > 0.0) {

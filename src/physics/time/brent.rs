@@ -15,7 +15,7 @@ pub(super) fn brent<F: Fn(f64) -> f64>(f: F, a: f64, b: f64, fa: f64, fb: f64) -
     let (mut c, mut fc) = (a, fa);
     let mut d = b - a;
     let mut e = d;
-    for _ in 0..BRENT_MAX_ITER {
+    for _ in 0..ROOT_MAX_ITER {
         if (fb > 0.0) == (fc > 0.0) {
             c = a;
             fc = fa;

@@ -33,7 +33,7 @@ pub(super) fn halley_bracketed(
     } else {
         0.5 * (lo + hi)
     };
-    for _ in 0..BRENT_MAX_ITER {
+    for _ in 0..ROOT_MAX_ITER {
         let [f, d, d2, d3] = fd(t);
         if f == 0.0 {
             return t;

@@ -206,8 +206,8 @@ pub(super) fn step_metrics_by(
         Some(if fast {
             match modes.form {
                 Form::Osc { .. } => u.last_exceedance(settling_threshold),
-                // u decreases from 1 to 0: the exit is its one crossing.
-                _ if settling_threshold >= 1.0 => 0.0,
+                // u decreases from 1 to 0: the exit is its one crossing (at
+                // 0 for a band of 1 or more, a level of 0 or less).
                 _ => level_time(1.0 - settling_threshold).unwrap_or(0.0),
             }
         } else {

@@ -88,9 +88,10 @@ const TIE: f64 = 16.0 * f64::EPSILON;
 /// Relative allowance for rounding in the values the exclusion tests compare.
 const SLACK: f64 = 16.0 * f64::EPSILON;
 
-/// Brent's method converges in a handful of steps on these smooth functions;
-/// the cap only guards against pathological (e.g. NaN) input.
-const BRENT_MAX_ITER: usize = 200;
+/// Brent's and Halley's methods converge in a handful of steps on these
+/// smooth functions; the cap only guards against pathological (e.g. NaN)
+/// input.
+const ROOT_MAX_ITER: usize = 200;
 
 pub use super::sdof::DampingClass;
 
