@@ -5,4 +5,5 @@
 pub mod atan;
 pub mod chain;
 pub mod sdof;
+pub mod sincos;
 pub mod time;

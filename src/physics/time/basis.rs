@@ -70,7 +70,14 @@ pub(super) fn discriminant(m: f64, k: f64, c: f64) -> f64 {
 pub(super) fn t_sinc(x: f64, t: f64) -> f64 {
     // `sin` is accurate in relative terms all the way down to subnormals, so
     // the quotient only needs guarding at exactly zero.
-    if x == 0.0 { t } else { (x * t).sin() / x }
+    if x == 0.0 { t } else { sin_cos(x * t).0 / x }
+}
+
+/// `(cos(x t), sin(x t) / x)` from one [`sin_cos`], the second continuous
+/// at `x = 0` as in [`t_sinc`].
+pub(super) fn cos_sinc(x: f64, t: f64) -> (f64, f64) {
+    let (s, c) = sin_cos(x * t);
+    (c, if x == 0.0 { t } else { s / x })
 }
 
 /// Shape of the two homogeneous basis functions `b0`, `b1`.
@@ -153,7 +160,8 @@ impl Modes {
         match self.form {
             Form::Osc { w } => {
                 let e = (-self.a * t).exp();
-                ([e * (w * t).cos(), e * t_sinc(w, t)], [e, e])
+                let (c, s) = cos_sinc(w, t);
+                ([e * c, e * s], [e, e])
             }
             Form::Double => {
                 let e = (-self.a * t).exp();
@@ -171,6 +179,29 @@ impl Modes {
                 (d, d)
             }
         }
+    }
+
+    /// The shift of the basis by `r >= 0`: the matrix `M` with
+    /// `b(t + r) = M b(t)` for every `t`, and the factors `D` with
+    /// `decay(t + r) = D decay(t)` (componentwise; see [`Modes::basis_decay`]).
+    ///
+    /// The basis spans the solutions, which a shift in time maps to
+    /// solutions, so `M` is constant. Its entries are the basis at `r`:
+    /// `M = [[b0(r), -kappa b1(r)], [b1(r), b0(r)]]` with `kappa = w²` for the
+    /// oscillation, `-g²` for the hyperbolic form and 0 for the double root
+    /// (the addition theorems of cos and cosh; `(t + r) e^(-a (t + r))`), and
+    /// `M = diag(b0(r), b1(r))` for the modal form. A search that visits
+    /// points `t0 + r` with few distinct `r` evaluates the basis by these
+    /// products instead of exponentials and sines.
+    pub(super) fn shift(&self, r: f64) -> ([[f64; 2]; 2], [f64; 2]) {
+        let ([b0, b1], decay) = self.basis_decay(r);
+        let kappa = match self.form {
+            Form::Osc { w } => w * w,
+            Form::Double => 0.0,
+            Form::Hyp { g, .. } => -g * g,
+            Form::Modal { .. } => return ([[b0, 0.0], [0.0, b1]], decay),
+        };
+        ([[b0, -kappa * b1], [b1, b0]], decay)
     }
 
     /// Upper bounds of `|b0|` and `|b1|` over `[t0, t1]`, `0 <= t0 <= t1`.
@@ -194,11 +225,11 @@ impl Modes {
 }
 
 /// A homogeneous solution, stored as basis coefficients of itself and of its
-/// first three derivatives: `h^(n)(t) = coef[n][0] b0(t) + coef[n][1] b1(t)`.
+/// first four derivatives: `h^(n)(t) = coef[n][0] b0(t) + coef[n][1] b1(t)`.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Homog {
     pub(super) modes: Modes,
-    pub(super) coef: [[f64; 2]; 4],
+    pub(super) coef: [[f64; 2]; 5],
     pub(super) zero: bool,
 }
 
@@ -208,13 +239,13 @@ impl Homog {
         let a = modes.a;
         // Each derivative is again a homogeneous solution; its initial values
         // follow from the ODE: h^(n+2)(0) = -2a h^(n+1)(0) - w2 h^(n)(0).
-        let mut d = [0.0; 5];
+        let mut d = [0.0; 6];
         d[0] = p;
         d[1] = s;
-        for n in 2..5 {
+        for n in 2..6 {
             d[n] = -2.0 * a * d[n - 1] - modes.w2 * d[n - 2];
         }
-        let mut coef = [[0.0; 2]; 4];
+        let mut coef = [[0.0; 2]; 5];
         match modes.form {
             Form::Modal { g, r1, r2 } => {
                 // Powers of the roots directly, rather than the recurrence
@@ -304,12 +335,87 @@ impl Homog {
     /// monotone and the crossing, if any, is unique and bracketed; otherwise the
     /// interval is halved.
     pub(super) fn last_exceedance(&self, level: f64) -> f64 {
-        if let Form::Osc { w } = self.modes.form
-            && let Some(t) = self.last_exit_osc(level, w)
-        {
-            return t;
+        let closed = match self.modes.form {
+            Form::Osc { w } => self.last_exit_osc(level, w),
+            _ => self.last_exit_monotone(level),
+        };
+        closed.unwrap_or_else(|| self.last_exceedance_search(level))
+    }
+
+    /// [`Homog::last_exceedance`] of the critical and overdamped forms in
+    /// closed form, or `None` for the search to decide.
+    ///
+    /// `h'` is again a homogeneous solution of the same form, a combination
+    /// of two exponentials (or `(1, t) e^(-a t)`), so it has at most one
+    /// zero `t*` after 0, in closed form: `-γ/δ` for `e^(-a t) (γ + δ t)`,
+    /// `ln(-c2/c1) / (2g)` for `c1 e^(-r1 t) + c2 e^(-r2 t)`, and
+    /// `atanh(-γ g/δ) / g` for `e^(-a t) (γ cosh(g t) + δ sinh(g t)/g)`. So
+    /// `h` is monotone on `[0, t*]` and on `[t*, inf)`, where it decays to 0
+    /// and `|h|` decreases. If `|h(t*)|` is above the level, the exit is on
+    /// `[t*, T_env]`, with `T_env` the envelope's time, after which `|h|`
+    /// is below the level; otherwise it is on `[0, t*]` (or `[0, T_env]`
+    /// without a `t*` before `T_env`), or at 0 when `|h(0)|` is not above the
+    /// level. In either bracket `h` is monotone and crosses the level once,
+    /// which Halley's method refines.
+    fn last_exit_monotone(&self, level: f64) -> Option<f64> {
+        let t_env = self.envelope_time(level);
+        if !(t_env > 0.0 && t_env.is_finite() && level > 0.0) {
+            return None;
         }
-        self.last_exceedance_search(level)
+        let [ga, de] = self.coef[1];
+        let a = self.modes.a;
+        // The slowest decay rate, for the first estimate below.
+        let (stationary, rate) = match self.modes.form {
+            Form::Double => (-ga / de, a),
+            Form::Modal { g, r1, .. } => ((-de / ga).ln() / (2.0 * g), r1),
+            Form::Hyp { g, r1 } => ((-ga * g / de).atanh() / g, r1),
+            Form::Osc { .. } => return None,
+        };
+        // h(0): the basis at 0 is (1, 1) for the modal form, (1, 0) otherwise.
+        let [c1, c2] = self.coef[0];
+        let h0 = if matches!(self.modes.form, Form::Modal { .. }) {
+            c1 + c2
+        } else {
+            c1
+        };
+        let (lo, hi, h_lo) = if stationary > 0.0 && stationary < t_env {
+            let h_s = self.value(0, self.modes.basis(stationary));
+            if h_s.abs() > level {
+                (stationary, t_env, h_s)
+            } else if h0.abs() > level {
+                (0.0, stationary, h0)
+            } else {
+                return Some(0.0);
+            }
+        } else if h0.abs() > level {
+            (0.0, t_env, h0)
+        } else {
+            return Some(0.0);
+        };
+        let target = level.copysign(h_lo);
+        // From an extremum the critical form is h_lo (1 + x) e^(-x), x = a s;
+        // otherwise the slowest mode alone.
+        let guess = if lo > 0.0 && matches!(self.modes.form, Form::Double) {
+            lo + critical_crossing(level / h_lo.abs()) / a
+        } else {
+            lo + (h_lo.abs() / level).ln() / rate
+        };
+        Some(self.crossing(target, lo, hi, h_lo < 0.0, guess))
+    }
+
+    /// The one time in `[lo, hi]` where `h = target`, for `h` monotone there
+    /// (`lo_negative`: `h(lo) < target`), by Halley's method from `guess`.
+    fn crossing(&self, target: f64, lo: f64, hi: f64, lo_negative: bool, guess: f64) -> f64 {
+        halley_bracketed(
+            |t| {
+                let [h, d, d2, d3] = self.derivatives(t);
+                [h - target, d, d2, d3]
+            },
+            lo,
+            hi,
+            lo_negative,
+            guess,
+        )
     }
 
     /// [`Homog::last_exceedance`] of a decaying oscillation in closed form,
@@ -368,16 +474,7 @@ impl Homog {
         // (cos ws + (a/w) sin ws) with s = t - t_j: the step response's shape.
         let h_j = h1.abs() * (-a * j * half).exp();
         let guess = t_j + OscShape::new(a, w).crossing(level / h_j);
-        Some(halley_bracketed(
-            |t| {
-                let [h, d, d2, d3] = self.derivatives(t);
-                [h - target, d, d2, d3]
-            },
-            lo,
-            hi,
-            lo_negative,
-            guess,
-        ))
+        Some(self.crossing(target, lo, hi, lo_negative, guess))
     }
 
     /// `[h, h', h'', h''']` at `t`, from one evaluation of the basis.
@@ -402,11 +499,8 @@ impl Homog {
         stack[0] = Node {
             t0: 0.0,
             y0: value(0.0),
-            v0: 0.0,
             t1: t_env,
             y1: value(t_env),
-            v1: 0.0,
-            d0: [1.0; 2],
             depth: 0,
         };
         let mut len = 1;
@@ -515,13 +609,8 @@ impl OscShape {
 pub(super) struct Node {
     pub(super) t0: f64,
     pub(super) y0: f64,
-    pub(super) v0: f64,
     pub(super) t1: f64,
     pub(super) y1: f64,
-    pub(super) v1: f64,
-    /// The decay factors at `t0` (see [`Modes::basis_decay`]), where a
-    /// search keeps them.
-    pub(super) d0: [f64; 2],
     pub(super) depth: u32,
 }
 

@@ -55,6 +55,8 @@
 
 use std::f64::consts::{E, FRAC_PI_2, PI};
 
+use crate::physics::sincos::sin_cos;
+
 /// Default tolerance on `|zeta - 1|` within which the response is treated as
 /// critically damped (`zeta = c / (2 sqrt(k m))`).
 pub const DEFAULT_CRITICAL_TOL: f64 = 1e-9;
@@ -87,6 +89,12 @@ const TIE: f64 = 16.0 * f64::EPSILON;
 
 /// Relative allowance for rounding in the values the exclusion tests compare.
 const SLACK: f64 = 16.0 * f64::EPSILON;
+
+/// Relative error, in ulps per level of the subdivision, allowed for the
+/// peak search's shifted values (see [`Response::peak`]): each shift of the
+/// basis and of the drive's rotation rounds by a few ulps of the bounds, and
+/// a value at depth `d` is the product of at most `d + 1` of them.
+const SHIFT_ULPS: f64 = 16.0;
 
 /// Brent's and Halley's methods converge in a handful of steps on these
 /// smooth functions; the cap only guards against pathological (e.g. NaN)

@@ -1,6 +1,8 @@
 //! The closed-form total response y(t), v(t) of a driven oscillator, and
 //! the proven-bound searches for its peak and settling time.
 
+use std::mem::MaybeUninit;
+
 use super::*;
 
 /// Particular solution of the driven equation.
@@ -179,8 +181,8 @@ impl Response {
         if let Some(u) = self.undamped {
             let Oscillator { y0, v0, wf, .. } = self.osc;
             let wn = self.wn;
-            let (sn, cn) = (wn * t).sin_cos();
-            let (ss, cs) = (u.s * t).sin_cos();
+            let (sn, cn) = sin_cos(wn * t);
+            let (ss, cs) = sin_cos(u.s * t);
             let ts = t_sinc(u.d, t);
             let y = y0.mul_add(cn, v0 * sn / wn) + u.fm * (sn / wn - cs * ts) / (2.0 * u.s);
             let v = v0.mul_add(cn, -y0 * wn * sn) + u.fm * wf * ss * ts / (2.0 * u.s);
@@ -204,12 +206,12 @@ impl Response {
             Drive::Off => (0.0, 0.0),
             Drive::Steady { p, q } => {
                 let wf = self.osc.wf;
-                let (s, c) = (wf * t).sin_cos();
+                let (s, c) = sin_cos(wf * t);
                 (p.mul_add(s, q * c), wf * p.mul_add(c, -q * s))
             }
             Drive::Resonant { kr } => {
                 let wn = self.wn;
-                let (s, c) = (wn * t).sin_cos();
+                let (s, c) = sin_cos(wn * t);
                 (kr * t * c, kr * (wn * t).mul_add(-s, c))
             }
         }
@@ -232,7 +234,7 @@ impl Response {
             // The ODE itself gives y'' = (f0/m) sin(wf t) - wn² y.
             let (y, v) = self.eval(t);
             let wn2 = self.wn * self.wn;
-            let acc = u.fm.mul_add((self.osc.wf * t).sin(), -wn2 * y);
+            let acc = u.fm.mul_add(sin_cos(self.osc.wf * t).0, -wn2 * y);
             return (y, v, acc, SLACK * (u.fm.abs() + wn2 * y.abs()), [1.0; 2]);
         }
         let (yp, vp) = self.particular(t);
@@ -290,12 +292,27 @@ impl Response {
     /// it; see [`transient_metrics`].
     #[must_use]
     pub fn peak(&self, horizon: f64) -> (f64, f64) {
-        self.peak_by(horizon, true)
+        self.peak_by(horizon, true, true)
     }
 
     /// [`Response::peak`], with (`envelope`) or without the envelope's
-    /// pruning of whole intervals: the tests compare the two.
-    pub(super) fn peak_by(&self, horizon: f64, envelope: bool) -> (f64, f64) {
+    /// pruning of whole intervals, and with (`fast`) or without the shifted
+    /// evaluation of the nodes and Halley's refinement: the tests compare
+    /// them.
+    ///
+    /// The fast path evaluates a damped system's midpoints without
+    /// transcendentals. Every interval at depth `d` of the subdivision has
+    /// the half-width `r_d = horizon / 2^(d+1)`, so the basis, the drive's
+    /// `(sin wf t, cos wf t)` and the decay factors at the midpoint follow
+    /// from those at the left end by one shift (see [`Modes::shift`]),
+    /// computed once per depth. Each shift rounds, so the values at depth
+    /// `d` carry a relative error of a few `(d + 1)` ulps of the bounds
+    /// `M_n`, and their times are the exact dyadic points, within about
+    /// `t` ulps of the float midpoints; the exclusion tests add both as an
+    /// allowance, so what they prove stays proven. Values that are offered as
+    /// the peak are always evaluated directly, and the zero of `y'` in a
+    /// monotone bracket is refined by Halley's method on the closed form.
+    pub(super) fn peak_by(&self, horizon: f64, envelope: bool, fast: bool) -> (f64, f64) {
         let horizon = if horizon > 0.0 { horizon } else { 0.0 };
         let (y_start, v_start) = self.eval(0.0);
         let mut best = (y_start.abs(), 0.0);
@@ -315,6 +332,11 @@ impl Response {
             }
             return best;
         }
+        // The shifts serve the damped forms; the undamped drive's
+        // cancellation-free form is evaluated directly.
+        let shifted = fast && self.undamped.is_none();
+        // Values offered as the peak come from the closed form itself.
+        let exact = |t: f64, y: f64| if shifted { self.eval(t).0 } else { y };
         // Candidates are offered in increasing time order, so accepting only
         // clearly larger values keeps the earliest of (numerically) tied peaks.
         let offer = |best: &mut (f64, f64), t: f64, y: f64| {
@@ -323,39 +345,48 @@ impl Response {
             }
         };
         let (y_end, v_end) = self.eval(horizon);
-        let mut stack = [Node::default(); STACK_LEN];
-        stack[0] = Node {
+        // Uninitialised: the search writes every entry before it reads it, and
+        // filling ~10 KiB per call would cost as much as a few nodes.
+        let mut stack = [const { MaybeUninit::<PeakNode>::uninit() }; STACK_LEN];
+        stack[0].write(PeakNode {
             t0: 0.0,
             y0: y_start,
             v0: v_start,
             t1: horizon,
             y1: y_end,
             v1: v_end,
-            d0: self.h.modes.basis_decay(0.0).1,
+            at0: self.start(),
             depth: 0,
-        };
+        });
+        let mut shifts = [const { MaybeUninit::<Shift>::uninit() }; STACK_LEN];
+        let mut known = 0u64;
         // Intervals that stay below |y(horizon)| (outside the tie band) cannot
         // change the result, which offers the horizon last.
         let floor = y_end.abs() * (1.0 - TIE);
         let (mut len, mut nodes) = (1, 0u32);
         while len > 0 {
             len -= 1;
-            let n = stack[len];
+            // SAFETY: the entries below `len` were written: the stack grows
+            // only by the writes of the halving below.
+            let n = unsafe { stack[len].assume_init_read() };
             let tm = 0.5 * (n.t0 + n.t1);
             nodes += 1;
             if nodes > MAX_NODES {
-                offer(&mut best, n.t0, n.y0);
+                offer(&mut best, n.t0, exact(n.t0, n.y0));
                 offer(&mut best, tm, self.eval(tm).0);
-                offer(&mut best, n.t1, n.y1);
+                offer(&mut best, n.t1, exact(n.t1, n.y1));
                 continue;
             }
             if n.depth >= MAX_DEPTH || tm <= n.t0 || tm >= n.t1 {
-                offer(&mut best, n.t0, n.y0);
-                offer(&mut best, n.t1, n.y1);
+                offer(&mut best, n.t0, exact(n.t0, n.y0));
+                offer(&mut best, n.t1, exact(n.t1, n.y1));
                 continue;
             }
             let r = 0.5 * (n.t1 - n.t0);
-            let [m0, m1, m2, m3] = self.bounds_from(n.d0, n.t1);
+            // The shifted values' relative error, against the bounds (see above).
+            let delta = if shifted { shift_error(n.depth) } else { 0.0 };
+            let d0 = n.at0.d.map(|d| d * (1.0 + delta));
+            let [m0, m1, m2, m3] = self.bounds_from(d0, n.t1);
             // The envelope: |y| <= |Y| + sup |h| on the whole interval. Once the
             // transient has decayed below what the peak found so far exceeds
             // |Y| by, no later interval can win, whatever its oscillation.
@@ -363,59 +394,201 @@ impl Response {
             if envelope && (bound <= best.0 * (1.0 + TIE) || bound < floor) {
                 continue;
             }
-            let (ym, vm, am, am_err, dm) = self.eval3(tm);
+            let (mut ym, mut vm, mut am, mut err, at_m) = if shifted {
+                let depth = n.depth as usize;
+                if known & (1 << depth) == 0 {
+                    shifts[depth].write(self.shift(horizon * 0.5f64.powi(n.depth as i32 + 1)));
+                    known |= 1 << depth;
+                }
+                // SAFETY: bit `depth` of `known` is set just after the entry
+                // is written, and never otherwise.
+                let shift = unsafe { shifts[depth].assume_init_ref() };
+                let ([ym, vm, am], err, at) =
+                    self.shifted_values(&n.at0, shift, n.depth, n.t1, [m0, m1, m2, m3]);
+                (ym, vm, am, err, at)
+            } else {
+                let (ym, vm, am, am_err, dm) = self.eval3(tm);
+                let at = Phase { d: dm, ..n.at0 };
+                (ym, vm, am, [0.0, 0.0, am_err], at)
+            };
             // Non-finite data would fail every test below and make the
             // subdivision exponential; settle for the point value instead.
             if !(ym.is_finite() && vm.is_finite() && m2.is_finite() && m3.is_finite()) {
-                offer(&mut best, tm, ym);
+                offer(&mut best, tm, exact(tm, ym));
                 continue;
             }
-            // |v(t) - v(tm)| <= r m2 on the interval: no stationary point, so
-            // |y| is monotone and its maximum is at a shared endpoint, which is
-            // either 0, the horizon, or covered by a neighbouring interval.
-            if vm.abs() > r * m2 + SLACK * m1 {
-                continue;
-            }
-            // Taylor bound on |y|: nothing here can beat the current peak, or
-            // reach the value at the horizon.
-            let bound = ym.abs() + r * (vm.abs() + 0.5 * r * m2);
-            if bound <= best.0 * (1.0 + TIE) || bound < floor {
-                continue;
-            }
-            // |a(t) - a(tm)| <= r m3: v is strictly monotone, so it has at most
-            // one zero, bracketed by a sign change or sitting at an endpoint.
-            if am.abs() > r * m3 + SLACK * m2 + am_err {
-                if n.v0 == 0.0 {
-                    offer(&mut best, n.t0, n.y0);
-                } else if n.v1 == 0.0 {
-                    offer(&mut best, n.t1, n.y1);
-                } else if (n.v0 < 0.0) != (n.v1 < 0.0) {
-                    let t = brent(|t| self.eval(t).1, n.t0, n.t1, n.v0, n.v1);
-                    offer(&mut best, t, self.eval(t).0);
+            let peak = best.0 * (1.0 + TIE);
+            // What the values at the midpoint prove about the interval, each
+            // value known to within `err`.
+            let verdict = |ym: f64, vm: f64, am: f64, err: [f64; 3]| {
+                // |v(t) - v(tm)| <= r m2 on the interval: no stationary point,
+                // so |y| is monotone and its maximum is at a shared endpoint,
+                // which is 0, the horizon, or covered by a neighbouring interval.
+                if vm.abs() > r * m2 + SLACK * m1 + err[1] {
+                    return Verdict::Drop;
                 }
-                continue;
+                // Taylor bound on |y|: nothing here can beat the current peak,
+                // or reach the value at the horizon.
+                let bound = ym.abs() + err[0] + r * (vm.abs() + err[1] + 0.5 * r * m2);
+                if bound <= peak || bound < floor {
+                    return Verdict::Drop;
+                }
+                // |a(t) - a(tm)| <= r m3: v is strictly monotone, so it has at
+                // most one zero, bracketed by a sign change or at an endpoint.
+                if am.abs() > r * m3 + SLACK * m2 + err[2] {
+                    return Verdict::Monotone;
+                }
+                Verdict::Halve
+            };
+            let mut decided = verdict(ym, vm, am, err);
+            // Where only the shifts' allowance keeps a test from deciding, the
+            // closed form decides instead, so that the subdivision is no finer
+            // than the direct search's (whose budget, MAX_NODES, it shares).
+            if shifted
+                && decided == Verdict::Halve
+                && verdict(ym, vm, am, [0.0; 3]) != Verdict::Halve
+            {
+                let am_err;
+                (ym, vm, am, am_err, _) = self.eval3(tm);
+                err = [0.0, 0.0, am_err];
+                decided = verdict(ym, vm, am, err);
+            }
+            match decided {
+                Verdict::Drop => continue,
+                Verdict::Monotone => {
+                    if n.v0 == 0.0 {
+                        offer(&mut best, n.t0, exact(n.t0, n.y0));
+                    } else if n.v1 == 0.0 {
+                        offer(&mut best, n.t1, exact(n.t1, n.y1));
+                    } else if (n.v0 < 0.0) != (n.v1 < 0.0) {
+                        let t = if shifted {
+                            // From the secant's root; Halley keeps to the bracket.
+                            let guess = n.t0 - n.v0 * (n.t1 - n.t0) / (n.v1 - n.v0);
+                            halley_bracketed(
+                                |t| self.velocity_derivatives(t),
+                                n.t0,
+                                n.t1,
+                                n.v0 < 0.0,
+                                guess,
+                            )
+                        } else {
+                            brent(|t| self.eval(t).1, n.t0, n.t1, n.v0, n.v1)
+                        };
+                        offer(&mut best, t, self.eval(t).0);
+                    }
+                    continue;
+                }
+                Verdict::Halve => {}
             }
             // Undecided: halve, pushing the right half first so the left half
             // (earlier times) is resolved first.
-            stack[len] = Node {
+            stack[len].write(PeakNode {
                 t0: tm,
                 y0: ym,
                 v0: vm,
-                d0: dm,
+                at0: at_m,
                 depth: n.depth + 1,
                 ..n
-            };
-            stack[len + 1] = Node {
+            });
+            stack[len + 1].write(PeakNode {
                 t1: tm,
                 y1: ym,
                 v1: vm,
                 depth: n.depth + 1,
                 ..n
-            };
+            });
             len += 2;
         }
         offer(&mut best, horizon, y_end);
         best
+    }
+
+    /// The steady state's coefficients `(p, q)`, `yp = p sin(wf t) + q cos(wf t)`,
+    /// of a damped system (zero without force).
+    fn steady(&self) -> (f64, f64) {
+        match self.drive {
+            Drive::Steady { p, q } => (p, q),
+            _ => (0.0, 0.0),
+        }
+    }
+
+    /// The phase at `t = 0` (see [`Phase`]).
+    pub(super) fn start(&self) -> Phase {
+        let (b, d) = self.h.modes.basis_decay(0.0);
+        Phase {
+            b,
+            p: [0.0, 1.0],
+            d,
+        }
+    }
+
+    /// `[y, y', y'']` at the midpoint of an interval of the peak search at
+    /// `depth`, ending at `t1`, with bounds `m` of `|y^(n)|` on it, by one
+    /// shift from the phase `at0` at its left end; then the allowance for
+    /// their error, and the midpoint's phase.
+    ///
+    /// The phase at depth `d` is the product of at most `d + 1` shifts, each
+    /// rounding the basis and the drive's rotation by a few ulps of their
+    /// bounds, hence `2 delta M_n` with `delta` from [`shift_error`] (the
+    /// drive's `|p| + |q|` is at most `sqrt(2) |Y|`). The phase is that of the
+    /// exact dyadic point, which differs from the float midpoint by about
+    /// `t1` ulps: `4 eps t1 M_(n+1)` more.
+    pub(super) fn shifted_values(
+        &self,
+        at0: &Phase,
+        shift: &Shift,
+        depth: u32,
+        t1: f64,
+        m: [f64; 4],
+    ) -> ([f64; 3], [f64; 3], Phase) {
+        let at = at0.shifted(shift);
+        let delta = shift_error(depth);
+        let dt = 4.0 * f64::EPSILON * t1;
+        let err = [
+            2.0 * delta * m[0] + dt * m[1],
+            2.0 * delta * m[1] + dt * m[2],
+            2.0 * delta * m[2] + dt * m[3],
+        ];
+        (self.values(&at), err, at)
+    }
+
+    /// The shifts of a damped system by `r` (see [`Phase::shifted`]).
+    pub(super) fn shift(&self, r: f64) -> Shift {
+        let (basis, decay) = self.h.modes.shift(r);
+        Shift {
+            basis,
+            drive: sin_cos(self.osc.wf * r).into(),
+            decay,
+        }
+    }
+
+    /// `[y, y', y'']` of a damped system from its phase (see [`Phase`]).
+    fn values(&self, at: &Phase) -> [f64; 3] {
+        let (p, q) = self.steady();
+        let wf = self.osc.wf;
+        let [s, c] = at.p;
+        let yp = p * s + q * c;
+        let vp = wf * (p * c - q * s);
+        let h = |n: usize| self.h.coef[n][0] * at.b[0] + self.h.coef[n][1] * at.b[1];
+        [yp + h(0), vp + h(1), h(2) - wf * wf * yp]
+    }
+
+    /// `[y', y'', y''', y'''']` of a damped system at `t`, from one evaluation
+    /// of the basis and the drive: Halley's data for the zeros of `y'`.
+    fn velocity_derivatives(&self, t: f64) -> [f64; 4] {
+        let (p, q) = self.steady();
+        let wf = self.osc.wf;
+        let wf2 = wf * wf;
+        let (s, c) = sin_cos(wf * t);
+        let yp = p.mul_add(s, q * c);
+        let vp = wf * p.mul_add(c, -q * s);
+        let b = self.h.modes.basis(t);
+        [
+            vp + self.h.value(1, b),
+            self.h.value(2, b) - wf2 * yp,
+            self.h.value(3, b) - wf2 * vp,
+            self.h.value(4, b) + wf2 * wf2 * yp,
+        ]
     }
 
     /// Smallest `T >= 0` with `|y(t) - yp(t)| <= threshold · S` for all
@@ -449,4 +622,76 @@ impl Response {
         }
         Some(self.h.last_exceedance(level))
     }
+}
+
+/// The relative error of the peak search's shifted values at `depth`,
+/// against the bounds (see [`Response::shifted_values`]).
+pub(super) fn shift_error(depth: u32) -> f64 {
+    SHIFT_ULPS * f64::EPSILON * f64::from(depth + 3)
+}
+
+/// Where the peak search stands at an interval's left end, for the shifted
+/// evaluation of a damped system: the basis `b`, the drive's
+/// `p = [sin wf t, cos wf t]` and the decay factors `d` at `t`.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Phase {
+    b: [f64; 2],
+    p: [f64; 2],
+    d: [f64; 2],
+}
+
+impl Phase {
+    /// The decay factors at `t`.
+    #[cfg(test)]
+    pub(super) fn decay(&self) -> [f64; 2] {
+        self.d
+    }
+
+    /// The phase at `t + r` from the phase at `t` and the shifts by `r`.
+    fn shifted(&self, s: &Shift) -> Self {
+        let [[m00, m01], [m10, m11]] = s.basis;
+        let [b0, b1] = self.b;
+        let [sn, cs] = self.p;
+        let [sr, cr] = s.drive;
+        Self {
+            b: [m00 * b0 + m01 * b1, m10 * b0 + m11 * b1],
+            p: [sn * cr + cs * sr, cs * cr - sn * sr],
+            d: [self.d[0] * s.decay[0], self.d[1] * s.decay[1]],
+        }
+    }
+}
+
+/// The shifts by one half-width `r`: the basis matrix of [`Modes::shift`],
+/// the drive's rotation `[sin wf r, cos wf r]` and the decay factors.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Shift {
+    basis: [[f64; 2]; 2],
+    drive: [f64; 2],
+    decay: [f64; 2],
+}
+
+/// An interval of the peak search, with `y` and `y'` at both ends and the
+/// phase at its left end.
+#[derive(Clone, Copy, Debug, Default)]
+struct PeakNode {
+    t0: f64,
+    y0: f64,
+    v0: f64,
+    t1: f64,
+    y1: f64,
+    v1: f64,
+    at0: Phase,
+    depth: u32,
+}
+
+/// What one node of the peak search proves about its interval.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Verdict {
+    /// Nothing in it can be the peak.
+    Drop,
+    /// `y'` is strictly monotone on it: at most one extremum, refined if
+    /// bracketed.
+    Monotone,
+    /// Undecided: halve it.
+    Halve,
 }

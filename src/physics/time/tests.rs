@@ -868,8 +868,8 @@ fn envelope_pruning_keeps_the_peak() {
         }
         let r = o.response(DEFAULT_CRITICAL_TOL);
         let horizon = [5.0, 30.0, 200.0][case % 3];
-        let (fast, fast_t) = r.peak_by(horizon, true);
-        let (full, full_t) = r.peak_by(horizon, false);
+        let (fast, fast_t) = r.peak_by(horizon, true, false);
+        let (full, full_t) = r.peak_by(horizon, false, false);
         let what = format!("case {case}: {o:?}");
         assert!(
             (fast - full).abs() <= 1e-12 * full.abs(),
@@ -973,4 +973,101 @@ fn fast_settling_matches_the_search() {
         exits += usize::from(slow > 0.0);
     }
     assert!(exits > 20_000, "{exits} exits");
+}
+
+#[test]
+fn shifted_peak_search_matches_the_direct_one() {
+    // The fast peak search (nodes evaluated by shifts of the basis and the
+    // drive, zeros of y' refined by Halley) against the direct one (every
+    // node from the closed form, Brent), on seeded systems of eight damping
+    // kinds, free and forced, with wf within 1e-9 of wn in one case of ten
+    // and horizons from 0.1 to 50 natural periods. The peak agrees within
+    // 1e-12 relative; its time agrees within 1e-9 of the horizon, or else
+    // both times attain the peak (a tie within TIE resolved to another
+    // extremum of equal value). Where the closed form cancels, both agree
+    // to its own rounding instead (see below).
+    let mut rng = Rng(0x5EED_001B);
+    let (mut same_time, mut interior) = (0, 0);
+    let cases = 20_000;
+    for case in 0..cases {
+        let mut o = random_system(&mut rng, 1);
+        let zeta = random_zeta(&mut rng, case);
+        o.c = 2.0 * zeta * (o.k * o.m).sqrt();
+        let wn = (o.k / o.m).sqrt();
+        // Both at once (zeta < 1e-6 and wf within 1e-9 of wn) the steady
+        // state and the transient cancel by 1e6 or more, the derivative
+        // bounds are that loose, and both searches end on their node budget
+        // (MAX_NODES) with sampled values: such drives are kept 1e-3 off wn.
+        let off = if zeta < 1e-6 { 1e-3 } else { 1e-9 };
+        match case % 10 {
+            3 => o.wf = wn * (1.0 + off * rng.uniform(-1.0, 1.0)),
+            7 => (o.f0, o.wf) = (0.0, 0.0),
+            _ => {}
+        }
+        let r = o.response(TOL);
+        let horizon = 10f64.powf(rng.uniform(-1.0, 1.7)) * 2.0 * PI / wn;
+        let (fast, fast_t) = r.peak_by(horizon, true, true);
+        let (slow, slow_t) = r.peak_by(horizon, true, false);
+        let what = format!("case {case}: {o:?} horizon {horizon}");
+        // Near resonance with little damping, y = yp + h cancels (|Y| of
+        // 1e4 for a peak of 10, say), and y itself is only known to within
+        // rounding of |Y| + sup |h|: there the two may differ by that much.
+        let tol = 1e-12 * slow + 64.0 * f64::EPSILON * r.bounds(0.0, horizon)[0];
+        assert!((fast - slow).abs() <= tol, "{what}: {fast:e} vs {slow:e}");
+        if (fast_t - slow_t).abs() <= 1e-9 * horizon {
+            same_time += 1;
+        } else {
+            let at = r.eval(fast_t).0.abs();
+            assert!((at - slow).abs() <= tol, "{what}: t {fast_t} vs {slow_t}");
+        }
+        interior += usize::from(slow_t > 0.0 && slow_t < horizon);
+    }
+    assert!(same_time * 100 >= cases * 99, "{same_time} of {cases}");
+    // Most peaks are interior extrema, found by the refinement.
+    assert!(interior * 2 > cases, "{interior} of {cases}");
+}
+
+#[test]
+fn shifted_values_stay_within_their_allowance() {
+    // What the fast peak search's proofs rest on: along random paths down
+    // the subdivision (40 levels, left or right at random), the values found
+    // by shifting the phase differ from the closed form at the float
+    // midpoint by no more than the allowance the exclusion tests add (plus
+    // the closed form's own rounding, SLACK of the bounds). Damped systems
+    // of every class, free and forced, up to 50 natural periods.
+    let mut rng = Rng(0x5EED_001C);
+    let mut worst = 0.0f64;
+    for case in 0..2000 {
+        let mut o = random_system(&mut rng, 1);
+        let zeta = random_zeta(&mut rng, case % 7 + 1);
+        o.c = 2.0 * zeta * (o.k * o.m).sqrt();
+        let r = o.response(TOL);
+        let horizon = 10f64.powf(rng.uniform(-1.0, 1.7)) * 2.0 * PI / r.wn;
+        let (mut t0, mut t1, mut at) = (0.0, horizon, r.start());
+        for depth in 0..40 {
+            let tm = 0.5 * (t0 + t1);
+            let d0 = at.decay().map(|d| d * (1.0 + shift_error(depth)));
+            let m = r.bounds_from(d0, t1);
+            let shift = r.shift(horizon * 0.5f64.powi(depth as i32 + 1));
+            let (values, err, at_m) = r.shifted_values(&at, &shift, depth, t1, m);
+            let (y, v, a, _, _) = r.eval3(tm);
+            for (i, exact) in [y, v, a].into_iter().enumerate() {
+                let room = err[i] + SLACK * m[i];
+                let off = (values[i] - exact).abs();
+                assert!(
+                    off <= room,
+                    "case {case} {o:?} depth {depth} t {tm}: y^({i}) {} vs {exact}, room {room:e}",
+                    values[i]
+                );
+                worst = worst.max(off / room);
+            }
+            if rng.uniform(0.0, 1.0) < 0.5 {
+                t1 = tm;
+            } else {
+                (t0, at) = (tm, at_m);
+            }
+        }
+    }
+    // The allowance is not vacuous: the errors come within a factor 1000 of it.
+    assert!(worst > 1e-3, "worst {worst}");
 }
