@@ -300,18 +300,19 @@ impl Response {
     /// evaluation of the nodes and Halley's refinement: the tests compare
     /// them.
     ///
-    /// The fast path evaluates a damped system's midpoints without
-    /// transcendentals. Every interval at depth `d` of the subdivision has
-    /// the half-width `r_d = horizon / 2^(d+1)`, so the basis, the drive's
+    /// The fast path refines the zeros of `y'` by Halley's method (Brent's
+    /// otherwise), and evaluates the midpoints without transcendentals.
+    /// Every interval at depth `d` of the subdivision has the half-width
+    /// `r_d = horizon / 2^(d+1)`, so the basis, the drive's
     /// `(sin wf t, cos wf t)` and the decay factors at the midpoint follow
     /// from those at the left end by one shift (see [`Modes::shift`]),
-    /// computed once per depth. Each shift rounds, so the values at depth
+    /// computed once per depth; the undamped drive's form shifts its own
+    /// factors (see [`Phase`]). Each shift rounds, so the values at depth
     /// `d` carry a relative error of a few `(d + 1)` ulps of the bounds
     /// `M_n`, and their times are the exact dyadic points, within about
     /// `t` ulps of the float midpoints; the exclusion tests add both as an
     /// allowance, so what they prove stays proven. Values that are offered as
-    /// the peak are always evaluated directly, and the zero of `y'` in a
-    /// monotone bracket is refined by Halley's method on the closed form.
+    /// the peak are always evaluated directly.
     pub(super) fn peak_by(&self, horizon: f64, envelope: bool, fast: bool) -> (f64, f64) {
         let horizon = if horizon > 0.0 { horizon } else { 0.0 };
         let (y_start, v_start) = self.eval(0.0);
@@ -332,9 +333,7 @@ impl Response {
             }
             return best;
         }
-        // The shifts serve the damped forms; the undamped drive's
-        // cancellation-free form is evaluated directly.
-        let shifted = fast && self.undamped.is_none();
+        let shifted = fast;
         // Values offered as the peak come from the closed form itself.
         let exact = |t: f64, y: f64| if shifted { self.eval(t).0 } else { y };
         // Candidates are offered in increasing time order, so accepting only
@@ -461,7 +460,7 @@ impl Response {
                     } else if n.v1 == 0.0 {
                         offer(&mut best, n.t1, exact(n.t1, n.y1));
                     } else if (n.v0 < 0.0) != (n.v1 < 0.0) {
-                        let t = if shifted {
+                        let t = if fast {
                             // From the secant's root; Halley keeps to the bracket.
                             let guess = n.t0 - n.v0 * (n.t1 - n.t0) / (n.v1 - n.v0);
                             halley_bracketed(
@@ -514,11 +513,20 @@ impl Response {
 
     /// The phase at `t = 0` (see [`Phase`]).
     pub(super) fn start(&self) -> Phase {
+        if self.undamped.is_some() {
+            return Phase {
+                b: [0.0, 1.0],
+                p: [0.0, 1.0],
+                d: [1.0; 2],
+                q: [0.0, 1.0, 1.0, 0.0],
+            };
+        }
         let (b, d) = self.h.modes.basis_decay(0.0);
         Phase {
             b,
             p: [0.0, 1.0],
             d,
+            q: [0.0; 4],
         }
     }
 
@@ -554,16 +562,42 @@ impl Response {
 
     /// The shifts of a damped system by `r` (see [`Phase::shifted`]).
     pub(super) fn shift(&self, r: f64) -> Shift {
+        let drive = sin_cos(self.osc.wf * r).into();
+        if let Some(u) = self.undamped {
+            // b = [sin wn t, cos wn t] rotates; so do (sin s t, cos s t), and
+            // (cos d t, sin(d t)/d) by the sinc form of the same rotation,
+            // which stays exact to rounding as d -> 0 (see `Phase::shifted`).
+            let (sr, cr) = sin_cos(self.wn * r);
+            let (ss, cs) = sin_cos(u.s * r);
+            let (cd, sd) = cos_sinc(u.d, r);
+            return Shift {
+                basis: [[cr, sr], [-sr, cr]],
+                drive,
+                decay: [1.0; 2],
+                undamped: [ss, cs, cd, sd, u.d * u.d * sd],
+            };
+        }
         let (basis, decay) = self.h.modes.shift(r);
         Shift {
             basis,
-            drive: sin_cos(self.osc.wf * r).into(),
+            drive,
             decay,
+            undamped: [0.0; 5],
         }
     }
 
-    /// `[y, y', y'']` of a damped system from its phase (see [`Phase`]).
+    /// `[y, y', y'']` from the phase (see [`Phase`]); for the undamped drive
+    /// its cancellation-free form (see [`Response::eval`]) and the ODE.
     fn values(&self, at: &Phase) -> [f64; 3] {
+        if let Some(u) = self.undamped {
+            let Oscillator { y0, v0, wf, .. } = self.osc;
+            let wn = self.wn;
+            let [sn, cn] = at.b;
+            let [ss, cs, _, ts] = at.q;
+            let y = y0 * cn + v0 * sn / wn + u.fm * (sn / wn - cs * ts) / (2.0 * u.s);
+            let v = v0 * cn - y0 * wn * sn + u.fm * wf * ss * ts / (2.0 * u.s);
+            return [y, v, u.fm * at.p[0] - wn * wn * y];
+        }
         let (p, q) = self.steady();
         let wf = self.osc.wf;
         let [s, c] = at.p;
@@ -573,9 +607,21 @@ impl Response {
         [yp + h(0), vp + h(1), h(2) - wf * wf * yp]
     }
 
-    /// `[y', y'', y''', y'''']` of a damped system at `t`, from one evaluation
-    /// of the basis and the drive: Halley's data for the zeros of `y'`.
+    /// `[y', y'', y''', y'''']` at `t`, from one evaluation of the basis and
+    /// the drive (or of the undamped drive's own form): Halley's data for
+    /// the zeros of `y'`.
     fn velocity_derivatives(&self, t: f64) -> [f64; 4] {
+        if let Some(u) = self.undamped {
+            // From the cancellation-free form and the ODE:
+            // y'' = (f0/m) sin(wf t) - wn² y, differentiated twice.
+            let (y, v) = self.eval(t);
+            let wf = self.osc.wf;
+            let (s, c) = sin_cos(wf * t);
+            let wn2 = self.wn * self.wn;
+            let a = u.fm.mul_add(s, -wn2 * y);
+            let j = (u.fm * wf).mul_add(c, -wn2 * v);
+            return [v, a, j, (-u.fm * wf * wf).mul_add(s, -wn2 * a)];
+        }
         let (p, q) = self.steady();
         let wf = self.osc.wf;
         let wf2 = wf * wf;
@@ -631,13 +677,16 @@ pub(super) fn shift_error(depth: u32) -> f64 {
 }
 
 /// Where the peak search stands at an interval's left end, for the shifted
-/// evaluation of a damped system: the basis `b`, the drive's
-/// `p = [sin wf t, cos wf t]` and the decay factors `d` at `t`.
+/// evaluation: the basis `b`, the drive's `p = [sin wf t, cos wf t]` and the
+/// decay factors `d` at `t`. For the undamped drive `b` is
+/// `[sin wn t, cos wn t]`, `d` is 1 and `q` holds its other factors,
+/// `[sin s t, cos s t, cos d t, sin(d t)/d]` (see [`UndampedDrive`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Phase {
     b: [f64; 2],
     p: [f64; 2],
     d: [f64; 2],
+    q: [f64; 4],
 }
 
 impl Phase {
@@ -653,10 +702,20 @@ impl Phase {
         let [b0, b1] = self.b;
         let [sn, cs] = self.p;
         let [sr, cr] = s.drive;
+        let [ss, cs2, cd, sd] = self.q;
+        let [ssr, csr, cdr, sdr, d2sdr] = s.undamped;
         Self {
             b: [m00 * b0 + m01 * b1, m10 * b0 + m11 * b1],
             p: [sn * cr + cs * sr, cs * cr - sn * sr],
             d: [self.d[0] * s.decay[0], self.d[1] * s.decay[1]],
+            // cos(d (t + r)) = cos cos - d² (sin/d)(sin/d), and
+            // sin(d (t + r))/d = (sin/d) cos + cos (sin/d).
+            q: [
+                ss * csr + cs2 * ssr,
+                cs2 * csr - ss * ssr,
+                cd * cdr - sd * d2sdr,
+                sd * cdr + cd * sdr,
+            ],
         }
     }
 }
@@ -668,6 +727,9 @@ pub(super) struct Shift {
     basis: [[f64; 2]; 2],
     drive: [f64; 2],
     decay: [f64; 2],
+    /// The undamped drive's `[sin s r, cos s r, cos d r, sin(d r)/d,
+    /// d² sin(d r)/d]`.
+    undamped: [f64; 5],
 }
 
 /// An interval of the peak search, with `y` and `y'` at both ends and the

@@ -1033,14 +1033,24 @@ fn shifted_values_stay_within_their_allowance() {
     // the subdivision (40 levels, left or right at random), the values found
     // by shifting the phase differ from the closed form at the float
     // midpoint by no more than the allowance the exclusion tests add (plus
-    // the closed form's own rounding, SLACK of the bounds). Damped systems
-    // of every class, free and forced, up to 50 natural periods.
+    // the closed form's own rounding, SLACK of the bounds). Systems of every
+    // class, free and forced (undamped ones forced, wf within 1e-9 of wn in
+    // one case of four), up to 50 natural periods.
     let mut rng = Rng(0x5EED_001C);
     let mut worst = 0.0f64;
     for case in 0..2000 {
         let mut o = random_system(&mut rng, 1);
-        let zeta = random_zeta(&mut rng, case % 7 + 1);
+        let zeta = random_zeta(&mut rng, case % 8);
         o.c = 2.0 * zeta * (o.k * o.m).sqrt();
+        if zeta == 0.0 {
+            let wn = (o.k / o.m).sqrt();
+            o.f0 = rng.uniform(-2.0, 2.0);
+            o.wf = if case % 32 == 0 {
+                wn * (1.0 + rng.uniform(-1e-9, 1e-9))
+            } else {
+                rng.uniform(0.05, 3.0)
+            };
+        }
         let r = o.response(TOL);
         let horizon = 10f64.powf(rng.uniform(-1.0, 1.7)) * 2.0 * PI / r.wn;
         let (mut t0, mut t1, mut at) = (0.0, horizon, r.start());
