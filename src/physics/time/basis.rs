@@ -204,6 +204,15 @@ impl Modes {
         ([[b0, -kappa * b1], [b1, b0]], decay)
     }
 
+    /// The fastest decay rate among the decay factors (see
+    /// [`Modes::basis_decay`]): `r2` for the modal form, `a` otherwise.
+    pub(super) fn fastest_rate(&self) -> f64 {
+        match self.form {
+            Form::Modal { r2, .. } => r2,
+            _ => self.a,
+        }
+    }
+
     /// Upper bounds of `|b0|` and `|b1|` over `[t0, t1]`, `0 <= t0 <= t1`.
     pub(super) fn basis_sup(&self, t0: f64, t1: f64) -> [f64; 2] {
         self.basis_sup_from(self.basis_decay(t0).1, t1)

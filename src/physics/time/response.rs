@@ -384,7 +384,17 @@ impl Response {
             let r = 0.5 * (n.t1 - n.t0);
             // The shifted values' relative error, against the bounds (see above).
             let delta = if shifted { shift_error(n.depth) } else { 0.0 };
-            let d0 = n.at0.d.map(|d| d * (1.0 + delta));
+            // The decay factors are those of the dyadic point, up to the
+            // drift's time before the float left end.
+            let drift = if shifted {
+                time_drift(n.depth, n.t1)
+            } else {
+                0.0
+            };
+            let d0 = n
+                .at0
+                .d
+                .map(|d| d * (1.0 + delta + self.h.modes.fastest_rate() * drift));
             let [m0, m1, m2, m3] = self.bounds_from(d0, n.t1);
             // The envelope: |y| <= |Y| + sup |h| on the whole interval. Once the
             // transient has decayed below what the peak found so far exceeds
@@ -539,8 +549,8 @@ impl Response {
     /// rounding the basis and the drive's rotation by a few ulps of their
     /// bounds, hence `2 delta M_n` with `delta` from [`shift_error`] (the
     /// drive's `|p| + |q|` is at most `sqrt(2) |Y|`). The phase is that of the
-    /// exact dyadic point, which differs from the float midpoint by about
-    /// `t1` ulps: `4 eps t1 M_(n+1)` more.
+    /// exact dyadic point, which differs from the float midpoint by at most
+    /// [`time_drift`]: that times `M_(n+1)` more.
     pub(super) fn shifted_values(
         &self,
         at0: &Phase,
@@ -551,7 +561,7 @@ impl Response {
     ) -> ([f64; 3], [f64; 3], Phase) {
         let at = at0.shifted(shift);
         let delta = shift_error(depth);
-        let dt = 4.0 * f64::EPSILON * t1;
+        let dt = time_drift(depth, t1);
         let err = [
             2.0 * delta * m[0] + dt * m[1],
             2.0 * delta * m[1] + dt * m[2],
@@ -674,6 +684,15 @@ impl Response {
 /// against the bounds (see [`Response::shifted_values`]).
 pub(super) fn shift_error(depth: u32) -> f64 {
     SHIFT_ULPS * f64::EPSILON * f64::from(depth + 3)
+}
+
+/// A bound on how far the float midpoint at `depth` of an interval ending at
+/// `t1` lies from the exact dyadic point whose phase the shifts give. Each
+/// halving rounds `(t0 + t1) / 2` once, by half an ulp of `t1` at most, on
+/// top of the mean of its ends' offsets, so the offsets grow by at most
+/// `eps t1` a level: `(depth + 4) eps t1` covers them with room.
+pub(super) fn time_drift(depth: u32, t1: f64) -> f64 {
+    f64::from(depth + 4) * f64::EPSILON * t1
 }
 
 /// Where the peak search stands at an interval's left end, for the shifted

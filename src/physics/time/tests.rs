@@ -1080,4 +1080,36 @@ fn shifted_values_stay_within_their_allowance() {
     }
     // The allowance is not vacuous: the errors come within a factor 1000 of it.
     assert!(worst > 1e-3, "worst {worst}");
+    // A path chosen against the allowance: 24 600 periods, where the float
+    // midpoints drift from the dyadic points by more than 4 eps t1 (a fixed
+    // 4 eps t1 was short here by a fifth at depth 29).
+    let o = osc(
+        1.0,
+        1e4,
+        0.0,
+        0.0,
+        0.0,
+        -0.985_857_885_369_704_8,
+        -16.758_350_114_010_05,
+    );
+    let r = o.response(TOL);
+    let horizon = 1_546.540_064_706_558_5;
+    let (mut t0, mut t1, mut at) = (0.0, horizon, r.start());
+    for (depth, side) in "01001011010100101010111101011".bytes().enumerate() {
+        let depth = depth as u32;
+        let tm = 0.5 * (t0 + t1);
+        let m = r.bounds_from(at.decay(), t1);
+        let shift = r.shift(horizon * 0.5f64.powi(depth as i32 + 1));
+        let (values, err, at_m) = r.shifted_values(&at, &shift, depth, t1, m);
+        let (y, v, a, _, _) = r.eval3(tm);
+        for (i, exact) in [y, v, a].into_iter().enumerate() {
+            let room = err[i] + SLACK * m[i];
+            assert!((values[i] - exact).abs() <= room, "depth {depth} y^({i})");
+        }
+        if side == b'1' {
+            t1 = tm;
+        } else {
+            (t0, at) = (tm, at_m);
+        }
+    }
 }
