@@ -333,9 +333,8 @@ impl Response {
             }
             return best;
         }
-        let shifted = fast;
         // Values offered as the peak come from the closed form itself.
-        let exact = |t: f64, y: f64| if shifted { self.eval(t).0 } else { y };
+        let exact = |t: f64, y: f64| if fast { self.eval(t).0 } else { y };
         // Candidates are offered in increasing time order, so accepting only
         // clearly larger values keeps the earliest of (numerically) tied peaks.
         let offer = |best: &mut (f64, f64), t: f64, y: f64| {
@@ -383,14 +382,10 @@ impl Response {
             }
             let r = 0.5 * (n.t1 - n.t0);
             // The shifted values' relative error, against the bounds (see above).
-            let delta = if shifted { shift_error(n.depth) } else { 0.0 };
+            let delta = if fast { shift_error(n.depth) } else { 0.0 };
             // The decay factors are those of the dyadic point, up to the
             // drift's time before the float left end.
-            let drift = if shifted {
-                time_drift(n.depth, n.t1)
-            } else {
-                0.0
-            };
+            let drift = if fast { time_drift(n.depth, n.t1) } else { 0.0 };
             let d0 = n
                 .at0
                 .d
@@ -403,7 +398,7 @@ impl Response {
             if envelope && (bound <= best.0 * (1.0 + TIE) || bound < floor) {
                 continue;
             }
-            let (mut ym, mut vm, mut am, mut err, at_m) = if shifted {
+            let (mut ym, mut vm, mut am, mut err, at_m) = if fast {
                 let depth = n.depth as usize;
                 if known & (1 << depth) == 0 {
                     shifts[depth].write(self.shift(horizon * 0.5f64.powi(n.depth as i32 + 1)));
@@ -453,9 +448,7 @@ impl Response {
             // Where only the shifts' allowance keeps a test from deciding, the
             // closed form decides instead, so that the subdivision is no finer
             // than the direct search's (whose budget, MAX_NODES, it shares).
-            if shifted
-                && decided == Verdict::Halve
-                && verdict(ym, vm, am, [0.0; 3]) != Verdict::Halve
+            if fast && decided == Verdict::Halve && verdict(ym, vm, am, [0.0; 3]) != Verdict::Halve
             {
                 let am_err;
                 (ym, vm, am, am_err, _) = self.eval3(tm);

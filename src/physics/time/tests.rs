@@ -1053,30 +1053,9 @@ fn shifted_values_stay_within_their_allowance() {
         }
         let r = o.response(TOL);
         let horizon = 10f64.powf(rng.uniform(-1.0, 1.7)) * 2.0 * PI / r.wn;
-        let (mut t0, mut t1, mut at) = (0.0, horizon, r.start());
-        for depth in 0..40 {
-            let tm = 0.5 * (t0 + t1);
-            let d0 = at.decay().map(|d| d * (1.0 + shift_error(depth)));
-            let m = r.bounds_from(d0, t1);
-            let shift = r.shift(horizon * 0.5f64.powi(depth as i32 + 1));
-            let (values, err, at_m) = r.shifted_values(&at, &shift, depth, t1, m);
-            let (y, v, a, _, _) = r.eval3(tm);
-            for (i, exact) in [y, v, a].into_iter().enumerate() {
-                let room = err[i] + SLACK * m[i];
-                let off = (values[i] - exact).abs();
-                assert!(
-                    off <= room,
-                    "case {case} {o:?} depth {depth} t {tm}: y^({i}) {} vs {exact}, room {room:e}",
-                    values[i]
-                );
-                worst = worst.max(off / room);
-            }
-            if rng.uniform(0.0, 1.0) < 0.5 {
-                t1 = tm;
-            } else {
-                (t0, at) = (tm, at_m);
-            }
-        }
+        let what = format!("case {case} {o:?}");
+        let ratio = walk_shifted(&r, horizon, 40, || rng.uniform(0.0, 1.0) < 0.5, &what);
+        worst = worst.max(ratio);
     }
     // The allowance is not vacuous: the errors come within a factor 1000 of it.
     assert!(worst > 1e-3, "worst {worst}");
@@ -1094,22 +1073,52 @@ fn shifted_values_stay_within_their_allowance() {
     );
     let r = o.response(TOL);
     let horizon = 1_546.540_064_706_558_5;
+    let mut path = "01001011010100101010111101011".bytes();
+    walk_shifted(
+        &r,
+        horizon,
+        29,
+        || path.next() == Some(b'1'),
+        "the chosen path",
+    );
+}
+
+/// Walks `levels` levels down the peak search's subdivision of
+/// `[0, horizon]`, into the left half when `left()` says so, and asserts at
+/// each midpoint that the shifted values are within their allowance of the
+/// closed form (plus its own rounding, SLACK of the bounds); returns the
+/// largest error as a fraction of that room.
+fn walk_shifted(
+    r: &Response,
+    horizon: f64,
+    levels: u32,
+    mut left: impl FnMut() -> bool,
+    what: &str,
+) -> f64 {
     let (mut t0, mut t1, mut at) = (0.0, horizon, r.start());
-    for (depth, side) in "01001011010100101010111101011".bytes().enumerate() {
-        let depth = depth as u32;
+    let mut worst = 0.0f64;
+    for depth in 0..levels {
         let tm = 0.5 * (t0 + t1);
-        let m = r.bounds_from(at.decay(), t1);
+        let d0 = at.decay().map(|d| d * (1.0 + shift_error(depth)));
+        let m = r.bounds_from(d0, t1);
         let shift = r.shift(horizon * 0.5f64.powi(depth as i32 + 1));
         let (values, err, at_m) = r.shifted_values(&at, &shift, depth, t1, m);
         let (y, v, a, _, _) = r.eval3(tm);
         for (i, exact) in [y, v, a].into_iter().enumerate() {
             let room = err[i] + SLACK * m[i];
-            assert!((values[i] - exact).abs() <= room, "depth {depth} y^({i})");
+            let off = (values[i] - exact).abs();
+            assert!(
+                off <= room,
+                "{what} depth {depth} t {tm}: y^({i}) {} vs {exact}, room {room:e}",
+                values[i]
+            );
+            worst = worst.max(off / room);
         }
-        if side == b'1' {
+        if left() {
             t1 = tm;
         } else {
             (t0, at) = (tm, at_m);
         }
     }
+    worst
 }
