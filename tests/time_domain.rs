@@ -9,9 +9,11 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
 use msd_sweep::RunOptions;
 use msd_sweep::columns::Metric;
+use msd_sweep::columns::Metric::{PeakDisplacement, PeakTime, SettlingTime};
 use msd_sweep::engine::kernel::{Kernel, Rows};
 use msd_sweep::engine::{layout, trajectory};
 use msd_sweep::grid::{Grid, Limits, parse};
+use msd_sweep::physics::time;
 
 fn load(path: &str) -> Grid {
     parse(
@@ -281,4 +283,60 @@ fn trajectory_file_is_written_beside_the_metrics_table() {
         matches!(&err, msd_sweep::Error::OutputExists(p) if *p == path),
         "{err}"
     );
+}
+
+#[test]
+fn transient_columns_equal_the_per_row_metrics_in_any_chunking() {
+    // The kernel shares the peak searches' shift caches between the rows of
+    // a run and between the runs of a chunk (one per wf index); every row
+    // must still be what the physics gives it alone, bit for bit, however the
+    // rows are cut into chunks (here also ranges shorter than the wf axis and
+    // starting mid-run).
+    let g = parse(
+        "[parameters]\nm = [0.5, 1.3]\nk = 2.0\nc = [0.0, 0.2, 2.9, 6.0]\nwf = { start = 0.2, stop = 3.0, num = 7 }\n\
+         f0 = 0.4\ny0 = 0.1\nv0 = -0.3\n[metrics]\ngroups = [\"transient\"]\nhorizon = 25.0\n",
+        "t",
+        Limits::default(),
+    )
+    .unwrap();
+    let kernel = Kernel::new(&g);
+    for (start, end) in [(0, g.rows), (3, 5), (5, 40), (13, 14), (20, 56)] {
+        let r = kernel.rows(start, end);
+        for (i, point) in (start..end).enumerate() {
+            // Parameter columns in row order: m, k, c, f0, y0, v0, wf.
+            let p: Vec<f64> = r.params.iter().map(|col| col[i]).collect();
+            let (run, j) = ((point / 7) as usize, (point % 7) as usize);
+            assert_eq!(
+                (p[0], p[2], p[6]),
+                (g.axes[0][run / 4], g.axes[2][run % 4], g.axes[6][j])
+            );
+            let o = time::Oscillator {
+                m: p[0],
+                k: p[1],
+                c: p[2],
+                f0: p[3],
+                wf: p[6],
+                y0: p[4],
+                v0: p[5],
+            };
+            let want = time::transient_metrics(
+                &o.response(g.critical_tolerance),
+                25.0,
+                g.settling_threshold,
+            );
+            let got = [PeakDisplacement, PeakTime, SettlingTime].map(|k| r.metric(k)[i]);
+            let want = [
+                want.peak_displacement,
+                want.peak_time,
+                want.settling_time.unwrap_or(f64::NAN),
+            ];
+            for (a, b) in got.iter().zip(&want) {
+                assert_eq!(
+                    a.to_bits(),
+                    b.to_bits(),
+                    "rows {start}..{end}, point {point}: {got:?} vs {want:?}"
+                );
+            }
+        }
+    }
 }

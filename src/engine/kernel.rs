@@ -171,18 +171,30 @@ impl<'g> Kernel<'g> {
         let len = (end - start) as usize;
         out.reset(start, len, self.grid.slow_len(), &self.buffers);
         let nw = self.grid.inner_len() as u64;
+        // The peak searches' drive rotations, one cache per wf of the chunk
+        // (slot `(j - first) mod nw` for wf index `j`), shared by its runs.
+        let mut drives = Vec::new();
+        if self.transient && self.chain.is_none() {
+            drives.resize(nw.min(len as u64) as usize, time::DriveShifts::new());
+        }
+        let first = (start % nw) as usize;
         let mut point = start;
         while point < end {
             let run = point / nw;
             let j0 = (point % nw) as usize;
             let len = (nw - j0 as u64).min(end - point) as usize;
-            self.push_run(out, run, j0..j0 + len, (point - start) as usize);
+            let scratch = Scratch {
+                drives: &mut drives,
+                first,
+                nw: nw as usize,
+            };
+            self.push_run(out, run, j0..j0 + len, (point - start) as usize, scratch);
             point += len as u64;
         }
     }
 
     /// Appends run `run` over wf indices `wf`, at row `at` of `out`.
-    fn push_run(&self, out: &mut Chunk, run: u64, wf: Range<usize>, at: usize) {
+    fn push_run(&self, out: &mut Chunk, run: u64, wf: Range<usize>, at: usize, scratch: Scratch) {
         let grid = self.grid;
         let wf_axis = grid.fast_axis();
         // The run's first point gives the slow parameters.
@@ -230,29 +242,58 @@ impl<'g> Kernel<'g> {
                 y0,
                 v0,
             };
-            self.fill_transient(out, osc, &wf_axis[wf], at);
+            self.fill_transient(out, osc, wf, at, scratch);
         }
     }
 
-    /// The `transient` columns of one run: an exact peak search and settling
-    /// time per forcing frequency.
-    fn fill_transient(&self, out: &mut Chunk, osc: time::Oscillator, wf: &[f64], at: usize) {
+    /// The `transient` columns of one run (wf indices `wf`): an exact peak
+    /// search and settling time per forcing frequency.
+    fn fill_transient(
+        &self,
+        out: &mut Chunk,
+        osc: time::Oscillator,
+        wf: Range<usize>,
+        at: usize,
+        scratch: Scratch,
+    ) {
         let [peak, peak_time, settling] =
             &mut out.metrics[Metric::PeakDisplacement as usize..=Metric::SettlingTime as usize]
         else {
             unreachable!("the transient group is three contiguous columns")
         };
-        for (j, &w) in wf.iter().enumerate() {
+        // Every wf of the run has the same modes, so the same basis shifts.
+        let mut basis = time::BasisShifts::new();
+        let wf_axis = self.grid.fast_axis();
+        for (j, index) in wf.enumerate() {
             let resp = time::Response::new(
-                &time::Oscillator { wf: w, ..osc },
+                &time::Oscillator {
+                    wf: wf_axis[index],
+                    ..osc
+                },
                 self.grid.critical_tolerance,
             );
-            let t = time::transient_metrics(&resp, self.grid.horizon, self.grid.settling_threshold);
+            let slot = (index + scratch.nw - scratch.first) % scratch.nw;
+            let t = time::transient_metrics_with(
+                &resp,
+                self.grid.horizon,
+                self.grid.settling_threshold,
+                &mut basis,
+                &mut scratch.drives[slot],
+            );
             peak[at + j] = t.peak_displacement;
             peak_time[at + j] = t.peak_time;
             settling[at + j] = t.settling_time.unwrap_or(f64::NAN);
         }
     }
+}
+
+/// What the runs of one chunk share while it is evaluated: the peak
+/// searches' drive rotations, one cache per wf index (see
+/// [`time::DriveShifts`]), at slot `(j - first) mod nw` for index `j`.
+struct Scratch<'s> {
+    drives: &'s mut [time::DriveShifts],
+    first: usize,
+    nw: usize,
 }
 
 fn push_system(out: &mut Chunk, sys: &System) {

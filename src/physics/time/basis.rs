@@ -81,7 +81,7 @@ pub(super) fn cos_sinc(x: f64, t: f64) -> (f64, f64) {
 }
 
 /// Shape of the two homogeneous basis functions `b0`, `b1`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) enum Form {
     /// `b0 = e^(-a t) cos(w t)`, `b1 = e^(-a t) sin(w t) / w`.
     Osc { w: f64 },
@@ -96,7 +96,7 @@ pub(super) enum Form {
 }
 
 /// Characteristic data of `y'' + 2 a y' + w2 y = 0`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Modes {
     pub(super) a: f64,
     pub(super) w2: f64,

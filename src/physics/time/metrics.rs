@@ -37,7 +37,26 @@ pub struct Transient {
 /// gives the value at `t = 0`; `horizon` must not be infinite.
 #[must_use]
 pub fn transient_metrics(resp: &Response, horizon: f64, settling_threshold: f64) -> Transient {
-    let (peak_displacement, peak_time) = resp.peak(horizon);
+    transient_metrics_with(
+        resp,
+        horizon,
+        settling_threshold,
+        &mut BasisShifts::new(),
+        &mut DriveShifts::new(),
+    )
+}
+
+/// [`transient_metrics`], with the peak search's shifts kept in caches
+/// shared by the searches of many rows (see [`Response::peak_with`]).
+#[must_use]
+pub fn transient_metrics_with(
+    resp: &Response,
+    horizon: f64,
+    settling_threshold: f64,
+    basis: &mut BasisShifts,
+    drive: &mut DriveShifts,
+) -> Transient {
+    let (peak_displacement, peak_time) = resp.peak_with(horizon, basis, drive);
     Transient {
         peak_displacement,
         peak_time,

@@ -108,6 +108,7 @@ mod brent;
 mod halley;
 mod metrics;
 mod response;
+mod shifts;
 #[cfg(test)]
 mod tests;
 
@@ -115,7 +116,9 @@ use basis::*;
 pub use basis::{Oscillator, damping_ratio};
 use brent::*;
 use halley::*;
-pub use metrics::{Step, Transient, step_metrics, transient_metrics};
+pub use metrics::{Step, Transient, step_metrics, transient_metrics, transient_metrics_with};
 pub use response::Response;
 #[allow(unused_imports)]
 use response::*;
+use shifts::BasisShift;
+pub use shifts::{BasisShifts, DriveShifts};

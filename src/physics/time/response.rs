@@ -292,10 +292,37 @@ impl Response {
     /// it; see [`transient_metrics`].
     #[must_use]
     pub fn peak(&self, horizon: f64) -> (f64, f64) {
-        self.peak_by(horizon, true, true)
+        self.peak_with(horizon, &mut BasisShifts::new(), &mut DriveShifts::new())
     }
 
-    /// [`Response::peak`], with (`envelope`) or without the envelope's
+    /// [`Response::peak`], with the search's shifts taken from (and kept in)
+    /// `basis` and `drive`: the searches of a run's wf values share the
+    /// modes, and so the basis shifts, and those of one wf share the drive's
+    /// rotations (see [`BasisShifts`]). The result is the same, bit for bit,
+    /// whatever the caches hold.
+    #[must_use]
+    pub fn peak_with(
+        &self,
+        horizon: f64,
+        basis: &mut BasisShifts,
+        drive: &mut DriveShifts,
+    ) -> (f64, f64) {
+        self.peak_search(horizon, true, true, basis, drive)
+    }
+
+    /// [`Response::peak_by`] with fresh caches.
+    #[cfg(test)]
+    pub(super) fn peak_by(&self, horizon: f64, envelope: bool, fast: bool) -> (f64, f64) {
+        self.peak_search(
+            horizon,
+            envelope,
+            fast,
+            &mut BasisShifts::new(),
+            &mut DriveShifts::new(),
+        )
+    }
+
+    /// [`Response::peak_with`], with (`envelope`) or without the envelope's
     /// pruning of whole intervals, and with (`fast`) or without the shifted
     /// evaluation of the nodes and Halley's refinement: the tests compare
     /// them.
@@ -313,7 +340,14 @@ impl Response {
     /// `t` ulps of the float midpoints; the exclusion tests add both as an
     /// allowance, so what they prove stays proven. Values that are offered as
     /// the peak are always evaluated directly.
-    pub(super) fn peak_by(&self, horizon: f64, envelope: bool, fast: bool) -> (f64, f64) {
+    pub(super) fn peak_search(
+        &self,
+        horizon: f64,
+        envelope: bool,
+        fast: bool,
+        basis: &mut BasisShifts,
+        drive: &mut DriveShifts,
+    ) -> (f64, f64) {
         let horizon = if horizon > 0.0 { horizon } else { 0.0 };
         let (y_start, v_start) = self.eval(0.0);
         let mut best = (y_start.abs(), 0.0);
@@ -357,6 +391,8 @@ impl Response {
             depth: 0,
         });
         let mut shifts = [const { MaybeUninit::<Shift>::uninit() }; STACK_LEN];
+        basis.prepare(&self.h.modes, horizon);
+        drive.prepare(self.osc.wf, horizon);
         let mut known = 0u64;
         // Intervals that stay below |y(horizon)| (outside the tie band) cannot
         // change the result, which offers the horizon last.
@@ -401,7 +437,11 @@ impl Response {
             let (mut ym, mut vm, mut am, mut err, at_m) = if fast {
                 let depth = n.depth as usize;
                 if known & (1 << depth) == 0 {
-                    shifts[depth].write(self.shift(horizon * 0.5f64.powi(n.depth as i32 + 1)));
+                    let r = horizon * 0.5f64.powi(n.depth as i32 + 1);
+                    let rotation = drive.get(self.osc.wf, n.depth, r);
+                    shifts[depth].write(
+                        self.shift_with(r, rotation, || basis.get(&self.h.modes, n.depth, r)),
+                    );
                     known |= 1 << depth;
                 }
                 // SAFETY: bit `depth` of `known` is set just after the entry
@@ -564,8 +604,14 @@ impl Response {
     }
 
     /// The shifts of a damped system by `r` (see [`Phase::shifted`]).
+    #[cfg(test)]
     pub(super) fn shift(&self, r: f64) -> Shift {
-        let drive = sin_cos(self.osc.wf * r).into();
+        self.shift_with(r, sin_cos(self.osc.wf * r).into(), || self.h.modes.shift(r))
+    }
+
+    /// [`Response::shift`] from the drive's rotation by `r` and, for a damped
+    /// system, the basis's shift (see [`Modes::shift`]).
+    fn shift_with(&self, r: f64, drive: [f64; 2], basis: impl FnOnce() -> BasisShift) -> Shift {
         if let Some(u) = self.undamped {
             // b = [sin wn t, cos wn t] rotates; so do (sin s t, cos s t), and
             // (cos d t, sin(d t)/d) by the sinc form of the same rotation,
@@ -580,7 +626,7 @@ impl Response {
                 undamped: [ss, cs, cd, sd, u.d * u.d * sd],
             };
         }
-        let (basis, decay) = self.h.modes.shift(r);
+        let (basis, decay) = basis();
         Shift {
             basis,
             drive,

@@ -1122,3 +1122,44 @@ fn walk_shifted(
     }
     worst
 }
+
+#[test]
+fn shared_shift_caches_give_each_search_its_own_result() {
+    // Runs of a sweep share the caches: one BasisShifts per run, one
+    // DriveShifts per wf index, kept across runs. Here they are shared as a
+    // sweep would and also misused (modes, wf and horizon all changing
+    // under the same caches), and every peak must equal, bit for bit, the
+    // search with fresh caches.
+    let mut rng = Rng(0x5EED_0C5C);
+    let wfs = [0.3, 1.0, 2.7];
+    let mut drives = [DriveShifts::new(); 3];
+    let mut shared = BasisShifts::new();
+    for run in 0..600 {
+        let mut o = random_system(&mut rng, run % 4);
+        o.f0 = 0.5;
+        // Two horizons take turns, so that a cache keyed to the wrong one
+        // would be read.
+        let horizon = if run % 3 == 0 { 7.5 } else { 20.0 };
+        let mut basis = BasisShifts::new();
+        for (j, &wf) in wfs.iter().enumerate() {
+            let r = Oscillator { wf, ..o }.response(TOL);
+            let fresh = r.peak(horizon);
+            let cached = [
+                r.peak_with(horizon, &mut basis, &mut drives[j]),
+                r.peak_with(horizon, &mut shared, &mut drives[(j + run) % 3]),
+            ];
+            for (p, t) in cached {
+                assert_eq!(
+                    p.to_bits(),
+                    fresh.0.to_bits(),
+                    "run {run} wf {wf}: {p} vs {fresh:?}"
+                );
+                assert_eq!(
+                    t.to_bits(),
+                    fresh.1.to_bits(),
+                    "run {run} wf {wf}: {t} vs {fresh:?}"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,141 @@
+//! Caches of the peak search's shifts, shared by the searches of many rows.
+//!
+//! The peak search (see [`Response::peak`]) evaluates its midpoints by
+//! shifts by the half-widths `r_d = horizon / 2^(d+1)` of its intervals at
+//! depth `d`: the basis's shift depends on the modes and `r_d` only, and the
+//! drive's rotation `[sin wf r_d, cos wf r_d]` on `wf` and `r_d` only. A sweep
+//! searches every wf of a run with the same modes, and every run with the same
+//! wf axis, so [`BasisShifts`] (one per run) and [`DriveShifts`] (one per wf)
+//! compute each shift once instead of once per row. The cached values are the
+//! ones the search would compute itself, bit for bit, so results do not
+//! depend on what was cached.
+
+use std::mem::MaybeUninit;
+
+use super::*;
+
+/// Depths whose shifts are kept; deeper ones (rare: a subdivision that deep
+/// isolates extrema closer than `horizon / 2^32`) are computed in place.
+const CACHED_DEPTHS: usize = 32;
+
+/// Values at the depths `0..CACHED_DEPTHS` of the subdivision, each
+/// computed on first use.
+#[derive(Clone, Copy)]
+struct Table<T: Copy> {
+    /// Bit `d` is set once `values[d]` is written.
+    known: u64,
+    values: [MaybeUninit<T>; CACHED_DEPTHS],
+}
+
+impl<T: Copy> Table<T> {
+    fn new() -> Self {
+        Self {
+            known: 0,
+            // Uninitialised: only entries marked in `known` are read.
+            values: [const { MaybeUninit::uninit() }; CACHED_DEPTHS],
+        }
+    }
+
+    /// The value at `depth`, from `make` when it is not known yet.
+    fn get_or(&mut self, depth: u32, make: impl FnOnce() -> T) -> T {
+        let d = depth as usize;
+        if d >= CACHED_DEPTHS {
+            return make();
+        }
+        if self.known & (1 << d) == 0 {
+            self.values[d].write(make());
+            self.known |= 1 << d;
+        }
+        // SAFETY: bit `d` of `known` is set only just after `values[d]` is
+        // written, and cleared for every entry when the key changes.
+        unsafe { self.values[d].assume_init_read() }
+    }
+}
+
+/// The shifts of one set of modes' basis (see [`Modes::shift`]) at the peak
+/// search's depths over one horizon, for the searches of every wf of a run.
+///
+/// A search over other modes or another horizon clears it first, so a
+/// cache can be passed to any search; it only saves time when consecutive
+/// searches share them.
+#[derive(Clone, Copy)]
+pub struct BasisShifts {
+    key: Option<(Modes, f64)>,
+    table: Table<BasisShift>,
+}
+
+/// A basis shift and its decay factors (see [`Modes::shift`]).
+pub(super) type BasisShift = ([[f64; 2]; 2], [f64; 2]);
+
+impl BasisShifts {
+    /// An empty cache.
+    #[must_use]
+    pub fn new() -> Self {
+        Self {
+            key: None,
+            table: Table::new(),
+        }
+    }
+
+    /// Keys the cache to a search of `modes` over `horizon`.
+    pub(super) fn prepare(&mut self, modes: &Modes, horizon: f64) {
+        if self.key != Some((*modes, horizon)) {
+            self.key = Some((*modes, horizon));
+            self.table.known = 0;
+        }
+    }
+
+    /// The basis shift at `depth`, by `r = horizon / 2^(depth+1)`, for the
+    /// modes and horizon of the last [`BasisShifts::prepare`].
+    pub(super) fn get(&mut self, modes: &Modes, depth: u32, r: f64) -> BasisShift {
+        self.table.get_or(depth, || modes.shift(r))
+    }
+}
+
+impl Default for BasisShifts {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// The drive's rotations `[sin wf r, cos wf r]` at the peak search's depths
+/// over one horizon, for the searches of every run at one wf.
+///
+/// A search at another wf or over another horizon clears it first (see
+/// [`BasisShifts`]).
+#[derive(Clone, Copy)]
+pub struct DriveShifts {
+    key: Option<(f64, f64)>,
+    table: Table<[f64; 2]>,
+}
+
+impl DriveShifts {
+    /// An empty cache.
+    #[must_use]
+    pub fn new() -> Self {
+        Self {
+            key: None,
+            table: Table::new(),
+        }
+    }
+
+    /// Keys the cache to a search at `wf` over `horizon`.
+    pub(super) fn prepare(&mut self, wf: f64, horizon: f64) {
+        if self.key != Some((wf, horizon)) {
+            self.key = Some((wf, horizon));
+            self.table.known = 0;
+        }
+    }
+
+    /// `[sin wf r, cos wf r]` at `depth`, `r = horizon / 2^(depth+1)`, for the
+    /// wf and horizon of the last [`DriveShifts::prepare`].
+    pub(super) fn get(&mut self, wf: f64, depth: u32, r: f64) -> [f64; 2] {
+        self.table.get_or(depth, || sin_cos(wf * r).into())
+    }
+}
+
+impl Default for DriveShifts {
+    fn default() -> Self {
+        Self::new()
+    }
+}
