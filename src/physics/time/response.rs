@@ -226,38 +226,53 @@ impl Response {
         (self.h.value(0, b), self.h.value(1, b))
     }
 
-    /// `(y, y', y'')` at `t`, plus an allowance for rounding in `y''`.
-    /// The decay factors at `t` come last (see [`Modes::basis_decay`]; unused
-    /// by the undamped drive's bounds, and then `[1, 1]`).
-    pub(super) fn eval3(&self, t: f64) -> (f64, f64, f64, f64, [f64; 2]) {
+    /// `[y, y', y'', y''']` at `t`, plus allowances for rounding in `y''`
+    /// and `y'''` (beyond the SLACK of their bounds). The decay factors at
+    /// `t` come last (see [`Modes::basis_decay`]; unused by the undamped
+    /// drive's bounds, and then `[1, 1]`).
+    pub(super) fn eval4(&self, t: f64) -> ([f64; 4], [f64; 2], [f64; 2]) {
+        let wf = self.osc.wf;
         if let Some(u) = self.undamped {
-            // The ODE itself gives y'' = (f0/m) sin(wf t) - wn² y.
+            // The ODE itself gives y'' = (f0/m) sin(wf t) - wn² y, and
+            // y''' = (f0/m) wf cos(wf t) - wn² y'.
             let (y, v) = self.eval(t);
             let wn2 = self.wn * self.wn;
-            let acc = u.fm.mul_add(sin_cos(self.osc.wf * t).0, -wn2 * y);
-            return (y, v, acc, SLACK * (u.fm.abs() + wn2 * y.abs()), [1.0; 2]);
+            let (s, c) = sin_cos(wf * t);
+            let acc = u.fm.mul_add(s, -wn2 * y);
+            let jerk = (u.fm * wf).mul_add(c, -wn2 * v);
+            let err = [
+                SLACK * (u.fm.abs() + wn2 * y.abs()),
+                SLACK * (u.fm.abs() * wf + wn2 * v.abs()),
+            ];
+            return ([y, v, acc, jerk], err, [1.0; 2]);
         }
         let (yp, vp) = self.particular(t);
-        let wf2 = self.osc.wf * self.osc.wf;
+        let wf2 = wf * wf;
         let (b, decay) = self.h.modes.basis_decay(t);
         let y = yp + self.h.value(0, b);
         let v = vp + self.h.value(1, b);
-        (y, v, self.h.value(2, b) - wf2 * yp, 0.0, decay)
+        let values = [
+            y,
+            v,
+            self.h.value(2, b) - wf2 * yp,
+            self.h.value(3, b) - wf2 * vp,
+        ];
+        (values, [0.0; 2], decay)
     }
 
-    /// Bounds on `|y|`, `|y'|`, `|y''|`, `|y'''|` over `[t0, t1]`: for a damped
+    /// Bounds on `|y|`, ..., `|y''''|` over `[t0, t1]`: for a damped
     /// system `|y| <= |Y| + sup |h|`, the steady-state amplitude plus the
     /// transient's decaying envelope there. (The search itself uses
     /// [`Response::bounds_from`].)
     #[cfg(test)]
-    pub(super) fn bounds(&self, t0: f64, t1: f64) -> [f64; 4] {
+    pub(super) fn bounds(&self, t0: f64, t1: f64) -> [f64; 5] {
         self.bounds_from(self.h.modes.basis_decay(t0).1, t1)
     }
 
     /// [`Response::bounds`] over `[t0, t1]` from the decay factors `d0` at
     /// `t0` (see [`Modes::basis_decay`]), which the search carries from the
     /// evaluation that made `t0` an interval's end.
-    pub(super) fn bounds_from(&self, d0: [f64; 2], t1: f64) -> [f64; 4] {
+    pub(super) fn bounds_from(&self, d0: [f64; 2], t1: f64) -> [f64; 5] {
         let wf = self.osc.wf;
         if let Some(u) = self.undamped {
             // Bounds straight from the cancellation-free form (|sinc| <= 1 and
@@ -271,20 +286,24 @@ impl Response {
             let ymax = r0 + fm * (1.0 / wn + tt) / (2.0 * u.s);
             let vmax = wn.mul_add(r0, fm * wf * tt / (2.0 * u.s));
             let wn2 = wn * wn;
+            let amax = wn2.mul_add(ymax, fm);
             return [
                 ymax,
                 vmax,
-                wn2.mul_add(ymax, fm),
+                amax,
                 wn2.mul_add(vmax, fm * wf),
+                wn2.mul_add(amax, fm * wf * wf),
             ];
         }
         let s = self.h.modes.basis_sup_from(d0, t1);
         let amp = self.amplitude.abs();
+        let wf2 = wf * wf;
         [
             self.h.sup(0, s) + amp,
             self.h.sup(1, s) + wf * amp,
-            self.h.sup(2, s) + wf * wf * amp,
-            self.h.sup(3, s) + wf * wf * wf * amp,
+            self.h.sup(2, s) + wf2 * amp,
+            self.h.sup(3, s) + wf2 * wf * amp,
+            self.h.sup(4, s) + wf2 * wf2 * amp,
         ]
     }
 
@@ -426,7 +445,7 @@ impl Response {
                 .at0
                 .d
                 .map(|d| d * (1.0 + delta + self.h.modes.fastest_rate() * drift));
-            let [m0, m1, m2, m3] = self.bounds_from(d0, n.t1);
+            let [m0, m1, m2, m3, m4] = self.bounds_from(d0, n.t1);
             // The envelope: |y| <= |Y| + sup |h| on the whole interval. Once the
             // transient has decayed below what the peak found so far exceeds
             // |Y| by, no later interval can win, whatever its oscillation.
@@ -434,7 +453,7 @@ impl Response {
             if envelope && (bound <= best.0 * (1.0 + TIE) || bound < floor) {
                 continue;
             }
-            let (mut ym, mut vm, mut am, mut err, at_m) = if fast {
+            let (mut values, mut err, at_m) = if fast {
                 let depth = n.depth as usize;
                 if known & (1 << depth) == 0 {
                     let r = horizon * 0.5f64.powi(n.depth as i32 + 1);
@@ -447,14 +466,13 @@ impl Response {
                 // SAFETY: bit `depth` of `known` is set just after the entry
                 // is written, and never otherwise.
                 let shift = unsafe { shifts[depth].assume_init_ref() };
-                let ([ym, vm, am], err, at) =
-                    self.shifted_values(&n.at0, shift, n.depth, n.t1, [m0, m1, m2, m3]);
-                (ym, vm, am, err, at)
+                self.shifted_values(&n.at0, shift, n.depth, n.t1, [m0, m1, m2, m3, m4])
             } else {
-                let (ym, vm, am, am_err, dm) = self.eval3(tm);
+                let (values, [a_err, j_err], dm) = self.eval4(tm);
                 let at = Phase { d: dm, ..n.at0 };
-                (ym, vm, am, [0.0, 0.0, am_err], at)
+                (values, [0.0, 0.0, a_err, j_err], at)
             };
+            let [ym, vm, ..] = values;
             // Non-finite data would fail every test below and make the
             // subdivision exponential; settle for the point value instead.
             if !(ym.is_finite() && vm.is_finite() && m2.is_finite() && m3.is_finite()) {
@@ -463,38 +481,49 @@ impl Response {
             }
             let peak = best.0 * (1.0 + TIE);
             // What the values at the midpoint prove about the interval, each
-            // value known to within `err`.
-            let verdict = |ym: f64, vm: f64, am: f64, err: [f64; 3]| {
-                // |v(t) - v(tm)| <= r m2 on the interval: no stationary point,
-                // so |y| is monotone and its maximum is at a shared endpoint,
-                // which is 0, the horizon, or covered by a neighbouring interval.
-                if vm.abs() > r * m2 + SLACK * m1 + err[1] {
+            // value known to within `err`. Each test bounds a derivative's
+            // change over the interval by Taylor's theorem, of first order
+            // from the bound of the next derivative (`r m2` for y') or of
+            // second order from the midpoint's next derivative and the
+            // bound of the one after (`r |y''(tm)| + r² m3 / 2`), whichever
+            // is smaller: near a zero of y'' (where |y| is smallest and y'
+            // largest) the second is much the smaller.
+            let verdict = |[ym, vm, am, jm]: [f64; 4], err: [f64; 4]| {
+                // Upper bounds of |y''| and |y'''| at the midpoint.
+                let a_hi = am.abs() + err[2] + SLACK * m2;
+                let j_hi = jm.abs() + err[3] + SLACK * m3;
+                // |v(t) - v(tm)| <= r min(m2, a_hi + r m3 / 2) on the
+                // interval: no stationary point, so |y| is monotone and its
+                // maximum is at a shared endpoint, which is 0, the horizon,
+                // or covered by a neighbouring interval.
+                if vm.abs() > r * m2.min(a_hi + 0.5 * r * m3) + SLACK * m1 + err[1] {
                     return Verdict::Drop;
                 }
                 // Taylor bound on |y|: nothing here can beat the current peak,
                 // or reach the value at the horizon.
-                let bound = ym.abs() + err[0] + r * (vm.abs() + err[1] + 0.5 * r * m2);
+                let curve = m2.min(a_hi + r * m3 / 3.0);
+                let bound = ym.abs() + err[0] + r * (vm.abs() + err[1] + 0.5 * r * curve);
                 if bound <= peak || bound < floor {
                     return Verdict::Drop;
                 }
-                // |a(t) - a(tm)| <= r m3: v is strictly monotone, so it has at
-                // most one zero, bracketed by a sign change or at an endpoint.
-                if am.abs() > r * m3 + SLACK * m2 + err[2] {
+                // |a(t) - a(tm)| <= r min(m3, j_hi + r m4 / 2): v is strictly
+                // monotone, so it has at most one zero, bracketed by a sign
+                // change or at an endpoint.
+                if am.abs() > r * m3.min(j_hi + 0.5 * r * m4) + SLACK * m2 + err[2] {
                     return Verdict::Monotone;
                 }
                 Verdict::Halve
             };
-            let mut decided = verdict(ym, vm, am, err);
+            let mut decided = verdict(values, err);
             // Where only the shifts' allowance keeps a test from deciding, the
             // closed form decides instead, so that the subdivision is no finer
             // than the direct search's (whose budget, MAX_NODES, it shares).
-            if fast && decided == Verdict::Halve && verdict(ym, vm, am, [0.0; 3]) != Verdict::Halve
-            {
-                let am_err;
-                (ym, vm, am, am_err, _) = self.eval3(tm);
-                err = [0.0, 0.0, am_err];
-                decided = verdict(ym, vm, am, err);
+            if fast && decided == Verdict::Halve && verdict(values, [0.0; 4]) != Verdict::Halve {
+                let (exact, [a_err, j_err], _) = self.eval4(tm);
+                (values, err) = (exact, [0.0, 0.0, a_err, j_err]);
+                decided = verdict(values, err);
             }
+            let [ym, vm, ..] = values;
             match decided {
                 Verdict::Drop => continue,
                 Verdict::Monotone => {
@@ -573,7 +602,7 @@ impl Response {
         }
     }
 
-    /// `[y, y', y'']` at the midpoint of an interval of the peak search at
+    /// `[y, y', y'', y''']` at the midpoint of an interval of the peak search at
     /// `depth`, ending at `t1`, with bounds `m` of `|y^(n)|` on it, by one
     /// shift from the phase `at0` at its left end; then the allowance for
     /// their error, and the midpoint's phase.
@@ -590,16 +619,12 @@ impl Response {
         shift: &Shift,
         depth: u32,
         t1: f64,
-        m: [f64; 4],
-    ) -> ([f64; 3], [f64; 3], Phase) {
+        m: [f64; 5],
+    ) -> ([f64; 4], [f64; 4], Phase) {
         let at = at0.shifted(shift);
         let delta = shift_error(depth);
         let dt = time_drift(depth, t1);
-        let err = [
-            2.0 * delta * m[0] + dt * m[1],
-            2.0 * delta * m[1] + dt * m[2],
-            2.0 * delta * m[2] + dt * m[3],
-        ];
+        let err = std::array::from_fn(|n| 2.0 * delta * m[n] + dt * m[n + 1]);
         (self.values(&at), err, at)
     }
 
@@ -635,9 +660,9 @@ impl Response {
         }
     }
 
-    /// `[y, y', y'']` from the phase (see [`Phase`]); for the undamped drive
-    /// its cancellation-free form (see [`Response::eval`]) and the ODE.
-    fn values(&self, at: &Phase) -> [f64; 3] {
+    /// `[y, y', y'', y''']` from the phase (see [`Phase`]); for the undamped
+    /// drive its cancellation-free form (see [`Response::eval`]) and the ODE.
+    fn values(&self, at: &Phase) -> [f64; 4] {
         if let Some(u) = self.undamped {
             let Oscillator { y0, v0, wf, .. } = self.osc;
             let wn = self.wn;
@@ -645,7 +670,13 @@ impl Response {
             let [ss, cs, _, ts] = at.q;
             let y = y0 * cn + v0 * sn / wn + u.fm * (sn / wn - cs * ts) / (2.0 * u.s);
             let v = v0 * cn - y0 * wn * sn + u.fm * wf * ss * ts / (2.0 * u.s);
-            return [y, v, u.fm * at.p[0] - wn * wn * y];
+            let wn2 = wn * wn;
+            return [
+                y,
+                v,
+                u.fm * at.p[0] - wn2 * y,
+                u.fm * wf * at.p[1] - wn2 * v,
+            ];
         }
         let (p, q) = self.steady();
         let wf = self.osc.wf;
@@ -653,13 +684,18 @@ impl Response {
         let yp = p * s + q * c;
         let vp = wf * (p * c - q * s);
         let h = |n: usize| self.h.coef[n][0] * at.b[0] + self.h.coef[n][1] * at.b[1];
-        [yp + h(0), vp + h(1), h(2) - wf * wf * yp]
+        [
+            yp + h(0),
+            vp + h(1),
+            h(2) - wf * wf * yp,
+            h(3) - wf * wf * vp,
+        ]
     }
 
     /// `[y', y'', y''', y'''']` at `t`, from one evaluation of the basis and
     /// the drive (or of the undamped drive's own form): Halley's data for
     /// the zeros of `y'`.
-    fn velocity_derivatives(&self, t: f64) -> [f64; 4] {
+    pub(super) fn velocity_derivatives(&self, t: f64) -> [f64; 4] {
         if let Some(u) = self.undamped {
             // From the cancellation-free form and the ODE:
             // y'' = (f0/m) sin(wf t) - wn² y, differentiated twice.

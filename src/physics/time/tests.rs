@@ -1103,8 +1103,8 @@ fn walk_shifted(
         let m = r.bounds_from(d0, t1);
         let shift = r.shift(horizon * 0.5f64.powi(depth as i32 + 1));
         let (values, err, at_m) = r.shifted_values(&at, &shift, depth, t1, m);
-        let (y, v, a, _, _) = r.eval3(tm);
-        for (i, exact) in [y, v, a].into_iter().enumerate() {
+        let (exact, _, _) = r.eval4(tm);
+        for (i, exact) in exact.into_iter().enumerate() {
             let room = err[i] + SLACK * m[i];
             let off = (values[i] - exact).abs();
             assert!(
@@ -1162,4 +1162,51 @@ fn shared_shift_caches_give_each_search_its_own_result() {
             }
         }
     }
+}
+
+#[test]
+fn derivative_bounds_hold_on_their_intervals() {
+    // What every exclusion test of the peak search rests on: the bounds M_n
+    // of |y^(n)| (n = 0..4) over [t0, t1] hold at every sampled point, for
+    // systems of every damping kind, free and forced, undamped ones near
+    // resonance too, on intervals of every length.
+    let mut rng = Rng(0x5EED_0B0D);
+    let mut tightest = [f64::INFINITY; 5];
+    for case in 0..3000 {
+        let mut o = random_system(&mut rng, 1);
+        let zeta = random_zeta(&mut rng, case % 8);
+        o.c = 2.0 * zeta * (o.k * o.m).sqrt();
+        let wn = (o.k / o.m).sqrt();
+        if case % 5 == 0 {
+            (o.f0, o.wf) = (rng.uniform(-2.0, 2.0), wn * (1.0 + rng.uniform(-1e-6, 1e-6)));
+        }
+        let r = o.response(TOL);
+        let period = 2.0 * PI / wn;
+        let t0 = rng.uniform(0.0, 20.0) * period;
+        let t1 = t0 + 10f64.powf(rng.uniform(-3.0, 1.0)) * period;
+        let m = r.bounds(t0, t1);
+        let mut seen = [0.0f64; 5];
+        for i in 0..=64 {
+            let t = t0 + (t1 - t0) * f64::from(i) / 64.0;
+            let ([y, v, a, j], _, _) = r.eval4(t);
+            let d4 = r.velocity_derivatives(t)[3];
+            for (n, x) in [y, v, a, j, d4].into_iter().enumerate() {
+                seen[n] = seen[n].max(x.abs());
+                // The closed form's own rounding, SLACK of the bound.
+                assert!(
+                    x.abs() <= m[n] * (1.0 + SLACK),
+                    "case {case} {o:?} [{t0}, {t1}] t {t}: |y^({n})| = {:e} > {:e}",
+                    x.abs(),
+                    m[n]
+                );
+            }
+        }
+        for n in 0..5 {
+            if seen[n] > 0.0 {
+                tightest[n] = tightest[n].min(m[n] / seen[n]);
+            }
+        }
+    }
+    // The bounds are not vacuous: somewhere each is attained within 1 %.
+    assert!(tightest.iter().all(|&q| q < 1.01), "{tightest:?}");
 }
