@@ -42,7 +42,9 @@ pub struct Response {
     pub(super) zeta: f64,
     pub(super) drive: Drive,
     pub(super) amplitude: f64,
-    pub(super) phase: f64,
+    /// `(y, x)` of the steady-state phase `atan2(y, x)`, evaluated only when
+    /// asked for (see [`Response::steady_state_phase`]).
+    pub(super) phase_of: (f64, f64),
     pub(super) h: Homog,
     pub(super) undamped: Option<UndampedDrive>,
 }
@@ -65,8 +67,8 @@ impl Response {
         let modes = Modes::new(m, k, c, class);
         let forced = f0 != 0.0 && wf > 0.0;
         let mut undamped = None;
-        let (drive, amplitude, phase) = if !forced {
-            (Drive::Off, 0.0, 0.0)
+        let (drive, amplitude, phase_of) = if !forced {
+            (Drive::Off, 0.0, (0.0, 1.0))
         } else if class == DampingClass::Undamped {
             undamped = Some(UndampedDrive {
                 fm: f0 / m,
@@ -75,19 +77,23 @@ impl Response {
             });
             if wf == wn {
                 let kr = -f0 / (2.0 * m * wn);
-                (Drive::Resonant { kr }, f64::INFINITY.copysign(f0), 0.5 * PI)
+                (
+                    Drive::Resonant { kr },
+                    f64::INFINITY.copysign(f0),
+                    (1.0, 0.0),
+                )
             } else {
                 // `k - m wf²` as `m (wn - wf)(wn + wf)` is exact to rounding
                 // of `wn` and vanishes exactly where resonance is detected.
                 let den = m * (wn - wf) * (wn + wf);
-                let phase = if den > 0.0 { 0.0 } else { PI };
                 (
                     Drive::Steady {
                         p: f0 / den,
                         q: 0.0,
                     },
                     f0 / den.abs(),
-                    phase,
+                    // 0 below resonance, pi above it.
+                    (0.0, den),
                 )
             }
         } else {
@@ -100,7 +106,7 @@ impl Response {
                 p: amp * (kmw / mag),
                 q: -amp * (cw / mag),
             };
-            (drive, amp, cw.atan2(kmw))
+            (drive, amp, (cw, kmw))
         };
         let (yp0, vp0) = match drive {
             Drive::Off => (0.0, 0.0),
@@ -114,7 +120,7 @@ impl Response {
             zeta: damping_ratio(m, k, c),
             drive,
             amplitude,
-            phase,
+            phase_of,
             h: Homog::new(modes, osc.y0 - yp0, osc.v0 - vp0),
             undamped,
         }
@@ -158,7 +164,7 @@ impl Response {
     /// resonance, where `yp = -(f0 / (2 m wn)) t cos(wn t)`.
     #[must_use]
     pub fn steady_state_phase(&self) -> f64 {
-        self.phase
+        self.phase_of.0.atan2(self.phase_of.1)
     }
 
     /// Displacement and velocity `(y(t), y'(t))` from the closed form.
@@ -456,7 +462,7 @@ impl Response {
             let (mut values, mut err, at_m) = if fast {
                 let depth = n.depth as usize;
                 if known & (1 << depth) == 0 {
-                    let r = horizon * 0.5f64.powi(n.depth as i32 + 1);
+                    let r = half_width(horizon, n.depth);
                     let rotation = drive.get(self.osc.wf, n.depth, r);
                     shifts[depth].write(
                         self.shift_with(r, rotation, || basis.get(&self.h.modes, n.depth, r)),
@@ -621,7 +627,7 @@ impl Response {
         t1: f64,
         m: [f64; 5],
     ) -> ([f64; 4], [f64; 4], Phase) {
-        let at = at0.shifted(shift);
+        let at = at0.shifted(shift, self.undamped.is_some());
         let delta = shift_error(depth);
         let dt = time_drift(depth, t1);
         let err = std::array::from_fn(|n| 2.0 * delta * m[n] + dt * m[n + 1]);
@@ -755,6 +761,12 @@ impl Response {
     }
 }
 
+/// The half-width `horizon / 2^(depth + 1)` of the peak search's intervals
+/// at `depth` (exact: a power of two times `horizon`, for `depth < 1000`).
+pub(super) fn half_width(horizon: f64, depth: u32) -> f64 {
+    horizon * f64::from_bits(u64::from(1022 - depth.min(1000)) << 52)
+}
+
 /// The relative error of the peak search's shifted values at `depth`,
 /// against the bounds (see [`Response::shifted_values`]).
 pub(super) fn shift_error(depth: u32) -> f64 {
@@ -790,8 +802,9 @@ impl Phase {
         self.d
     }
 
-    /// The phase at `t + r` from the phase at `t` and the shifts by `r`.
-    fn shifted(&self, s: &Shift) -> Self {
+    /// The phase at `t + r` from the phase at `t` and the shifts by `r`;
+    /// `q` is shifted only for the `undamped` drive, which alone uses it.
+    fn shifted(&self, s: &Shift, undamped: bool) -> Self {
         let [[m00, m01], [m10, m11]] = s.basis;
         let [b0, b1] = self.b;
         let [sn, cs] = self.p;
@@ -804,12 +817,16 @@ impl Phase {
             d: [self.d[0] * s.decay[0], self.d[1] * s.decay[1]],
             // cos(d (t + r)) = cos cos - d² (sin/d)(sin/d), and
             // sin(d (t + r))/d = (sin/d) cos + cos (sin/d).
-            q: [
-                ss * csr + cs2 * ssr,
-                cs2 * csr - ss * ssr,
-                cd * cdr - sd * d2sdr,
-                sd * cdr + cd * sdr,
-            ],
+            q: if undamped {
+                [
+                    ss * csr + cs2 * ssr,
+                    cs2 * csr - ss * ssr,
+                    cd * cdr - sd * d2sdr,
+                    sd * cdr + cd * sdr,
+                ]
+            } else {
+                self.q
+            },
         }
     }
 }

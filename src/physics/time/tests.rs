@@ -1178,7 +1178,10 @@ fn derivative_bounds_hold_on_their_intervals() {
         o.c = 2.0 * zeta * (o.k * o.m).sqrt();
         let wn = (o.k / o.m).sqrt();
         if case % 5 == 0 {
-            (o.f0, o.wf) = (rng.uniform(-2.0, 2.0), wn * (1.0 + rng.uniform(-1e-6, 1e-6)));
+            (o.f0, o.wf) = (
+                rng.uniform(-2.0, 2.0),
+                wn * (1.0 + rng.uniform(-1e-6, 1e-6)),
+            );
         }
         let r = o.response(TOL);
         let period = 2.0 * PI / wn;
