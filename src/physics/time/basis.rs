@@ -281,7 +281,7 @@ impl Homog {
     }
 
     pub(super) fn value(&self, n: usize, b: [f64; 2]) -> f64 {
-        self.coef[n][0].mul_add(b[0], self.coef[n][1] * b[1])
+        self.coef[n][0] * b[0] + self.coef[n][1] * b[1]
     }
 
     /// Bound on `|h^(n)|` over an interval whose basis bounds are `s`.

@@ -190,8 +190,8 @@ impl Response {
             let (sn, cn) = sin_cos(wn * t);
             let (ss, cs) = sin_cos(u.s * t);
             let ts = t_sinc(u.d, t);
-            let y = y0.mul_add(cn, v0 * sn / wn) + u.fm * (sn / wn - cs * ts) / (2.0 * u.s);
-            let v = v0.mul_add(cn, -y0 * wn * sn) + u.fm * wf * ss * ts / (2.0 * u.s);
+            let y = y0 * cn + v0 * sn / wn + u.fm * (sn / wn - cs * ts) / (2.0 * u.s);
+            let v = v0 * cn - y0 * wn * sn + u.fm * wf * ss * ts / (2.0 * u.s);
             return (y, v);
         }
         let (yp, vp) = self.particular(t);
@@ -213,12 +213,12 @@ impl Response {
             Drive::Steady { p, q } => {
                 let wf = self.osc.wf;
                 let (s, c) = sin_cos(wf * t);
-                (p.mul_add(s, q * c), wf * p.mul_add(c, -q * s))
+                (p * s + q * c, wf * (p * c - q * s))
             }
             Drive::Resonant { kr } => {
                 let wn = self.wn;
                 let (s, c) = sin_cos(wn * t);
-                (kr * t * c, kr * (wn * t).mul_add(-s, c))
+                (kr * t * c, kr * (c - wn * t * s))
             }
         }
     }
@@ -244,8 +244,8 @@ impl Response {
             let (y, v) = self.eval(t);
             let wn2 = self.wn * self.wn;
             let (s, c) = sin_cos(wf * t);
-            let acc = u.fm.mul_add(s, -wn2 * y);
-            let jerk = (u.fm * wf).mul_add(c, -wn2 * v);
+            let acc = u.fm * s - wn2 * y;
+            let jerk = u.fm * wf * c - wn2 * v;
             let err = [
                 SLACK * (u.fm.abs() + wn2 * y.abs()),
                 SLACK * (u.fm.abs() * wf + wn2 * v.abs()),
@@ -290,15 +290,15 @@ impl Response {
             let tt = t1.min(1.0 / u.d.abs());
             let fm = u.fm.abs();
             let ymax = r0 + fm * (1.0 / wn + tt) / (2.0 * u.s);
-            let vmax = wn.mul_add(r0, fm * wf * tt / (2.0 * u.s));
+            let vmax = wn * r0 + fm * wf * tt / (2.0 * u.s);
             let wn2 = wn * wn;
-            let amax = wn2.mul_add(ymax, fm);
+            let amax = wn2 * ymax + fm;
             return [
                 ymax,
                 vmax,
                 amax,
-                wn2.mul_add(vmax, fm * wf),
-                wn2.mul_add(amax, fm * wf * wf),
+                wn2 * vmax + fm * wf,
+                wn2 * amax + fm * wf * wf,
             ];
         }
         let s = self.h.modes.basis_sup_from(d0, t1);
@@ -709,16 +709,16 @@ impl Response {
             let wf = self.osc.wf;
             let (s, c) = sin_cos(wf * t);
             let wn2 = self.wn * self.wn;
-            let a = u.fm.mul_add(s, -wn2 * y);
-            let j = (u.fm * wf).mul_add(c, -wn2 * v);
-            return [v, a, j, (-u.fm * wf * wf).mul_add(s, -wn2 * a)];
+            let a = u.fm * s - wn2 * y;
+            let j = u.fm * wf * c - wn2 * v;
+            return [v, a, j, -u.fm * wf * wf * s - wn2 * a];
         }
         let (p, q) = self.steady();
         let wf = self.osc.wf;
         let wf2 = wf * wf;
         let (s, c) = sin_cos(wf * t);
-        let yp = p.mul_add(s, q * c);
-        let vp = wf * p.mul_add(c, -q * s);
+        let yp = p * s + q * c;
+        let vp = wf * (p * c - q * s);
         let b = self.h.modes.basis(t);
         [
             vp + self.h.value(1, b),
