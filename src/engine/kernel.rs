@@ -172,10 +172,13 @@ impl<'g> Kernel<'g> {
         out.reset(start, len, self.grid.slow_len(), &self.buffers);
         let nw = self.grid.inner_len() as u64;
         // The peak searches' drive rotations, one cache per wf of the chunk
-        // (slot `(j - first) mod nw` for wf index `j`), shared by its runs.
+        // (slot `(j - first) mod nw` for wf index `j`), shared by its runs;
+        // a chunk shorter than the wf axis holds each wf once, and then one
+        // cache serves every row (see `Scratch`).
         let mut drives = Vec::new();
         if self.transient && self.chain.is_none() {
-            drives.resize(nw.min(len as u64) as usize, time::DriveShifts::new());
+            let slots = if nw <= len as u64 { nw as usize } else { 1 };
+            drives.resize(slots, time::DriveShifts::new());
         }
         let first = (start % nw) as usize;
         let mut point = start;
@@ -272,7 +275,7 @@ impl<'g> Kernel<'g> {
                 },
                 self.grid.critical_tolerance,
             );
-            let slot = (index + scratch.nw - scratch.first) % scratch.nw;
+            let slot = (index + scratch.nw - scratch.first) % scratch.nw % scratch.drives.len();
             let t = time::transient_metrics_with(
                 &resp,
                 self.grid.horizon,
@@ -288,8 +291,10 @@ impl<'g> Kernel<'g> {
 }
 
 /// What the runs of one chunk share while it is evaluated: the peak
-/// searches' drive rotations, one cache per wf index (see
-/// [`time::DriveShifts`]), at slot `(j - first) mod nw` for index `j`.
+/// searches' drive rotations (see [`time::DriveShifts`]), one cache per wf
+/// index at slot `(j - first) mod nw` for index `j` when the chunk spans the
+/// wf axis, else a single one (no wf repeats within such a chunk, and the
+/// cache rekeys itself for each).
 struct Scratch<'s> {
     drives: &'s mut [time::DriveShifts],
     first: usize,
