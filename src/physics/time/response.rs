@@ -237,10 +237,24 @@ impl Response {
     /// `t` come last (see [`Modes::basis_decay`]; unused by the undamped
     /// drive's bounds, and then `[1, 1]`).
     pub(super) fn eval4(&self, t: f64) -> ([f64; 4], [f64; 2], [f64; 2]) {
+        let ([y, v, a, j, _], err, decay) = self.derivatives(t);
+        ([y, v, a, j], err, decay)
+    }
+
+    /// `[y', y'', y''', y'''']` at `t`: Halley's data for the zeros of `y'`.
+    pub(super) fn velocity_derivatives(&self, t: f64) -> [f64; 4] {
+        let ([_, v, a, j, d4], ..) = self.derivatives(t);
+        [v, a, j, d4]
+    }
+
+    /// `[y, y', ..., y'''']` at `t` from one evaluation of the basis and the
+    /// drive (or of the undamped drive's own form), with [`Response::eval4`]'s
+    /// allowances and decay factors.
+    fn derivatives(&self, t: f64) -> ([f64; 5], [f64; 2], [f64; 2]) {
         let wf = self.osc.wf;
         if let Some(u) = self.undamped {
-            // The ODE itself gives y'' = (f0/m) sin(wf t) - wn² y, and
-            // y''' = (f0/m) wf cos(wf t) - wn² y'.
+            // From the cancellation-free form and the ODE:
+            // y'' = (f0/m) sin(wf t) - wn² y, differentiated twice.
             let (y, v) = self.eval(t);
             let wn2 = self.wn * self.wn;
             let (s, c) = sin_cos(wf * t);
@@ -250,18 +264,18 @@ impl Response {
                 SLACK * (u.fm.abs() + wn2 * y.abs()),
                 SLACK * (u.fm.abs() * wf + wn2 * v.abs()),
             ];
-            return ([y, v, acc, jerk], err, [1.0; 2]);
+            let d4 = -u.fm * wf * wf * s - wn2 * acc;
+            return ([y, v, acc, jerk, d4], err, [1.0; 2]);
         }
         let (yp, vp) = self.particular(t);
         let wf2 = wf * wf;
         let (b, decay) = self.h.modes.basis_decay(t);
-        let y = yp + self.h.value(0, b);
-        let v = vp + self.h.value(1, b);
         let values = [
-            y,
-            v,
+            yp + self.h.value(0, b),
+            vp + self.h.value(1, b),
             self.h.value(2, b) - wf2 * yp,
             self.h.value(3, b) - wf2 * vp,
+            self.h.value(4, b) + wf2 * wf2 * yp,
         ];
         (values, [0.0; 2], decay)
     }
@@ -463,10 +477,8 @@ impl Response {
                 let depth = n.depth as usize;
                 if known & (1 << depth) == 0 {
                     let r = half_width(horizon, n.depth);
-                    let rotation = drive.get(self.osc.wf, n.depth, r);
-                    shifts[depth].write(
-                        self.shift_with(r, rotation, || basis.get(&self.h.modes, n.depth, r)),
-                    );
+                    let rotation = drive.get(n.depth);
+                    shifts[depth].write(self.shift_with(r, rotation, || basis.get(n.depth)));
                     known |= 1 << depth;
                 }
                 // SAFETY: bit `depth` of `known` is set just after the entry
@@ -695,36 +707,6 @@ impl Response {
             vp + h(1),
             h(2) - wf * wf * yp,
             h(3) - wf * wf * vp,
-        ]
-    }
-
-    /// `[y', y'', y''', y'''']` at `t`, from one evaluation of the basis and
-    /// the drive (or of the undamped drive's own form): Halley's data for
-    /// the zeros of `y'`.
-    pub(super) fn velocity_derivatives(&self, t: f64) -> [f64; 4] {
-        if let Some(u) = self.undamped {
-            // From the cancellation-free form and the ODE:
-            // y'' = (f0/m) sin(wf t) - wn² y, differentiated twice.
-            let (y, v) = self.eval(t);
-            let wf = self.osc.wf;
-            let (s, c) = sin_cos(wf * t);
-            let wn2 = self.wn * self.wn;
-            let a = u.fm * s - wn2 * y;
-            let j = u.fm * wf * c - wn2 * v;
-            return [v, a, j, -u.fm * wf * wf * s - wn2 * a];
-        }
-        let (p, q) = self.steady();
-        let wf = self.osc.wf;
-        let wf2 = wf * wf;
-        let (s, c) = sin_cos(wf * t);
-        let yp = p * s + q * c;
-        let vp = wf * (p * c - q * s);
-        let b = self.h.modes.basis(t);
-        [
-            vp + self.h.value(1, b),
-            self.h.value(2, b) - wf2 * yp,
-            self.h.value(3, b) - wf2 * vp,
-            self.h.value(4, b) + wf2 * wf2 * yp,
         ]
     }
 

@@ -86,10 +86,12 @@ impl BasisShifts {
         }
     }
 
-    /// The basis shift at `depth`, by `r = horizon / 2^(depth+1)`, for the
+    /// The basis shift at `depth`, by `horizon / 2^(depth+1)`, for the
     /// modes and horizon of the last [`BasisShifts::prepare`].
-    pub(super) fn get(&mut self, modes: &Modes, depth: u32, r: f64) -> BasisShift {
-        self.table.get_or(depth, || modes.shift(r))
+    pub(super) fn get(&mut self, depth: u32) -> BasisShift {
+        let (modes, horizon) = self.key.expect("prepared before use");
+        self.table
+            .get_or(depth, || modes.shift(half_width(horizon, depth)))
     }
 }
 
@@ -130,8 +132,10 @@ impl DriveShifts {
 
     /// `[sin wf r, cos wf r]` at `depth`, `r = horizon / 2^(depth+1)`, for the
     /// wf and horizon of the last [`DriveShifts::prepare`].
-    pub(super) fn get(&mut self, wf: f64, depth: u32, r: f64) -> [f64; 2] {
-        self.table.get_or(depth, || sin_cos(wf * r).into())
+    pub(super) fn get(&mut self, depth: u32) -> [f64; 2] {
+        let (wf, horizon) = self.key.expect("prepared before use");
+        self.table
+            .get_or(depth, || sin_cos(wf * half_width(horizon, depth)).into())
     }
 }
 
