@@ -181,6 +181,15 @@ impl Modes {
         }
     }
 
+    /// [`Modes::basis_decay`] at `t = 0`, where every form's exponentials
+    /// are 1: the basis is `[1, 0]` (`[1, 1]` for the modal form).
+    pub(super) fn at_zero(&self) -> ([f64; 2], [f64; 2]) {
+        match self.form {
+            Form::Modal { .. } => ([1.0; 2], [1.0; 2]),
+            _ => ([1.0, 0.0], [1.0; 2]),
+        }
+    }
+
     /// The shift of the basis by `r >= 0`: the matrix `M` with
     /// `b(t + r) = M b(t)` for every `t`, and the factors `D` with
     /// `decay(t + r) = D decay(t)` (componentwise; see [`Modes::basis_decay`]).

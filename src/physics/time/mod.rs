@@ -106,6 +106,7 @@ pub use super::sdof::DampingClass;
 mod basis;
 mod brent;
 mod halley;
+mod hermite;
 mod metrics;
 mod response;
 mod shifts;
@@ -116,6 +117,7 @@ use basis::*;
 pub use basis::{Oscillator, damping_ratio};
 use brent::*;
 use halley::*;
+use hermite::*;
 pub use metrics::{Step, Transient, step_metrics, transient_metrics, transient_metrics_with};
 pub use response::Response;
 #[allow(unused_imports)]

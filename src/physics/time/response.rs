@@ -199,6 +199,22 @@ impl Response {
         (yp + self.h.value(0, b), vp + self.h.value(1, b))
     }
 
+    /// [`Response::eval`] at `t = 0`, the same values without its sines and
+    /// exponentials, which are 0 and 1 there.
+    pub(super) fn eval_at_zero(&self) -> (f64, f64) {
+        if self.undamped.is_some() {
+            // Every term of the cancellation-free form but the first vanishes.
+            return (self.osc.y0, self.osc.v0);
+        }
+        let (yp, vp) = match self.drive {
+            Drive::Off => (0.0, 0.0),
+            Drive::Steady { p, q } => (q, self.osc.wf * p),
+            Drive::Resonant { kr } => (0.0, kr),
+        };
+        let (b, _) = self.h.modes.at_zero();
+        (yp + self.h.value(0, b), vp + self.h.value(1, b))
+    }
+
     /// Particular (steady-state) part `(yp(t), yp'(t))`,
     /// `yp = Y sin(wf t - phi)` (see [`Response::steady_state_amplitude`]).
     ///
@@ -388,7 +404,7 @@ impl Response {
         drive: &mut DriveShifts,
     ) -> (f64, f64) {
         let horizon = if horizon > 0.0 { horizon } else { 0.0 };
-        let (y_start, v_start) = self.eval(0.0);
+        let (y_start, v_start) = self.eval_at_zero();
         let mut best = (y_start.abs(), 0.0);
         if horizon == 0.0 {
             return best;
@@ -455,7 +471,6 @@ impl Response {
                 offer(&mut best, n.t1, exact(n.t1, n.y1));
                 continue;
             }
-            let r = 0.5 * (n.t1 - n.t0);
             // The shifted values' relative error, against the bounds (see above).
             let delta = if fast { shift_error(n.depth) } else { 0.0 };
             // The decay factors are those of the dyadic point, up to the
@@ -473,7 +488,20 @@ impl Response {
             if envelope && (bound <= best.0 * (1.0 + TIE) || bound < floor) {
                 continue;
             }
-            let (mut values, mut err, at_m) = if fast {
+            // The fast path tries the end data first (see `hermite`): they
+            // decide most intervals without a value inside them.
+            let ends = fast.then(|| Ends {
+                data: [n.y0, n.v0, n.y1, n.v1],
+                err: end_error(n.depth, horizon, [m0, m1, m2]),
+            });
+            let mut decided = Verdict::Halve;
+            let mut limited = !fast;
+            if let Some(ends) = &ends {
+                let peak = best.0 * (1.0 + TIE);
+                (decided, limited) = end_verdict(n.t1 - n.t0, ends, m4, peak, floor);
+            }
+            // The shifts by this depth's half-width, for the midpoint.
+            let shift = (fast && decided == Verdict::Halve).then(|| {
                 let depth = n.depth as usize;
                 if known & (1 << depth) == 0 {
                     let r = half_width(horizon, n.depth);
@@ -483,65 +511,37 @@ impl Response {
                 }
                 // SAFETY: bit `depth` of `known` is set just after the entry
                 // is written, and never otherwise.
-                let shift = unsafe { shifts[depth].assume_init_ref() };
-                self.shifted_values(&n.at0, shift, n.depth, n.t1, [m0, m1, m2, m3, m4])
+                unsafe { shifts[depth].assume_init_ref() }
+            });
+            let (at_m, [mut ym, mut vm]) = if decided != Verdict::Halve {
+                // Unused: the interval is decided.
+                (n.at0, [0.0; 2])
+            } else if let Some(shift) = shift {
+                let at = n.at0.shifted(shift, self.undamped.is_some());
+                let [y, v, ..] = self.values(&at);
+                (at, [y, v])
             } else {
-                let (values, [a_err, j_err], dm) = self.eval4(tm);
-                let at = Phase { d: dm, ..n.at0 };
-                (values, [0.0, 0.0, a_err, j_err], at)
+                let ([y, v, ..], _, dm) = self.eval4(tm);
+                (Phase { d: dm, ..n.at0 }, [y, v])
             };
-            let [ym, vm, ..] = values;
             // Non-finite data would fail every test below and make the
             // subdivision exponential; settle for the point value instead.
-            if !(ym.is_finite() && vm.is_finite() && m2.is_finite() && m3.is_finite()) {
+            if decided == Verdict::Halve
+                && !(ym.is_finite() && vm.is_finite() && m2.is_finite() && m3.is_finite())
+            {
                 offer(&mut best, tm, exact(tm, ym));
                 continue;
             }
-            let peak = best.0 * (1.0 + TIE);
-            // What the values at the midpoint prove about the interval, each
-            // value known to within `err`. Each test bounds a derivative's
-            // change over the interval by Taylor's theorem, of first order
-            // from the bound of the next derivative (`r m2` for y') or of
-            // second order from the midpoint's next derivative and the
-            // bound of the one after (`r |y''(tm)| + r² m3 / 2`), whichever
-            // is smaller: near a zero of y'' (where |y| is smallest and y'
-            // largest) the second is much the smaller.
-            let verdict = |[ym, vm, am, jm]: [f64; 4], err: [f64; 4]| {
-                // Upper bounds of |y''| and |y'''| at the midpoint.
-                let a_hi = am.abs() + err[2] + SLACK * m2;
-                let j_hi = jm.abs() + err[3] + SLACK * m3;
-                // |v(t) - v(tm)| <= r min(m2, a_hi + r m3 / 2) on the
-                // interval: no stationary point, so |y| is monotone and its
-                // maximum is at a shared endpoint, which is 0, the horizon,
-                // or covered by a neighbouring interval.
-                if vm.abs() > r * m2.min(a_hi + 0.5 * r * m3) + SLACK * m1 + err[1] {
-                    return Verdict::Drop;
-                }
-                // Taylor bound on |y|: nothing here can beat the current peak,
-                // or reach the value at the horizon.
-                let curve = m2.min(a_hi + r * m3 / 3.0);
-                let bound = ym.abs() + err[0] + r * (vm.abs() + err[1] + 0.5 * r * curve);
-                if bound <= peak || bound < floor {
-                    return Verdict::Drop;
-                }
-                // |a(t) - a(tm)| <= r min(m3, j_hi + r m4 / 2): v is strictly
-                // monotone, so it has at most one zero, bracketed by a sign
-                // change or at an endpoint.
-                if am.abs() > r * m3.min(j_hi + 0.5 * r * m4) + SLACK * m2 + err[2] {
-                    return Verdict::Monotone;
-                }
-                Verdict::Halve
-            };
-            let mut decided = verdict(values, err);
-            // Where only the shifts' allowance keeps a test from deciding, the
-            // closed form decides instead, so that the subdivision is no finer
-            // than the direct search's (whose budget, MAX_NODES, it shares).
-            if fast && decided == Verdict::Halve && verdict(values, [0.0; 4]) != Verdict::Halve {
-                let (exact, [a_err, j_err], _) = self.eval4(tm);
-                (values, err) = (exact, [0.0, 0.0, a_err, j_err]);
-                decided = verdict(values, err);
+            // The midpoint's values decide where the end data cannot: always
+            // on the direct path, and on the fast path where the data's own
+            // errors, not the interval's width, keep the end tests from
+            // deciding (so that its subdivision stops where the direct one's
+            // does; they share MAX_NODES).
+            if decided == Verdict::Halve && limited {
+                let peak = best.0 * (1.0 + TIE);
+                (decided, [ym, vm]) =
+                    self.midpoint_verdict(&n, shift, [m0, m1, m2, m3, m4], peak, floor);
             }
-            let [ym, vm, ..] = values;
             match decided {
                 Verdict::Drop => continue,
                 Verdict::Monotone => {
@@ -592,6 +592,78 @@ impl Response {
         best
     }
 
+    /// What the values at the midpoint of node `n` prove about its interval
+    /// (the bounds `m` of `|y^(n)|` on it), and the midpoint's `[y, y']` for
+    /// its halves: from the shifts by its depth's half-width when `shift` is
+    /// given (the fast path), from the closed form otherwise. Out of the
+    /// search's loop, which on the fast path rarely needs it.
+    #[inline(never)]
+    fn midpoint_verdict(
+        &self,
+        n: &PeakNode,
+        shift: Option<&Shift>,
+        [m0, m1, m2, m3, m4]: [f64; 5],
+        peak: f64,
+        floor: f64,
+    ) -> (Verdict, [f64; 2]) {
+        let tm = 0.5 * (n.t0 + n.t1);
+        let r = 0.5 * (n.t1 - n.t0);
+        // What the values at the midpoint prove about the interval, each
+        // value known to within `err`. Each test bounds a derivative's
+        // change over the interval by Taylor's theorem, of first order
+        // from the bound of the next derivative (`r m2` for y') or of
+        // second order from the midpoint's next derivative and the
+        // bound of the one after (`r |y''(tm)| + r² m3 / 2`), whichever
+        // is smaller: near a zero of y'' (where |y| is smallest and y'
+        // largest) the second is much the smaller.
+        let verdict = |[ym, vm, am, jm]: [f64; 4], err: [f64; 4]| {
+            // Upper bounds of |y''| and |y'''| at the midpoint.
+            let a_hi = am.abs() + err[2] + SLACK * m2;
+            let j_hi = jm.abs() + err[3] + SLACK * m3;
+            // |v(t) - v(tm)| <= r min(m2, a_hi + r m3 / 2) on the
+            // interval: no stationary point, so |y| is monotone and its
+            // maximum is at a shared endpoint, which is 0, the horizon,
+            // or covered by a neighbouring interval.
+            if vm.abs() > r * m2.min(a_hi + 0.5 * r * m3) + SLACK * m1 + err[1] {
+                return Verdict::Drop;
+            }
+            // Taylor bound on |y|: nothing here can beat the current peak,
+            // or reach the value at the horizon.
+            let curve = m2.min(a_hi + r * m3 / 3.0);
+            let bound = ym.abs() + err[0] + r * (vm.abs() + err[1] + 0.5 * r * curve);
+            if bound <= peak || bound < floor {
+                return Verdict::Drop;
+            }
+            // |a(t) - a(tm)| <= r min(m3, j_hi + r m4 / 2): v is strictly
+            // monotone, so it has at most one zero, bracketed by a sign
+            // change or at an endpoint.
+            if am.abs() > r * m3.min(j_hi + 0.5 * r * m4) + SLACK * m2 + err[2] {
+                return Verdict::Monotone;
+            }
+            Verdict::Halve
+        };
+        let (mut values, mut err) = if let Some(shift) = shift {
+            let (values, err, _) =
+                self.shifted_values(&n.at0, shift, n.depth, n.t1, [m0, m1, m2, m3, m4]);
+            (values, err)
+        } else {
+            let (values, [a_err, j_err], _) = self.eval4(tm);
+            (values, [0.0, 0.0, a_err, j_err])
+        };
+        let mut decided = verdict(values, err);
+        // Where only the shifts' allowance keeps a test from deciding, the
+        // closed form decides instead.
+        if shift.is_some()
+            && decided == Verdict::Halve
+            && verdict(values, [0.0; 4]) != Verdict::Halve
+        {
+            let (exact, [a_err, j_err], _) = self.eval4(tm);
+            (values, err) = (exact, [0.0, 0.0, a_err, j_err]);
+            decided = verdict(values, err);
+        }
+        (decided, [values[0], values[1]])
+    }
+
     /// The steady state's coefficients `(p, q)`, `yp = p sin(wf t) + q cos(wf t)`,
     /// of a damped system (zero without force).
     fn steady(&self) -> (f64, f64) {
@@ -611,7 +683,7 @@ impl Response {
                 q: [0.0, 1.0, 1.0, 0.0],
             };
         }
-        let (b, d) = self.h.modes.basis_decay(0.0);
+        let (b, d) = self.h.modes.at_zero();
         Phase {
             b,
             p: [0.0, 1.0],
@@ -680,6 +752,7 @@ impl Response {
 
     /// `[y, y', y'', y''']` from the phase (see [`Phase`]); for the undamped
     /// drive its cancellation-free form (see [`Response::eval`]) and the ODE.
+    #[inline(always)]
     fn values(&self, at: &Phase) -> [f64; 4] {
         if let Some(u) = self.undamped {
             let Oscillator { y0, v0, wf, .. } = self.osc;
@@ -753,6 +826,17 @@ pub(super) fn half_width(horizon: f64, depth: u32) -> f64 {
 /// against the bounds (see [`Response::shifted_values`]).
 pub(super) fn shift_error(depth: u32) -> f64 {
     SHIFT_ULPS * f64::EPSILON * f64::from(depth + 3)
+}
+
+/// The errors `[ey, ev]` of the end data (see [`Ends`]) of an interval at
+/// `depth` on which `m` bounds `|y|`, `|y'|` and `|y''|`: each end is the
+/// horizon, 0, or the shifted midpoint of an interval above it, so its values
+/// carry at most [`Response::shifted_values`]' allowance at `depth`, with the
+/// time drift of a point no later than the horizon.
+pub(super) fn end_error(depth: u32, horizon: f64, m: [f64; 3]) -> [f64; 2] {
+    let delta = 2.0 * shift_error(depth);
+    let dt = time_drift(depth, horizon);
+    [delta * m[0] + dt * m[1], delta * m[1] + dt * m[2]]
 }
 
 /// A bound on how far the float midpoint at `depth` of an interval ending at
@@ -841,7 +925,7 @@ struct PeakNode {
 
 /// What one node of the peak search proves about its interval.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Verdict {
+pub(super) enum Verdict {
     /// Nothing in it can be the peak.
     Drop,
     /// `y'` is strictly monotone on it: at most one extremum, refined if

@@ -1213,3 +1213,183 @@ fn derivative_bounds_hold_on_their_intervals() {
     // The bounds are not vacuous: somewhere each is attained within 1 %.
     assert!(tightest.iter().all(|&q| q < 1.01), "{tightest:?}");
 }
+
+#[test]
+fn start_values_are_the_closed_form_at_zero() {
+    // The search starts from `eval_at_zero` and `Modes::at_zero`, which
+    // skip the sines and exponentials at t = 0: the same values, bit for bit.
+    let mut rng = Rng(0x5EED_00E0);
+    for i in 0..400 {
+        let o = random_system(&mut rng, i % 4);
+        let r = o.response(TOL);
+        let (y, v) = r.eval(0.0);
+        assert_eq!(r.eval_at_zero(), (y, v), "{o:?}");
+        assert_eq!(r.h.modes.at_zero(), r.h.modes.basis_decay(0.0), "{o:?}");
+    }
+}
+
+/// The first zero of `y^(n)` (`n` = 1 or 2) in `[lo, hi]`, by bisection from
+/// a scan, if it changes sign there.
+fn first_zero(r: &Response, n: usize, lo: f64, hi: f64) -> Option<f64> {
+    let f = |t: f64| r.eval4(t).0[n];
+    let steps = 4000;
+    let mut a = lo;
+    for j in 1..=steps {
+        let b = lo + (hi - lo) * f64::from(j) / f64::from(steps);
+        if (f(a) < 0.0) != (f(b) < 0.0) {
+            let (mut a, mut b) = (a, b);
+            for _ in 0..80 {
+                let m = 0.5 * (a + b);
+                if (f(m) < 0.0) == (f(a) < 0.0) {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            return Some(a);
+        }
+        a = b;
+    }
+    None
+}
+
+#[test]
+fn end_verdicts_hold_on_dense_samples() {
+    // The end tests (`end_verdict`) decide an interval from y and y' at its
+    // ends and a bound of |y''''| alone. What each verdict claims must hold
+    // on the closed form sampled densely inside the interval, also when the
+    // data are off by the errors the tests are told of. Two thirds of the
+    // intervals start just before a zero of y' or of y'', with the data off
+    // the way that hides it, where a missing allowance would show.
+    let mut rng = Rng(0x5EED_00E1);
+    let (mut drops, mut below, mut monotone) = (0, 0, 0);
+    for i in 0..3000 {
+        let o = random_system(&mut rng, i % 4);
+        let r = o.response(TOL);
+        let h = 10f64.powf(rng.uniform(-2.5, 0.5));
+        let edge = i % 3;
+        let t0 = match (edge > 0)
+            .then(|| first_zero(&r, edge, 0.2, 12.0))
+            .flatten()
+        {
+            Some(tz) => (tz - h * 10f64.powf(rng.uniform(-5.0, -1.0))).max(0.0),
+            None => rng.uniform(0.0, 10.0),
+        };
+        let t1 = t0 + h;
+        let [m0, m1, .., m4] = r.bounds(t0, t1);
+        let samples: Vec<[f64; 4]> = (0..=400)
+            .map(|j| r.eval4(t0 + h * f64::from(j) / 400.0).0)
+            .collect();
+        let top = samples.iter().fold(0.0_f64, |s, x| s.max(x[0].abs()));
+        let size = if i % 5 == 0 {
+            0.0
+        } else {
+            10f64.powf(rng.uniform(-9.0, -2.0))
+        };
+        let err = [size * m0, size * m1];
+        let (y0, v0) = r.eval(t0);
+        let (y1, v1) = r.eval(t1);
+        let mut sign = || {
+            if rng.uniform(0.0, 1.0) < 0.5 {
+                1.0
+            } else {
+                -1.0
+            }
+        };
+        let side = match edge {
+            // y' just below its zero at t0: push v0 to v1's side.
+            1 => [sign(), v1.signum(), sign(), sign()],
+            // y'' likewise: move H''(t0) towards H''(t1)'s sign.
+            2 => {
+                let c1 = 6.0 * (y0 - y1) + h * (2.0 * v0 + 4.0 * v1);
+                let s = c1.signum();
+                [-s, -s, s, -s]
+            }
+            _ => [sign(), sign(), sign(), sign()],
+        };
+        let data = [
+            y0 + side[0] * err[0],
+            v0 + side[1] * err[1],
+            y1 + side[2] * err[0],
+            v1 + side[3] * err[1],
+        ];
+        // Peaks near the interval's own maximum, on both sides of it.
+        let peak = top * (1.0 + 10f64.powf(rng.uniform(-9.0, -0.5)) * rng.uniform(-1.0, 1.0));
+        let (verdict, _) = end_verdict(h, &Ends { data, err }, m4, peak, 0.0);
+        let what = format!("{o:?} on [{t0}, {t1}] peak {peak:e} top {top:e}: {verdict:?}");
+        let keeps_sign =
+            |n: usize| samples.iter().all(|x| x[n] > 0.0) || samples.iter().all(|x| x[n] < 0.0);
+        match verdict {
+            Verdict::Drop => {
+                drops += 1;
+                if !keeps_sign(1) {
+                    below += 1;
+                    assert!(top <= peak * (1.0 + 1e-13), "{what}");
+                }
+            }
+            Verdict::Monotone => {
+                monotone += 1;
+                assert!(keeps_sign(2), "{what}");
+            }
+            Verdict::Halve => {}
+        }
+    }
+    // Each test decides a fair share of the intervals.
+    assert!(
+        drops > 600 && below > 15 && monotone > 40,
+        "{drops} {below} {monotone}"
+    );
+}
+
+#[test]
+fn end_verdicts_allow_for_their_data_errors() {
+    // Cubics whose y'' = alpha (t - tau) changes sign just inside [0, h],
+    // with a zero of y' inside too (so that only the y'' test can decide),
+    // and end data off by `err` in the way that makes y'' look one-signed.
+    // Told of the errors, the tests never claim y'' keeps its sign; told of
+    // none, they often do (so the allowance is what prevents it).
+    let mut rng = Rng(0x5EED_00E2);
+    let mut fooled = 0;
+    for _ in 0..2000 {
+        let h = 10f64.powf(rng.uniform(-2.0, 1.0));
+        let alpha = 10f64.powf(rng.uniform(-2.0, 2.0))
+            * if rng.uniform(0.0, 1.0) < 0.5 {
+                1.0
+            } else {
+                -1.0
+            };
+        let tau = h * 10f64.powf(rng.uniform(-6.0, -2.0));
+        let w = (h - tau) * rng.uniform(0.2, 0.8);
+        let base = rng.uniform(-1.0, 1.0);
+        let y = |t: f64| base - 0.5 * alpha * w * w * t + alpha * (t - tau).powi(3) / 6.0;
+        let v = |t: f64| 0.5 * alpha * ((t - tau).powi(2) - w * w);
+        let size = 10f64.powf(rng.uniform(-10.0, -4.0));
+        let err = [
+            size * (base.abs() + alpha.abs() * h.powi(3)),
+            size * alpha.abs() * h * h,
+        ];
+        let s = alpha.signum();
+        let data = [
+            y(0.0) - s * err[0],
+            v(0.0) - s * err[1],
+            y(h) + s * err[0],
+            v(h) - s * err[1],
+        ];
+        let what = format!("h {h} alpha {alpha} tau {tau} w {w} err {err:?}");
+        let (told, _) = end_verdict(h, &Ends { data, err }, 0.0, 0.0, 0.0);
+        assert_ne!(told, Verdict::Monotone, "{what}");
+        assert_ne!(told, Verdict::Drop, "{what}");
+        let (blind, _) = end_verdict(
+            h,
+            &Ends {
+                data,
+                err: [0.0; 2],
+            },
+            0.0,
+            0.0,
+            0.0,
+        );
+        fooled += usize::from(blind == Verdict::Monotone);
+    }
+    assert!(fooled > 200, "{fooled}");
+}
