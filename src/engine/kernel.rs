@@ -107,7 +107,9 @@ pub struct Kernel<'g> {
     system: bool,
     response: bool,
     transient: bool,
-    step: bool,
+    /// The step metrics' limits and tables of crossing times, when the
+    /// `step` group is selected.
+    step: Option<time::StepGuide>,
     /// Whether the model shows the circuit voltages (computed from the
     /// response columns).
     circuit: bool,
@@ -146,7 +148,10 @@ impl<'g> Kernel<'g> {
             system: grid.groups.contains(&Group::System),
             response: grid.groups.contains(&Group::Response),
             transient: grid.groups.contains(&Group::Transient),
-            step: grid.groups.contains(&Group::Step),
+            step: grid
+                .groups
+                .contains(&Group::Step)
+                .then(|| time::StepGuide::new(grid.rise_limits, grid.settling_threshold)),
             circuit: grid.def().shows(Metric::VoutAmplitude),
             twin: grid.def().twin,
             chain,
@@ -224,10 +229,8 @@ impl<'g> Kernel<'g> {
         if self.system {
             push_system(out, &sys);
         }
-        if self.step {
-            let g = self.grid;
-            let step = time::step_metrics(m, k, c, f0, tol, g.rise_limits, g.settling_threshold);
-            push_step(out, &step);
+        if let Some(guide) = &self.step {
+            push_step(out, &guide.metrics(m, k, c, f0, tol));
         }
         if self.response {
             push_response(out, &sys, &wf_axis[wf.clone()], at);

@@ -458,7 +458,6 @@ impl Homog {
             return None;
         }
         let [ga, de] = self.coef[1];
-        let half = PI / w;
         // h' ∝ ga cos(w t) + (de/w) sin(w t) = rho cos(w t - chi).
         let chi = (de / w).atan2(ga);
         // The first zero after 0: the phase chi + pi/2, taken into (0, pi].
@@ -470,6 +469,24 @@ impl Homog {
         }
         let t1 = phase / w;
         let h1 = self.value(0, self.modes.basis(t1));
+        self.last_exit_osc_from(level, w, t1, h1)
+    }
+
+    /// [`Homog::last_exceedance`] of a decaying oscillation (the caller
+    /// checks `a > 0`, `w > 0`), given its first extremum after 0, `h(t1) =
+    /// h1`, where that is known in closed form.
+    pub(super) fn last_exceedance_from(&self, level: f64, w: f64, t1: f64, h1: f64) -> f64 {
+        let decays = self.modes.a > 0.0 && level > 0.0;
+        decays
+            .then(|| self.last_exit_osc_from(level, w, t1, h1))
+            .flatten()
+            .unwrap_or_else(|| self.last_exceedance_search(level))
+    }
+
+    /// The rest of [`Homog::last_exit_osc`], from the first extremum.
+    fn last_exit_osc_from(&self, level: f64, w: f64, t1: f64, h1: f64) -> Option<f64> {
+        let a = self.modes.a;
+        let half = PI / w;
         let q = (h1.abs() / level).ln() / (a * half);
         if q.is_nan() || q.abs() >= 1e15 {
             return None;
@@ -618,7 +635,17 @@ impl OscShape {
             return critical_crossing(level) / a;
         }
         let s0 = (psi + (level / r).clamp(-1.0, 1.0).acos()) / w;
-        (psi + (level * (a * s0).exp() / r).clamp(-1.0, 1.0).acos()) / w
+        let c1 = (level * (a * s0).exp() / r).clamp(-1.0, 1.0);
+        let s1 = (psi + c1.acos()) / w;
+        // One Newton step on ln(R cos(ws - psi)) - a s = ln(level), from
+        // what s1 already gives: there cos(ws - psi) = c1, so the residual
+        // is a (s0 - s1) and the slope -(w tan(w s1 - psi) + a). On the
+        // falling quarter (c1 > 0) the slope is negative and the log smooth.
+        if c1 > 0.0 {
+            s1 + a * (s0 - s1) / (w * ((1.0 - c1 * c1).sqrt() / c1) + a)
+        } else {
+            s1
+        }
     }
 }
 

@@ -136,6 +136,42 @@ pub(super) fn step_metrics_by(
     settling_threshold: f64,
     fast: bool,
 ) -> Step {
+    let levels = StepLevels {
+        rise_limits,
+        settling_threshold,
+    };
+    step_metrics_guided(m, k, c, f0, tol, &levels, None, fast)
+}
+
+/// The rise limits and settling band that define a step's metrics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct StepLevels {
+    pub(super) rise_limits: (f64, f64),
+    pub(super) settling_threshold: f64,
+}
+
+impl StepLevels {
+    /// The level `l` of `y = l yf` at which the critical and overdamped
+    /// responses leave the settling band: they rise monotonically to `yf`,
+    /// so their exit is their one crossing of `1 - settling_threshold`.
+    pub(super) fn monotone_exit(&self) -> f64 {
+        1.0 - self.settling_threshold
+    }
+}
+
+/// [`step_metrics_by`], with the first estimates of its roots read from a
+/// [`StepGuide`]'s tables where it has one for the level.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn step_metrics_guided(
+    m: f64,
+    k: f64,
+    c: f64,
+    f0: f64,
+    tol: f64,
+    levels: &StepLevels,
+    guide: Option<&StepGuide>,
+    fast: bool,
+) -> Step {
     if f0 == 0.0 || !f0.is_finite() {
         return Step::default();
     }
@@ -143,15 +179,86 @@ pub(super) fn step_metrics_by(
     let modes = Modes::new(m, k, c, class);
     let u = Homog::new(modes, 1.0, 0.0);
     let yf = (f0 / k).abs();
-    // First peak of the oscillatory classes, u(pi/w) = -e^(-a pi / w), and
-    // the shape that starts their crossings.
+    // First peak of the oscillatory classes, u(pi/w) = -e^(-a pi / w).
     let first_peak = match modes.form {
-        Form::Osc { w } if w > 0.0 => {
-            Some((PI / w, (-modes.a * PI / w).exp(), OscShape::new(modes.a, w)))
-        }
+        Form::Osc { w } if w > 0.0 => Some((PI / w, (-modes.a * PI / w).exp())),
         _ => None,
     };
-    let level_time = |l: f64| -> Option<f64> {
+    let step = StepResponse {
+        u,
+        first_peak,
+        fast,
+    };
+    // The table's estimate of where y first reaches l yf, if it has one.
+    let scales = guide.map(|g| (g, damping_ratio(m, k, c), (k / m).sqrt()));
+    let guess = |l: f64| scales.and_then(|(g, zeta, wn)| g.guess(l, zeta, wn));
+    let level_time = |l: f64| step.level_time(l, guess(l));
+    let (lo, hi) = levels.rise_limits;
+    let rise_time = if (0.0..=hi).contains(&lo) {
+        match (level_time(lo), level_time(hi)) {
+            (Some(a), Some(b)) => Some(b - a),
+            _ => None,
+        }
+    } else {
+        None
+    };
+    let (peak, peak_time, overshoot) = match first_peak {
+        Some((tp, over)) => (yf * (1.0 + over), Some(tp), 100.0 * over),
+        None => (yf, None, 0.0),
+    };
+    let threshold = levels.settling_threshold;
+    let settling_time = if class == DampingClass::Undamped || threshold.is_nan() || threshold <= 0.0
+    {
+        None
+    } else {
+        Some(if fast {
+            match (modes.form, first_peak) {
+                // u' = -(wn²/w) e^(-a t) sin(w t): the first extremum after
+                // 0 is the first peak.
+                (Form::Osc { w }, Some((tp, over))) => {
+                    u.last_exceedance_from(threshold, w, tp, -over)
+                }
+                (Form::Osc { .. }, None) => u.last_exceedance(threshold),
+                // u decreases from 1 to 0: the exit is its one crossing (at
+                // 0 for a band of 1 or more, a level of 0 or less).
+                _ => {
+                    let l = levels.monotone_exit();
+                    level_time(l).unwrap_or(0.0)
+                }
+            }
+        } else {
+            u.last_exceedance_search(threshold)
+        })
+    };
+    Step {
+        rise_time,
+        peak: Some(peak),
+        peak_time,
+        overshoot: Some(overshoot),
+        settling_time,
+    }
+}
+
+/// The step response's complement `u` (from `u(0) = 1`, `u'(0) = 0`) with
+/// its first peak `(pi / w, e^(-a pi / w))` for the oscillatory classes,
+/// and the method its crossings are refined by.
+pub(super) struct StepResponse {
+    pub(super) u: Homog,
+    pub(super) first_peak: Option<(f64, f64)>,
+    pub(super) fast: bool,
+}
+
+impl StepResponse {
+    /// The first time the normalised response `1 - u` reaches level `l`
+    /// (`None` when it never does), refined from `guess` when one is given,
+    /// else from the closed-form estimates.
+    pub(super) fn level_time(&self, l: f64, guess: Option<f64>) -> Option<f64> {
+        let Self {
+            u,
+            first_peak,
+            fast,
+        } = self;
+        let (modes, fast) = (&u.modes, *fast);
         if !l.is_finite() {
             return None;
         }
@@ -164,7 +271,7 @@ pub(super) fn step_metrics_by(
             let [v, d, d2, d3] = u.derivatives(t);
             [(1.0 - l) - v, -d, -d2, -d3]
         };
-        if let Some((tp, over, shape)) = first_peak {
+        if let Some((tp, over)) = *first_peak {
             // Strictly increasing on [0, pi/w]: y' = yf (wn²/w) e^(-at) sin(w t).
             if l > 1.0 + over {
                 return None;
@@ -175,11 +282,16 @@ pub(super) fn step_metrics_by(
             if fp <= 0.0 {
                 return Some(tp);
             }
-            return Some(if fast {
-                halley_bracketed(fd, 0.0, tp, true, shape.crossing(1.0 - l))
-            } else {
-                brent(f, 0.0, tp, -l, fp)
+            if !fast {
+                return Some(brent(f, 0.0, tp, -l, fp));
+            }
+            let guess = guess.unwrap_or_else(|| {
+                let Form::Osc { w } = modes.form else {
+                    unreachable!("only oscillations have a first peak")
+                };
+                OscShape::new(modes.a, w).crossing(1.0 - l)
             });
+            return Some(halley_bracketed(fd, 0.0, tp, true, guess));
         }
         if l >= 1.0 {
             return None;
@@ -188,13 +300,8 @@ pub(super) fn step_metrics_by(
         // level has been passed, which closes the bracket.
         let mut hi = u.envelope_time(1.0 - l);
         if fast && hi.is_finite() {
-            return Some(halley_bracketed(
-                fd,
-                0.0,
-                hi,
-                true,
-                monotone_crossing(&modes, u.coef[0][0], 1.0 - l),
-            ));
+            let guess = guess.unwrap_or_else(|| monotone_crossing(modes, u.coef[0][0], 1.0 - l));
+            return Some(halley_bracketed(fd, 0.0, hi, true, guess));
         }
         let mut fh = f(hi);
         while fh < 0.0 && hi.is_finite() {
@@ -202,43 +309,6 @@ pub(super) fn step_metrics_by(
             fh = f(hi);
         }
         Some(brent(f, 0.0, hi, -l, fh))
-    };
-    let (lo, hi) = rise_limits;
-    let rise_time = if (0.0..=hi).contains(&lo) {
-        match (level_time(lo), level_time(hi)) {
-            (Some(a), Some(b)) => Some(b - a),
-            _ => None,
-        }
-    } else {
-        None
-    };
-    let (peak, peak_time, overshoot) = match first_peak {
-        Some((tp, over, _)) => (yf * (1.0 + over), Some(tp), 100.0 * over),
-        None => (yf, None, 0.0),
-    };
-    let settling_time = if class == DampingClass::Undamped
-        || settling_threshold.is_nan()
-        || settling_threshold <= 0.0
-    {
-        None
-    } else {
-        Some(if fast {
-            match modes.form {
-                Form::Osc { .. } => u.last_exceedance(settling_threshold),
-                // u decreases from 1 to 0: the exit is its one crossing (at
-                // 0 for a band of 1 or more, a level of 0 or less).
-                _ => level_time(1.0 - settling_threshold).unwrap_or(0.0),
-            }
-        } else {
-            u.last_exceedance_search(settling_threshold)
-        })
-    };
-    Step {
-        rise_time,
-        peak: Some(peak),
-        peak_time,
-        overshoot: Some(overshoot),
-        settling_time,
     }
 }
 

@@ -105,6 +105,7 @@ pub use super::sdof::DampingClass;
 
 mod basis;
 mod brent;
+mod guide;
 mod halley;
 mod hermite;
 mod metrics;
@@ -116,6 +117,7 @@ mod tests;
 use basis::*;
 pub use basis::{Oscillator, damping_ratio};
 use brent::*;
+pub use guide::StepGuide;
 use halley::*;
 use hermite::*;
 pub use metrics::{Step, Transient, step_metrics, transient_metrics, transient_metrics_with};

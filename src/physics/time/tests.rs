@@ -1393,3 +1393,83 @@ fn end_verdicts_allow_for_their_data_errors() {
     }
     assert!(fooled > 200, "{fooled}");
 }
+
+#[test]
+fn step_guide_estimates_are_close_to_the_roots() {
+    // The guide's tabulated crossing times against the roots the searches
+    // refine (Brent on the monotone bracket), for seeded systems of every
+    // class within the table and random levels.
+    let mut rng = Rng(0x5EED_0020);
+    let mut worst: f64 = 0.0;
+    let mut tried = 0;
+    for case in 0..20_000 {
+        let (m, k) = (rng.uniform(0.2, 5.0), rng.uniform(0.2, 20.0));
+        let zeta = random_zeta(&mut rng, case);
+        let c = 2.0 * zeta * (k * m).sqrt();
+        let level = if case % 4 == 0 {
+            0.9
+        } else {
+            rng.uniform(1e-3, 0.999)
+        };
+        let guide = StepGuide::new((0.0, level), 0.5);
+        let Some(guess) = guide.guess(level, damping_ratio(m, k, c), (k / m).sqrt()) else {
+            assert!(zeta > 98.0, "zeta {zeta} is in the table");
+            continue;
+        };
+        let root = step_metrics_by(m, k, c, 1.0, TOL, (0.0, level), 0.5, false)
+            .rise_time
+            .unwrap();
+        worst = worst.max((guess - root).abs() / root);
+        tried += 1;
+    }
+    assert!(tried > 18_000, "{tried} systems in the table");
+    assert!(worst < 1e-7, "worst relative error {worst:e}");
+}
+
+#[test]
+fn guided_step_metrics_match_the_searches() {
+    // A sweep's step metrics refine their roots from the guide's tables:
+    // for 60 seeded sets of rise limits and settling bands (the defaults
+    // among them) and 400 systems of every class each, they agree with the
+    // searches (Brent, the proven subdivision) within 1e-12 relative, and
+    // the peak columns are the same.
+    let mut rng = Rng(0x5EED_0021);
+    for set in 0..60 {
+        let (limits, thr) = if set == 0 {
+            (DEFAULT_RISE_LIMITS, DEFAULT_SETTLING_THRESHOLD)
+        } else {
+            let lo = rng.uniform(0.0, 0.5);
+            (
+                (lo, rng.uniform(lo + 0.05, 1.1)),
+                10f64.powf(rng.uniform(-5.0, -0.3)),
+            )
+        };
+        let guide = StepGuide::new(limits, thr);
+        for case in 0..400 {
+            let (m, k) = (rng.uniform(0.2, 5.0), rng.uniform(0.2, 20.0));
+            let zeta = random_zeta(&mut rng, case);
+            let c = 2.0 * zeta * (k * m).sqrt();
+            let f0 = rng.uniform(-2.0, 2.0);
+            let guided = guide.metrics(m, k, c, f0, TOL);
+            let slow = step_metrics_by(m, k, c, f0, TOL, limits, thr, false);
+            let what = format!("set {set} case {case}: m={m} k={k} c={c} {limits:?} thr={thr}");
+            for (a, b, name) in [
+                (guided.rise_time, slow.rise_time, "rise time"),
+                (guided.settling_time, slow.settling_time, "settling time"),
+            ] {
+                match (a, b) {
+                    (Some(a), Some(b)) => assert!(
+                        (a - b).abs() <= 1e-12 * b.abs(),
+                        "{what}: {name} {a:e} vs {b:e}"
+                    ),
+                    _ => assert_eq!(a, b, "{what}: {name}"),
+                }
+            }
+            assert_eq!(
+                (guided.peak, guided.peak_time, guided.overshoot),
+                (slow.peak, slow.peak_time, slow.overshoot),
+                "{what}"
+            );
+        }
+    }
+}

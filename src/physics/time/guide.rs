@@ -1,0 +1,176 @@
+//! Tables of the step response's level crossings in dimensionless time: the
+//! first estimates from which a sweep's step metrics refine their roots.
+//!
+//! In the time `tau = wn t` the step response `y = yf (1 - u)` depends on
+//! `zeta` alone (`u'' + 2 zeta u' + u = 0`, `u(0) = 1`, `u'(0) = 0`), and so
+//! does the first time `tau_l(zeta)` at which it reaches a level `l yf` with
+//! `0 < l < 1`: on `[0, pi/wd]` (or for good, without oscillation) `u`
+//! falls monotonically from 1, so `tau_l` is a smooth function of `zeta`,
+//! analytic through `zeta = 1` (`u` is analytic in `zeta`). A sweep asks for
+//! the same levels (the rise limits, the settling band) of every system, so
+//! a table of `tau_l` at a few hundred damping ratios, built once, gives
+//! each root an estimate within about 1e-9 relative. Halley's method from it
+//! stops after one evaluation where the closed-form estimates took about
+//! three. The table only ever supplies a starting point: every root is still
+//! refined inside its proven bracket, so a poor estimate costs time, never
+//! accuracy.
+
+use super::metrics::{StepLevels, StepResponse, step_metrics_guided};
+use super::*;
+
+/// Nodes of a table, equally spaced in `x = zeta / (1 + zeta)`.
+const NODES: usize = 513;
+
+/// Nodes each estimate interpolates through (degree `STENCIL - 1`).
+const STENCIL: usize = 6;
+
+/// `1 / prod_(i != j) (j - i)` over the stencil's offsets `i, j in 0..6`.
+const DENOMINATORS: [f64; STENCIL] = [
+    -1.0 / 120.0,
+    1.0 / 24.0,
+    -1.0 / 12.0,
+    1.0 / 12.0,
+    -1.0 / 24.0,
+    1.0 / 120.0,
+];
+
+/// The largest tabulated `x`: `zeta <= 99`. Beyond it the closed-form
+/// estimates are used.
+const X_MAX: f64 = 0.99;
+
+/// The critical tolerance of the systems the tables are built from (their
+/// class near `zeta = 1` only picks the closed form that evaluates them).
+const BUILD_TOL: f64 = 1e-12;
+
+/// `tau_l (1 - x)` at the nodes `x_i = i X_MAX / (NODES - 1)` for one level
+/// `l`: bounded as `zeta -> inf`, where `tau_l` grows like `2 zeta ln(1/(1-l))`.
+#[derive(Clone, Debug)]
+struct LevelTable {
+    level: f64,
+    scaled: Box<[f64; NODES]>,
+}
+
+impl LevelTable {
+    /// The table of level `l`, or `None` outside `0 < l < 1`.
+    fn new(level: f64) -> Option<Self> {
+        if !(level > 0.0 && level < 1.0) {
+            return None;
+        }
+        let mut scaled = Box::new([0.0; NODES]);
+        for i in 0..NODES {
+            let x = i as f64 * (X_MAX / (NODES - 1) as f64);
+            let zeta = x / (1.0 - x);
+            // Past the first nodes, the polynomial through the last STENCIL
+            // ones extrapolated to this one: close enough for one step.
+            let guess = (i >= STENCIL).then(|| extrapolate(&scaled[i - STENCIL..i]) / (1.0 - x));
+            let tau = unit_step(zeta).level_time(level, guess)?;
+            scaled[i] = tau * (1.0 - x);
+        }
+        Some(Self { level, scaled })
+    }
+
+    /// `tau_l(zeta)` by Lagrange interpolation through the [`STENCIL`]
+    /// nearest nodes, or `None` beyond the table.
+    fn tau(&self, zeta: f64) -> Option<f64> {
+        let x = zeta / (1.0 + zeta);
+        if !(0.0..=X_MAX).contains(&x) {
+            return None;
+        }
+        let p = x * ((NODES - 1) as f64 / X_MAX);
+        // Nodes first..first + STENCIL around p, kept inside the table.
+        let first = (p as usize)
+            .saturating_sub(STENCIL / 2 - 1)
+            .min(NODES - STENCIL);
+        let f = p - first as f64;
+        // Lagrange's weights prod_(i != j) (f - i) / (j - i), from prefix and
+        // suffix products of the factors f - i.
+        let d: [f64; STENCIL] = std::array::from_fn(|i| f - i as f64);
+        let mut left = [1.0; STENCIL];
+        let mut right = [1.0; STENCIL];
+        for j in 1..STENCIL {
+            left[j] = left[j - 1] * d[j - 1];
+            right[STENCIL - 1 - j] = right[STENCIL - j] * d[STENCIL - j];
+        }
+        let g = &self.scaled[first..first + STENCIL];
+        let mut sum = 0.0;
+        for j in 0..STENCIL {
+            sum += g[j] * left[j] * right[j] * DENOMINATORS[j];
+        }
+        Some(sum / (1.0 - x))
+    }
+}
+
+/// The value at the next node of the polynomial through equally spaced
+/// values `g` (alternating binomial weights: the finite difference of order
+/// `g.len()` vanishes).
+fn extrapolate(g: &[f64]) -> f64 {
+    let n = g.len();
+    let mut binomial = 1.0;
+    let mut sum = 0.0;
+    for (j, &v) in g.iter().rev().enumerate() {
+        // The weight of g[n - 1 - j] is (-1)^j C(n, j + 1).
+        binomial *= (n - j) as f64 / (j + 1) as f64;
+        sum += if j % 2 == 0 { binomial } else { -binomial } * v;
+    }
+    sum
+}
+
+/// The step response of `u'' + 2 zeta u' + u = 0` (`wn = 1`).
+fn unit_step(zeta: f64) -> StepResponse {
+    let c = 2.0 * zeta;
+    let modes = Modes::new(1.0, 1.0, c, classify(1.0, 1.0, c, BUILD_TOL));
+    let first_peak = match modes.form {
+        Form::Osc { w } if w > 0.0 => Some((PI / w, (-modes.a * PI / w).exp())),
+        _ => None,
+    };
+    StepResponse {
+        u: Homog::new(modes, 1.0, 0.0),
+        first_peak,
+        fast: true,
+    }
+}
+
+/// A sweep's rise limits and settling band, with tables of the step
+/// response's crossing times of each level in `(0, 1)` they ask for, built
+/// once and shared by every system's [`StepGuide::metrics`].
+#[derive(Clone, Debug)]
+pub struct StepGuide {
+    levels: StepLevels,
+    tables: Vec<LevelTable>,
+}
+
+impl StepGuide {
+    /// The guide of the metrics [`step_metrics`] computes with these
+    /// `rise_limits` and `settling_threshold`: tables for the two rise
+    /// levels and for the level `1 - settling_threshold` where the
+    /// monotone responses leave the band. Building them takes a few hundred
+    /// root refinements per level.
+    #[must_use]
+    pub fn new(rise_limits: (f64, f64), settling_threshold: f64) -> Self {
+        let levels = StepLevels {
+            rise_limits,
+            settling_threshold,
+        };
+        let mut tables: Vec<LevelTable> = Vec::new();
+        for l in [rise_limits.0, rise_limits.1, levels.monotone_exit()] {
+            if !tables.iter().any(|t| t.level == l) {
+                tables.extend(LevelTable::new(l));
+            }
+        }
+        Self { levels, tables }
+    }
+
+    /// [`step_metrics`] of one system with this guide's limits and band: the
+    /// same roots, refined from the tables' estimates.
+    #[must_use]
+    pub fn metrics(&self, m: f64, k: f64, c: f64, f0: f64, tol: f64) -> Step {
+        step_metrics_guided(m, k, c, f0, tol, &self.levels, Some(self), true)
+    }
+
+    /// The tabulated estimate of the first time at which the step response
+    /// of damping ratio `zeta` and natural frequency `wn` reaches `l yf`.
+    pub(super) fn guess(&self, l: f64, zeta: f64, wn: f64) -> Option<f64> {
+        let table = self.tables.iter().find(|t| t.level == l)?;
+        Some(table.tau(zeta)? / wn)
+    }
+}
