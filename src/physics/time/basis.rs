@@ -469,22 +469,36 @@ impl Homog {
         }
         let t1 = phase / w;
         let h1 = self.value(0, self.modes.basis(t1));
-        self.last_exit_osc_from(level, w, t1, h1)
+        self.last_exit_osc_from(level, w, t1, h1, None)
     }
 
     /// [`Homog::last_exceedance`] of a decaying oscillation (the caller
     /// checks `a > 0`, `w > 0`), given its first extremum after 0, `h(t1) =
     /// h1`, where that is known in closed form.
-    pub(super) fn last_exceedance_from(&self, level: f64, w: f64, t1: f64, h1: f64) -> f64 {
+    /// `exit`, when given, is the table of first estimates for this level.
+    pub(super) fn last_exceedance_from(
+        &self,
+        level: f64,
+        w: f64,
+        (t1, h1): (f64, f64),
+        exit: Option<&ExitTable>,
+    ) -> f64 {
         let decays = self.modes.a > 0.0 && level > 0.0;
         decays
-            .then(|| self.last_exit_osc_from(level, w, t1, h1))
+            .then(|| self.last_exit_osc_from(level, w, t1, h1, exit))
             .flatten()
             .unwrap_or_else(|| self.last_exceedance_search(level))
     }
 
     /// The rest of [`Homog::last_exit_osc`], from the first extremum.
-    fn last_exit_osc_from(&self, level: f64, w: f64, t1: f64, h1: f64) -> Option<f64> {
+    fn last_exit_osc_from(
+        &self,
+        level: f64,
+        w: f64,
+        t1: f64,
+        h1: f64,
+        exit: Option<&ExitTable>,
+    ) -> Option<f64> {
         let a = self.modes.a;
         let half = PI / w;
         let q = (h1.abs() / level).ln() / (a * half);
@@ -508,7 +522,12 @@ impl Homog {
         // From the extremum t_j (possibly before 0), h = h_j e^(-a s)
         // (cos ws + (a/w) sin ws) with s = t - t_j: the step response's shape.
         let h_j = h1.abs() * (-a * j * half).exp();
-        let guess = t_j + OscShape::new(a, w).crossing(level / h_j);
+        let ratio = level / h_j;
+        let wn = self.modes.w2.sqrt();
+        let guess = t_j
+            + exit
+                .and_then(|e| e.sigma(a / wn, ratio))
+                .map_or_else(|| OscShape::new(a, w).crossing(ratio), |s| s / wn);
         Some(self.crossing(target, lo, hi, lo_negative, guess))
     }
 

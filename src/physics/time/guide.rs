@@ -19,7 +19,7 @@ use super::metrics::{StepLevels, StepResponse, step_metrics_guided};
 use super::*;
 
 /// Nodes of a table, equally spaced in `x = zeta / (1 + zeta)`.
-const NODES: usize = 513;
+const NODES: usize = 257;
 
 /// Nodes each estimate interpolates through (degree `STENCIL - 1`).
 const STENCIL: usize = 6;
@@ -76,27 +76,92 @@ impl LevelTable {
         if !(0.0..=X_MAX).contains(&x) {
             return None;
         }
-        let p = x * ((NODES - 1) as f64 / X_MAX);
-        // Nodes first..first + STENCIL around p, kept inside the table.
-        let first = (p as usize)
-            .saturating_sub(STENCIL / 2 - 1)
-            .min(NODES - STENCIL);
-        let f = p - first as f64;
-        // Lagrange's weights prod_(i != j) (f - i) / (j - i), from prefix and
-        // suffix products of the factors f - i.
-        let d: [f64; STENCIL] = std::array::from_fn(|i| f - i as f64);
-        let mut left = [1.0; STENCIL];
-        let mut right = [1.0; STENCIL];
-        for j in 1..STENCIL {
-            left[j] = left[j - 1] * d[j - 1];
-            right[STENCIL - 1 - j] = right[STENCIL - j] * d[STENCIL - j];
-        }
+        let (first, weights) = stencil(x * ((NODES - 1) as f64 / X_MAX), NODES);
         let g = &self.scaled[first..first + STENCIL];
-        let mut sum = 0.0;
-        for j in 0..STENCIL {
-            sum += g[j] * left[j] * right[j] * DENOMINATORS[j];
-        }
+        let sum: f64 = g.iter().zip(weights).map(|(g, w)| g * w).sum();
         Some(sum / (1.0 - x))
+    }
+}
+
+/// The first of the [`STENCIL`] nodes around position `p` (in node
+/// spacings from node 0) of a table of `n` nodes, kept inside it, and their
+/// Lagrange weights at `p`.
+fn stencil(p: f64, n: usize) -> (usize, [f64; STENCIL]) {
+    let first = (p as usize)
+        .saturating_sub(STENCIL / 2 - 1)
+        .min(n - STENCIL);
+    let f = p - first as f64;
+    // prod_(i != j) (f - i) / (j - i), from prefix and suffix products of
+    // the factors f - i.
+    let d: [f64; STENCIL] = std::array::from_fn(|i| f - i as f64);
+    let mut left = [1.0; STENCIL];
+    let mut right = [1.0; STENCIL];
+    for j in 1..STENCIL {
+        left[j] = left[j - 1] * d[j - 1];
+        right[STENCIL - 1 - j] = right[STENCIL - j] * d[STENCIL - j];
+    }
+    (
+        first,
+        std::array::from_fn(|j| left[j] * right[j] * DENOMINATORS[j]),
+    )
+}
+
+/// Nodes of an exit table along `zeta` in `[0, 1]` and along `v` in `[0, 1]`.
+const EXIT_NODES: usize = 33;
+
+/// The oscillatory step response's last exit from a settling band `level`,
+/// from the extremum before it (see [`Homog::last_exceedance`]): from an
+/// extremum of magnitude `|u_j|` the response is `|u_j|` times the unit step's
+/// complement `g(sigma)` of the same `zeta` in `sigma = wn s`, so the exit is
+/// where `g = rho = level / |u_j|`, in `[level, 1]`. The table holds
+/// `sigma / v` against `zeta` and `v = sqrt(ln(1/rho) / ln(1/level))`, both in
+/// `[0, 1]`: smooth, with `sigma ~ sqrt(2 (1 - rho))` near `rho = 1` taken
+/// out, and `sqrt(2 ln(1/level))` at `v = 0`.
+#[derive(Clone, Debug)]
+pub(super) struct ExitTable {
+    log: f64,
+    scaled: Vec<f64>,
+}
+
+impl ExitTable {
+    /// The table of band `level`, or `None` outside `0 < level < 1`.
+    fn new(level: f64) -> Option<Self> {
+        if !(level > 0.0 && level < 1.0) {
+            return None;
+        }
+        let log = -level.ln();
+        let span = (EXIT_NODES - 1) as f64;
+        let mut scaled = vec![0.0; EXIT_NODES * EXIT_NODES];
+        for (iz, row) in scaled.chunks_exact_mut(EXIT_NODES).enumerate() {
+            let step = unit_step(iz as f64 / span);
+            row[0] = (2.0 * log).sqrt();
+            for iv in 1..EXIT_NODES {
+                let v = iv as f64 / span;
+                let rho = (-v * v * log).exp();
+                let guess = (iv > STENCIL).then(|| v * extrapolate(&row[iv - STENCIL..iv]));
+                row[iv] = step.level_time(1.0 - rho, guess)? / v;
+            }
+        }
+        Some(Self { log, scaled })
+    }
+
+    /// The estimate of `sigma` for damping ratio `zeta` and `rho =
+    /// ratio`, or `None` outside the table.
+    pub(super) fn sigma(&self, zeta: f64, ratio: f64) -> Option<f64> {
+        let v = ((-ratio.ln()) / self.log).sqrt();
+        if !((0.0..=1.0).contains(&zeta) && (0.0..=1.0).contains(&v)) {
+            return None;
+        }
+        let span = (EXIT_NODES - 1) as f64;
+        let (fz, wz) = stencil(zeta * span, EXIT_NODES);
+        let (fv, wv) = stencil(v * span, EXIT_NODES);
+        let mut sum = 0.0;
+        for (i, wz) in wz.iter().enumerate() {
+            let row = &self.scaled[(fz + i) * EXIT_NODES + fv..][..STENCIL];
+            let along: f64 = row.iter().zip(wv).map(|(g, w)| g * w).sum();
+            sum += wz * along;
+        }
+        Some(v * sum)
     }
 }
 
@@ -137,6 +202,7 @@ fn unit_step(zeta: f64) -> StepResponse {
 pub struct StepGuide {
     levels: StepLevels,
     tables: Vec<LevelTable>,
+    exit: Option<ExitTable>,
 }
 
 impl StepGuide {
@@ -157,7 +223,11 @@ impl StepGuide {
                 tables.extend(LevelTable::new(l));
             }
         }
-        Self { levels, tables }
+        Self {
+            levels,
+            tables,
+            exit: ExitTable::new(settling_threshold),
+        }
     }
 
     /// [`step_metrics`] of one system with this guide's limits and band: the
@@ -165,6 +235,12 @@ impl StepGuide {
     #[must_use]
     pub fn metrics(&self, m: f64, k: f64, c: f64, f0: f64, tol: f64) -> Step {
         step_metrics_guided(m, k, c, f0, tol, &self.levels, Some(self), true)
+    }
+
+    /// The table of the oscillatory responses' settling exits, if the band
+    /// has one.
+    pub(super) fn exit(&self) -> Option<&ExitTable> {
+        self.exit.as_ref()
     }
 
     /// The tabulated estimate of the first time at which the step response

@@ -215,9 +215,12 @@ pub(super) fn step_metrics_guided(
             match (modes.form, first_peak) {
                 // u' = -(wn²/w) e^(-a t) sin(w t): the first extremum after
                 // 0 is the first peak.
-                (Form::Osc { w }, Some((tp, over))) => {
-                    u.last_exceedance_from(threshold, w, tp, -over)
-                }
+                (Form::Osc { w }, Some((tp, over))) => u.last_exceedance_from(
+                    threshold,
+                    w,
+                    (tp, -over),
+                    guide.and_then(StepGuide::exit),
+                ),
                 (Form::Osc { .. }, None) => u.last_exceedance(threshold),
                 // u decreases from 1 to 0: the exit is its one crossing (at
                 // 0 for a band of 1 or more, a level of 0 or less).

@@ -117,6 +117,7 @@ mod tests;
 use basis::*;
 pub use basis::{Oscillator, damping_ratio};
 use brent::*;
+use guide::ExitTable;
 pub use guide::StepGuide;
 use halley::*;
 use hermite::*;
