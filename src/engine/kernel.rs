@@ -225,17 +225,20 @@ impl<'g> Kernel<'g> {
             (None, None) => unreachable!("a model is an oscillator or a chain"),
         };
         let [m, k, c, f0, y0, v0] = twin(slow);
-        let sys = System::new(m, k, c, f0, tol);
-        if self.system {
-            push_system(out, &sys);
-        }
         if let Some(guide) = &self.step {
             push_step(out, &guide.metrics(m, k, c, f0, tol));
         }
-        if self.response {
-            push_response(out, &sys, &wf_axis[wf.clone()], at);
-            if self.circuit {
-                push_circuit_voltages(out, &sys, &wf_axis[wf.clone()], at);
+        // The frequency-domain quantities, only for the groups that show them.
+        if self.system || self.response {
+            let sys = System::new(m, k, c, f0, tol);
+            if self.system {
+                push_system(out, &sys);
+            }
+            if self.response {
+                push_response(out, &sys, &wf_axis[wf.clone()], at);
+                if self.circuit {
+                    push_circuit_voltages(out, &sys, &wf_axis[wf.clone()], at);
+                }
             }
         }
         if self.transient {
