@@ -69,17 +69,39 @@ impl LevelTable {
         Some(Self { level, scaled })
     }
 
-    /// `tau_l(zeta)` by Lagrange interpolation through the [`STENCIL`]
-    /// nearest nodes, or `None` beyond the table.
-    fn tau(&self, zeta: f64) -> Option<f64> {
+    /// `tau_l` at `at`, by Lagrange interpolation through the [`STENCIL`]
+    /// nodes nearest its `zeta`, in units of `1 / wn`.
+    fn time(&self, at: &Position) -> f64 {
+        let g = &self.scaled[at.first..at.first + STENCIL];
+        let sum: f64 = g.iter().zip(at.weights).map(|(g, w)| g * w).sum();
+        sum * at.scale
+    }
+}
+
+/// Where one system's damping ratio falls in the level tables, which share
+/// their nodes: the stencil's first node and weights, and the factor
+/// `1 / ((1 - x) wn)` that turns a tabulated value into a time.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Position {
+    first: usize,
+    weights: [f64; STENCIL],
+    scale: f64,
+}
+
+impl Position {
+    /// The position of damping ratio `zeta` and natural frequency `wn`, or
+    /// `None` beyond the tables.
+    pub(super) fn new(zeta: f64, wn: f64) -> Option<Self> {
         let x = zeta / (1.0 + zeta);
         if !(0.0..=X_MAX).contains(&x) {
             return None;
         }
         let (first, weights) = stencil(x * ((NODES - 1) as f64 / X_MAX), NODES);
-        let g = &self.scaled[first..first + STENCIL];
-        let sum: f64 = g.iter().zip(weights).map(|(g, w)| g * w).sum();
-        Some(sum / (1.0 - x))
+        Some(Self {
+            first,
+            weights,
+            scale: 1.0 / ((1.0 - x) * wn),
+        })
     }
 }
 
@@ -244,9 +266,9 @@ impl StepGuide {
     }
 
     /// The tabulated estimate of the first time at which the step response
-    /// of damping ratio `zeta` and natural frequency `wn` reaches `l yf`.
-    pub(super) fn guess(&self, l: f64, zeta: f64, wn: f64) -> Option<f64> {
+    /// of the system at `at` reaches `l yf`, if `l` has a table.
+    pub(super) fn guess(&self, l: f64, at: &Position) -> Option<f64> {
         let table = self.tables.iter().find(|t| t.level == l)?;
-        Some(table.tau(zeta)? / wn)
+        Some(table.time(at))
     }
 }

@@ -190,8 +190,9 @@ pub(super) fn step_metrics_guided(
         fast,
     };
     // The table's estimate of where y first reaches l yf, if it has one.
-    let scales = guide.map(|g| (g, damping_ratio(m, k, c), (k / m).sqrt()));
-    let guess = |l: f64| scales.and_then(|(g, zeta, wn)| g.guess(l, zeta, wn));
+    // (One position in the tables serves every level.)
+    let at = guide.and_then(|g| Some((g, Position::new(damping_ratio(m, k, c), (k / m).sqrt())?)));
+    let guess = |l: f64| at.and_then(|(g, at)| g.guess(l, &at));
     let level_time = |l: f64| step.level_time(l, guess(l));
     let (lo, hi) = levels.rise_limits;
     let rise_time = if (0.0..=hi).contains(&lo) {

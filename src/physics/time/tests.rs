@@ -1412,7 +1412,8 @@ fn step_guide_estimates_are_close_to_the_roots() {
             rng.uniform(1e-3, 0.999)
         };
         let guide = StepGuide::new((0.0, level), 0.5);
-        let Some(guess) = guide.guess(level, damping_ratio(m, k, c), (k / m).sqrt()) else {
+        let at = guide::Position::new(damping_ratio(m, k, c), (k / m).sqrt());
+        let Some(guess) = at.and_then(|at| guide.guess(level, &at)) else {
             assert!(zeta > 98.0, "zeta {zeta} is in the table");
             continue;
         };
