@@ -9,11 +9,13 @@
 //! analytic through `zeta = 1` (`u` is analytic in `zeta`). A sweep asks for
 //! the same levels (the rise limits, the settling band) of every system, so
 //! a table of `tau_l` at a few hundred damping ratios, built once, gives
-//! each root an estimate within about 1e-9 relative. Halley's method from it
-//! stops after one evaluation where the closed-form estimates took about
-//! three. The table only ever supplies a starting point: every root is still
-//! refined inside its proven bracket, so a poor estimate costs time, never
-//! accuracy.
+//! each root an estimate within about 1e-6 relative. The oscillatory
+//! settling exit, from the extremum before it, depends on `zeta` and one
+//! ratio, and has a two-dimensional table ([`ExitTable`]). Halley's method
+//! from these estimates stops after about one evaluation where the
+//! closed-form estimates took about three. A table only ever supplies a
+//! starting point: every root is still refined inside its proven bracket, so
+//! a poor estimate costs time, never accuracy.
 
 use super::metrics::{StepLevels, StepResponse, step_metrics_guided};
 use super::*;
