@@ -526,7 +526,8 @@ impl Homog {
         let wn = self.modes.w2.sqrt();
         let guess = t_j
             + exit
-                .and_then(|e| e.sigma(a / wn, ratio))
+                // ln(h_j / level), from q: no logarithm of the ratio.
+                .and_then(|e| e.sigma(a / wn, (q - j) * (a * half)))
                 .map_or_else(|| OscShape::new(a, w).crossing(ratio), |s| s / wn);
         Some(self.crossing(target, lo, hi, lo_negative, guess))
     }

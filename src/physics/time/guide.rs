@@ -169,19 +169,23 @@ impl ExitTable {
         Some(Self { log, scaled })
     }
 
-    /// The estimate of `sigma` for damping ratio `zeta` and `rho =
-    /// ratio`, or `None` outside the table.
-    pub(super) fn sigma(&self, zeta: f64, ratio: f64) -> Option<f64> {
-        let v = ((-ratio.ln()) / self.log).sqrt();
+    /// The estimate of `sigma` for damping ratio `zeta` and
+    /// `rho = e^(-decay)`, or `None` outside the table. The caller has
+    /// `decay = ln(1/rho)` from the extrema's geometric sequence, without
+    /// another logarithm.
+    pub(super) fn sigma(&self, zeta: f64, decay: f64) -> Option<f64> {
+        let v = (decay / self.log).sqrt();
         if !((0.0..=1.0).contains(&zeta) && (0.0..=1.0).contains(&v)) {
             return None;
         }
         let span = (EXIT_NODES - 1) as f64;
         let (fz, wz) = stencil(zeta * span, EXIT_NODES);
         let (fv, wv) = stencil(v * span, EXIT_NODES);
+        // The stencil's block of rows, sliced once.
+        let block = &self.scaled[fz * EXIT_NODES + fv..][..(STENCIL - 1) * EXIT_NODES + STENCIL];
         let mut sum = 0.0;
         for (i, wz) in wz.iter().enumerate() {
-            let row = &self.scaled[(fz + i) * EXIT_NODES + fv..][..STENCIL];
+            let row = &block[i * EXIT_NODES..i * EXIT_NODES + STENCIL];
             let along: f64 = row.iter().zip(wv).map(|(g, w)| g * w).sum();
             sum += wz * along;
         }

@@ -1496,7 +1496,7 @@ fn exit_table_estimates_are_close_to_the_roots() {
         };
         let ratio = 10f64.powf(rng.uniform(level.log10(), 0.0));
         let guide = StepGuide::new((0.0, 0.5), level);
-        let sigma = guide.exit().unwrap().sigma(zeta, ratio).unwrap();
+        let sigma = guide.exit().unwrap().sigma(zeta, -ratio.ln()).unwrap();
         let c = 2.0 * zeta;
         let modes = Modes::new(1.0, 1.0, c, classify(1.0, 1.0, c, TOL));
         let first_peak = match modes.form {
