@@ -472,10 +472,9 @@ impl Homog {
         self.last_exit_osc_from(level, w, t1, h1, None)
     }
 
-    /// [`Homog::last_exceedance`] of a decaying oscillation (the caller
-    /// checks `a > 0`, `w > 0`), given its first extremum after 0, `h(t1) =
-    /// h1`, where that is known in closed form.
-    /// `exit`, when given, is the table of first estimates for this level.
+    /// [`Homog::last_exceedance`] of an oscillation (`w > 0`) whose first
+    /// extremum after 0, `h(t1) = h1`, is known in closed form; `exit`, when
+    /// given, is the table of first estimates for this level.
     pub(super) fn last_exceedance_from(
         &self,
         level: f64,
@@ -522,13 +521,13 @@ impl Homog {
         // From the extremum t_j (possibly before 0), h = h_j e^(-a s)
         // (cos ws + (a/w) sin ws) with s = t - t_j: the step response's shape.
         let h_j = h1.abs() * (-a * j * half).exp();
-        let ratio = level / h_j;
-        let wn = self.modes.w2.sqrt();
-        let guess = t_j
-            + exit
-                // ln(h_j / level), from q: no logarithm of the ratio.
-                .and_then(|e| e.sigma(a / wn, (q - j) * (a * half)))
-                .map_or_else(|| OscShape::new(a, w).crossing(ratio), |s| s / wn);
+        // The table's sigma is in units of 1/wn; ln(h_j / level) comes from
+        // q, without a logarithm of the ratio.
+        let tabled = exit.and_then(|e| {
+            let wn = self.modes.w2.sqrt();
+            Some(e.sigma(a / wn, (q - j) * (a * half))? / wn)
+        });
+        let guess = t_j + tabled.unwrap_or_else(|| OscShape::new(a, w).crossing(level / h_j));
         Some(self.crossing(target, lo, hi, lo_negative, guess))
     }
 

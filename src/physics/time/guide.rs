@@ -211,16 +211,10 @@ fn extrapolate(g: &[f64]) -> f64 {
 /// The step response of `u'' + 2 zeta u' + u = 0` (`wn = 1`).
 fn unit_step(zeta: f64) -> StepResponse {
     let c = 2.0 * zeta;
-    let modes = Modes::new(1.0, 1.0, c, classify(1.0, 1.0, c, BUILD_TOL));
-    let first_peak = match modes.form {
-        Form::Osc { w } if w > 0.0 => Some((PI / w, (-modes.a * PI / w).exp())),
-        _ => None,
-    };
-    StepResponse {
-        u: Homog::new(modes, 1.0, 0.0),
-        first_peak,
-        fast: true,
-    }
+    StepResponse::new(
+        Modes::new(1.0, 1.0, c, classify(1.0, 1.0, c, BUILD_TOL)),
+        true,
+    )
 }
 
 /// A sweep's rise limits and settling band, with tables of the step

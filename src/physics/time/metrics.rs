@@ -177,18 +177,9 @@ pub(super) fn step_metrics_guided(
     }
     let class = classify(m, k, c, tol);
     let modes = Modes::new(m, k, c, class);
-    let u = Homog::new(modes, 1.0, 0.0);
     let yf = (f0 / k).abs();
-    // First peak of the oscillatory classes, u(pi/w) = -e^(-a pi / w).
-    let first_peak = match modes.form {
-        Form::Osc { w } if w > 0.0 => Some((PI / w, (-modes.a * PI / w).exp())),
-        _ => None,
-    };
-    let step = StepResponse {
-        u,
-        first_peak,
-        fast,
-    };
+    let step = StepResponse::new(modes, fast);
+    let (u, first_peak) = (&step.u, step.first_peak);
     // The table's estimate of where y first reaches l yf, if it has one.
     // (One position in the tables serves every level.)
     let at = guide.and_then(|g| Some((g, Position::new(damping_ratio(m, k, c), (k / m).sqrt())?)));
@@ -253,6 +244,21 @@ pub(super) struct StepResponse {
 }
 
 impl StepResponse {
+    /// The step response of `modes`, refined by Halley's method (`fast`) or
+    /// by Brent's.
+    pub(super) fn new(modes: Modes, fast: bool) -> Self {
+        // First peak of the oscillatory classes, u(pi/w) = -e^(-a pi / w).
+        let first_peak = match modes.form {
+            Form::Osc { w } if w > 0.0 => Some((PI / w, (-modes.a * PI / w).exp())),
+            _ => None,
+        };
+        Self {
+            u: Homog::new(modes, 1.0, 0.0),
+            first_peak,
+            fast,
+        }
+    }
+
     /// The first time the normalised response `1 - u` reaches level `l`
     /// (`None` when it never does), refined from `guess` when one is given,
     /// else from the closed-form estimates.

@@ -917,33 +917,48 @@ fn fast_step_metrics_match_the_searches() {
         let zeta = random_zeta(&mut rng, case);
         let c = 2.0 * zeta * (k * m).sqrt();
         let f0 = rng.uniform(-2.0, 2.0);
-        let (limits, thr) = if case % 3 == 0 {
-            (DEFAULT_RISE_LIMITS, DEFAULT_SETTLING_THRESHOLD)
-        } else {
-            let lo = rng.uniform(0.0, 0.5);
-            (
-                (lo, rng.uniform(lo + 0.05, 1.1)),
-                10f64.powf(rng.uniform(-5.0, -0.3)),
-            )
-        };
+        let (limits, thr) = step_levels(&mut rng, case % 3 == 0);
         let fast = step_metrics_by(m, k, c, f0, TOL, limits, thr, true);
         let slow = step_metrics_by(m, k, c, f0, TOL, limits, thr, false);
         let what = format!("case {case}: m={m} k={k} c={c} f0={f0} {limits:?} thr={thr}");
-        let same = |a: Option<f64>, b: Option<f64>, name: &str| match (a, b) {
+        assert_same_step(&fast, &slow, &what);
+    }
+}
+
+/// Rise limits and a settling band: the defaults, or seeded ones (limits at
+/// least 0.05 apart, bands from 1e-5 to 0.5).
+fn step_levels(rng: &mut Rng, defaults: bool) -> ((f64, f64), f64) {
+    if defaults {
+        (DEFAULT_RISE_LIMITS, DEFAULT_SETTLING_THRESHOLD)
+    } else {
+        let lo = rng.uniform(0.0, 0.5);
+        (
+            (lo, rng.uniform(lo + 0.05, 1.1)),
+            10f64.powf(rng.uniform(-5.0, -0.3)),
+        )
+    }
+}
+
+/// Rise and settling times within 1e-12 relative of the searches' (or both
+/// `None`), and the same peak columns.
+fn assert_same_step(got: &Step, want: &Step, what: &str) {
+    for (a, b, name) in [
+        (got.rise_time, want.rise_time, "rise time"),
+        (got.settling_time, want.settling_time, "settling time"),
+    ] {
+        match (a, b) {
             (Some(a), Some(b)) => assert!(
                 (a - b).abs() <= 1e-12 * b.abs(),
                 "{what}: {name} {a:e} vs {b:e}"
             ),
             _ => assert_eq!(a, b, "{what}: {name}"),
-        };
-        same(fast.rise_time, slow.rise_time, "rise time");
-        same(fast.settling_time, slow.settling_time, "settling time");
-        assert_eq!(
-            (fast.peak, fast.peak_time, fast.overshoot),
-            (slow.peak, slow.peak_time, slow.overshoot),
-            "{what}"
-        );
+        }
     }
+    assert_eq!(
+        (got.peak, got.peak_time, got.overshoot),
+        (want.peak, want.peak_time, want.overshoot),
+        "{what}"
+    );
 }
 
 #[test]
@@ -1436,15 +1451,7 @@ fn guided_step_metrics_match_the_searches() {
     // the peak columns are the same.
     let mut rng = Rng(0x5EED_0021);
     for set in 0..60 {
-        let (limits, thr) = if set == 0 {
-            (DEFAULT_RISE_LIMITS, DEFAULT_SETTLING_THRESHOLD)
-        } else {
-            let lo = rng.uniform(0.0, 0.5);
-            (
-                (lo, rng.uniform(lo + 0.05, 1.1)),
-                10f64.powf(rng.uniform(-5.0, -0.3)),
-            )
-        };
+        let (limits, thr) = step_levels(&mut rng, set == 0);
         let guide = StepGuide::new(limits, thr);
         for case in 0..400 {
             let (m, k) = (rng.uniform(0.2, 5.0), rng.uniform(0.2, 20.0));
@@ -1454,23 +1461,7 @@ fn guided_step_metrics_match_the_searches() {
             let guided = guide.metrics(m, k, c, f0, TOL);
             let slow = step_metrics_by(m, k, c, f0, TOL, limits, thr, false);
             let what = format!("set {set} case {case}: m={m} k={k} c={c} {limits:?} thr={thr}");
-            for (a, b, name) in [
-                (guided.rise_time, slow.rise_time, "rise time"),
-                (guided.settling_time, slow.settling_time, "settling time"),
-            ] {
-                match (a, b) {
-                    (Some(a), Some(b)) => assert!(
-                        (a - b).abs() <= 1e-12 * b.abs(),
-                        "{what}: {name} {a:e} vs {b:e}"
-                    ),
-                    _ => assert_eq!(a, b, "{what}: {name}"),
-                }
-            }
-            assert_eq!(
-                (guided.peak, guided.peak_time, guided.overshoot),
-                (slow.peak, slow.peak_time, slow.overshoot),
-                "{what}"
-            );
+            assert_same_step(&guided, &slow, &what);
         }
     }
 }
@@ -1499,15 +1490,7 @@ fn exit_table_estimates_are_close_to_the_roots() {
         let sigma = guide.exit().unwrap().sigma(zeta, -ratio.ln()).unwrap();
         let c = 2.0 * zeta;
         let modes = Modes::new(1.0, 1.0, c, classify(1.0, 1.0, c, TOL));
-        let first_peak = match modes.form {
-            Form::Osc { w } if w > 0.0 => Some((PI / w, (-modes.a * PI / w).exp())),
-            _ => None,
-        };
-        let step = metrics::StepResponse {
-            u: Homog::new(modes, 1.0, 0.0),
-            first_peak,
-            fast: false,
-        };
+        let step = metrics::StepResponse::new(modes, false);
         let root = step.level_time(1.0 - ratio, None).unwrap();
         worst = worst.max((sigma - root).abs() / root);
     }
