@@ -106,7 +106,9 @@ pub struct Kernel<'g> {
     grid: &'g Grid,
     system: bool,
     response: bool,
-    transient: bool,
+    /// The settling band and its table of exits, when the `transient` group
+    /// is selected.
+    transient: Option<time::SettlingGuide>,
     /// The step metrics' limits and tables of crossing times, when the
     /// `step` group is selected.
     step: Option<time::StepGuide>,
@@ -143,15 +145,24 @@ impl<'g> Kernel<'g> {
                 )
                 .collect(),
         };
+        let step = grid
+            .groups
+            .contains(&Group::Step)
+            .then(|| time::StepGuide::new(grid.rise_limits, grid.settling_threshold));
+        // The transient's band is the step's: one table serves both.
+        let transient = grid
+            .groups
+            .contains(&Group::Transient)
+            .then(|| match &step {
+                Some(guide) => guide.settling().clone(),
+                None => time::SettlingGuide::new(grid.settling_threshold),
+            });
         Kernel {
             grid,
             system: grid.groups.contains(&Group::System),
             response: grid.groups.contains(&Group::Response),
-            transient: grid.groups.contains(&Group::Transient),
-            step: grid
-                .groups
-                .contains(&Group::Step)
-                .then(|| time::StepGuide::new(grid.rise_limits, grid.settling_threshold)),
+            transient,
+            step,
             circuit: grid.def().shows(Metric::VoutAmplitude),
             twin: grid.def().twin,
             chain,
@@ -181,7 +192,7 @@ impl<'g> Kernel<'g> {
         // a chunk shorter than the wf axis holds each wf once, and then one
         // cache serves every row (see `Scratch`).
         let mut drives = Vec::new();
-        if self.transient && self.chain.is_none() {
+        if self.transient.is_some() && self.chain.is_none() {
             let slots = if nw <= len as u64 { nw as usize } else { 1 };
             drives.resize(slots, time::DriveShifts::new());
         }
@@ -241,7 +252,7 @@ impl<'g> Kernel<'g> {
                 }
             }
         }
-        if self.transient {
+        if let Some(guide) = &self.transient {
             let osc = time::Oscillator {
                 m,
                 k,
@@ -251,7 +262,7 @@ impl<'g> Kernel<'g> {
                 y0,
                 v0,
             };
-            self.fill_transient(out, osc, wf, at, scratch);
+            self.fill_transient(out, osc, guide, (wf, at), scratch);
         }
     }
 
@@ -261,8 +272,8 @@ impl<'g> Kernel<'g> {
         &self,
         out: &mut Chunk,
         osc: time::Oscillator,
-        wf: Range<usize>,
-        at: usize,
+        guide: &time::SettlingGuide,
+        (wf, at): (Range<usize>, usize),
         scratch: Scratch,
     ) {
         let [peak, peak_time, settling] =
@@ -282,10 +293,10 @@ impl<'g> Kernel<'g> {
                 self.grid.critical_tolerance,
             );
             let slot = (index + scratch.nw - scratch.first) % scratch.nw % scratch.drives.len();
-            let t = time::transient_metrics_with(
+            let t = time::transient_metrics_guided(
                 &resp,
                 self.grid.horizon,
-                self.grid.settling_threshold,
+                guide,
                 &mut basis,
                 &mut scratch.drives[slot],
             );

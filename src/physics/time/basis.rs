@@ -353,8 +353,14 @@ impl Homog {
     /// monotone and the crossing, if any, is unique and bracketed; otherwise the
     /// interval is halved.
     pub(super) fn last_exceedance(&self, level: f64) -> f64 {
+        self.last_exceedance_with(level, None)
+    }
+
+    /// [`Homog::last_exceedance`], the exit of a decaying oscillation
+    /// refined from the estimate of `exit` when given (the same root).
+    pub(super) fn last_exceedance_with(&self, level: f64, exit: Option<&ExitTable>) -> f64 {
         let closed = match self.modes.form {
-            Form::Osc { w } => self.last_exit_osc(level, w),
+            Form::Osc { w } => self.last_exit_osc(level, w, exit),
             _ => self.last_exit_monotone(level),
         };
         closed.unwrap_or_else(|| self.last_exceedance_search(level))
@@ -451,8 +457,9 @@ impl Homog {
     /// only an extremum within rounding of the level, where the exit is that
     /// extremum's time to within rounding too, could be misread. `None` when
     /// `h` does not decay (`a = 0`) or when the sequence would be too long to
-    /// index in a float.
-    fn last_exit_osc(&self, level: f64, w: f64) -> Option<f64> {
+    /// index in a float. `exit`, when given, is the table of first estimates
+    /// (see [`Homog::last_exceedance_from`]).
+    fn last_exit_osc(&self, level: f64, w: f64, exit: Option<&ExitTable>) -> Option<f64> {
         let a = self.modes.a;
         if !(a > 0.0 && w > 0.0 && level > 0.0) {
             return None;
@@ -469,7 +476,7 @@ impl Homog {
         }
         let t1 = phase / w;
         let h1 = self.value(0, self.modes.basis(t1));
-        self.last_exit_osc_from(level, w, t1, h1, None)
+        self.last_exit_osc_from(level, w, t1, h1, exit)
     }
 
     /// [`Homog::last_exceedance`] of an oscillation (`w > 0`) whose first

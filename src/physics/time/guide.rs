@@ -224,7 +224,43 @@ fn unit_step(zeta: f64) -> StepResponse {
 pub struct StepGuide {
     levels: StepLevels,
     tables: Vec<LevelTable>,
+    settling: SettlingGuide,
+}
+
+/// A sweep's settling band, with the table of first estimates of the
+/// oscillatory exits from it ([`ExitTable`]), built once and shared by every
+/// row's settling time: the step response's (see [`StepGuide`]) and the
+/// transient's, whose homogeneous part has the same shape from each of its
+/// extrema (see [`Homog::last_exceedance`]). An estimate only picks where
+/// the bracketed refinement starts, never what it returns.
+#[derive(Clone, Debug)]
+pub struct SettlingGuide {
+    threshold: f64,
     exit: Option<ExitTable>,
+}
+
+impl SettlingGuide {
+    /// The guide of the band `threshold` (relative, as in
+    /// [`Response::settling_time`]); its table, for `0 < threshold < 1`,
+    /// takes about a thousand root refinements to build.
+    #[must_use]
+    pub fn new(threshold: f64) -> Self {
+        Self {
+            threshold,
+            exit: ExitTable::new(threshold),
+        }
+    }
+
+    /// The band.
+    #[must_use]
+    pub fn threshold(&self) -> f64 {
+        self.threshold
+    }
+
+    /// The table of the oscillatory exits, if the band has one.
+    pub(super) fn exit(&self) -> Option<&ExitTable> {
+        self.exit.as_ref()
+    }
 }
 
 impl StepGuide {
@@ -248,7 +284,7 @@ impl StepGuide {
         Self {
             levels,
             tables,
-            exit: ExitTable::new(settling_threshold),
+            settling: SettlingGuide::new(settling_threshold),
         }
     }
 
@@ -259,10 +295,10 @@ impl StepGuide {
         step_metrics_guided(m, k, c, f0, tol, &self.levels, Some(self), true)
     }
 
-    /// The table of the oscillatory responses' settling exits, if the band
-    /// has one.
-    pub(super) fn exit(&self) -> Option<&ExitTable> {
-        self.exit.as_ref()
+    /// The settling band and its table of the oscillatory exits.
+    #[must_use]
+    pub fn settling(&self) -> &SettlingGuide {
+        &self.settling
     }
 
     /// The tabulated estimate of the first time at which the step response

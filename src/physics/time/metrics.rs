@@ -56,11 +56,38 @@ pub fn transient_metrics_with(
     basis: &mut BasisShifts,
     drive: &mut DriveShifts,
 ) -> Transient {
+    let settling_time = resp.settling_time(settling_threshold);
+    with_peak(resp, horizon, settling_time, basis, drive)
+}
+
+/// [`transient_metrics_with`] for the settling band of `guide`, whose table
+/// of first estimates the settling exits of decaying oscillations start from
+/// (the same values, in fewer evaluations; see [`SettlingGuide`]).
+#[must_use]
+pub fn transient_metrics_guided(
+    resp: &Response,
+    horizon: f64,
+    guide: &SettlingGuide,
+    basis: &mut BasisShifts,
+    drive: &mut DriveShifts,
+) -> Transient {
+    let settling_time = resp.settling_time_guided(guide);
+    with_peak(resp, horizon, settling_time, basis, drive)
+}
+
+/// The transient metrics of `resp`: its peak search's, and `settling_time`.
+fn with_peak(
+    resp: &Response,
+    horizon: f64,
+    settling_time: Option<f64>,
+    basis: &mut BasisShifts,
+    drive: &mut DriveShifts,
+) -> Transient {
     let (peak_displacement, peak_time) = resp.peak_with(horizon, basis, drive);
     Transient {
         peak_displacement,
         peak_time,
-        settling_time: resp.settling_time(settling_threshold),
+        settling_time,
     }
 }
 
@@ -211,7 +238,7 @@ pub(super) fn step_metrics_guided(
                     threshold,
                     w,
                     (tp, -over),
-                    guide.and_then(StepGuide::exit),
+                    guide.and_then(|g| g.settling().exit()),
                 ),
                 (Form::Osc { .. }, None) => u.last_exceedance(threshold),
                 // u decreases from 1 to 0: the exit is its one crossing (at

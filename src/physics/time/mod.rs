@@ -80,6 +80,17 @@ const MAX_DEPTH: u32 = 60;
 /// interval contributes its endpoints and midpoint instead.
 const MAX_NODES: u32 = 1 << 20;
 
+/// Where the fast peak search starts (see `Response::peak_search`): at the
+/// first depth whose intervals are at most this many radians of the motion's
+/// fastest rate wide. Over a grid of every damping class the first interval
+/// is decided at widths of 0.2 to 0.7 rad; starting at 0.5 leaves the fewest
+/// nodes (20.8 -> 14.4 a search on the `time_domain` bench grid).
+const START_WIDTH: f64 = 0.5;
+
+/// The deepest start of the fast peak search, well within the depths whose
+/// shifts are cached (see `BasisShifts`).
+const START_MAX_DEPTH: u32 = 24;
+
 /// Depth-first traversal keeps at most one pending sibling per level.
 const STACK_LEN: usize = MAX_DEPTH as usize + 4;
 
@@ -117,11 +128,14 @@ mod tests;
 use basis::*;
 pub use basis::{Oscillator, damping_ratio};
 use brent::*;
-pub use guide::StepGuide;
 use guide::{ExitTable, Position};
+pub use guide::{SettlingGuide, StepGuide};
 use halley::*;
 use hermite::*;
-pub use metrics::{Step, Transient, step_metrics, transient_metrics, transient_metrics_with};
+pub use metrics::{
+    Step, Transient, step_metrics, transient_metrics, transient_metrics_guided,
+    transient_metrics_with,
+};
 pub use response::Response;
 #[allow(unused_imports)]
 use response::*;

@@ -435,7 +435,11 @@ impl Response {
         // Uninitialised: the search writes every entry before it reads it, and
         // filling ~10 KiB per call would cost as much as a few nodes.
         let mut stack = [const { MaybeUninit::<PeakNode>::uninit() }; STACK_LEN];
-        stack[0].write(PeakNode {
+        let mut shifts = [const { MaybeUninit::<Shift>::uninit() }; STACK_LEN];
+        basis.prepare(&self.h.modes, horizon);
+        drive.prepare(self.osc.wf, horizon);
+        let mut known = 0u64;
+        let root = PeakNode {
             t0: 0.0,
             y0: y_start,
             v0: v_start,
@@ -444,15 +448,23 @@ impl Response {
             v1: v_end,
             at0: self.start(),
             depth: 0,
-        });
-        let mut shifts = [const { MaybeUninit::<Shift>::uninit() }; STACK_LEN];
-        basis.prepare(&self.h.modes, horizon);
-        drive.prepare(self.osc.wf, horizon);
-        let mut known = 0u64;
+        };
+        // The fast path starts on the left spine (see `Response::spine`).
+        let mut len = if fast {
+            let depth = self.start_depth(horizon);
+            let caches = (&mut shifts, &mut known, &mut *basis, &mut *drive);
+            self.spine(&root, depth, horizon, &mut stack, caches)
+        } else {
+            0
+        };
+        if len == 0 {
+            stack[0].write(root);
+            len = 1;
+        }
         // Intervals that stay below |y(horizon)| (outside the tie band) cannot
         // change the result, which offers the horizon last.
         let floor = y_end.abs() * (1.0 - TIE);
-        let (mut len, mut nodes) = (1, 0u32);
+        let mut nodes = 0u32;
         while len > 0 {
             len -= 1;
             // SAFETY: the entries below `len` were written: the stack grows
@@ -501,18 +513,8 @@ impl Response {
                 (decided, limited) = end_verdict(n.t1 - n.t0, ends, m4, peak, floor);
             }
             // The shifts by this depth's half-width, for the midpoint.
-            let shift = (fast && decided == Verdict::Halve).then(|| {
-                let depth = n.depth as usize;
-                if known & (1 << depth) == 0 {
-                    let r = half_width(horizon, n.depth);
-                    let rotation = drive.get(n.depth);
-                    shifts[depth].write(self.shift_with(r, rotation, || basis.get(n.depth)));
-                    known |= 1 << depth;
-                }
-                // SAFETY: bit `depth` of `known` is set just after the entry
-                // is written, and never otherwise.
-                unsafe { shifts[depth].assume_init_ref() }
-            });
+            let shift = (fast && decided == Verdict::Halve)
+                .then(|| self.depth_shift(&mut shifts, &mut known, n.depth, horizon, basis, drive));
             let (at_m, [mut ym, mut vm]) = if decided != Verdict::Halve {
                 // Unused: the interval is decided.
                 (n.at0, [0.0; 2])
@@ -590,6 +592,98 @@ impl Response {
         }
         offer(&mut best, horizon, y_end);
         best
+    }
+
+    /// The depth at which the fast peak search starts (see
+    /// [`Response::peak_search`]): the first at which the intervals' width
+    /// `horizon / 2^depth` times the fastest rate of the motion (`wn`, `wf`
+    /// or the fast mode's decay) is at most [`START_WIDTH`], where the first
+    /// interval's verdict usually decides it; 0 when the root already is.
+    fn start_depth(&self, horizon: f64) -> u32 {
+        let rate = self.wn.max(self.osc.wf).max(self.h.modes.fastest_rate());
+        let x = horizon * rate / START_WIDTH;
+        if !(x > 1.0 && x < 1e300) {
+            return 0;
+        }
+        // floor(log2 x) + 1 from the exponent (x is normal).
+        let floor_log2 = ((x.to_bits() >> 52) & 0x7ff) as i64 - 1023;
+        (floor_log2 + 1).clamp(0, i64::from(START_MAX_DEPTH)) as u32
+    }
+
+    /// Writes to `stack` the intervals that halving the `root` of a peak
+    /// search down to `depth` along its left edge leaves, `[0, r]` on top,
+    /// then `[r, 2r]`, `[2r, 4r]`, ... `[horizon/2, horizon]`, with
+    /// `r = horizon / 2^depth`, and returns how many: the same intervals,
+    /// with the same values at their ends (each one shift from 0, see
+    /// [`Response::depth_shift`]), as the halving, without the verdicts of
+    /// the intervals `[0, 2^j r]` above them, which intervals so wide all but
+    /// never pass. Returns 0, leaving the root to the halving, for `depth` 0
+    /// or when a value is not finite. Out of the search's loop, whose code it
+    /// would otherwise slow.
+    #[inline(never)]
+    fn spine(
+        &self,
+        root: &PeakNode,
+        depth: u32,
+        horizon: f64,
+        stack: &mut [MaybeUninit<PeakNode>; STACK_LEN],
+        (shifts, known, basis, drive): Caches<'_>,
+    ) -> usize {
+        if depth == 0 {
+            return 0;
+        }
+        let mut right = *root;
+        for (len, d) in (1..=depth).enumerate() {
+            let shift = self.depth_shift(shifts, known, d - 1, horizon, basis, drive);
+            let at = root.at0.shifted(shift, self.undamped.is_some());
+            let [y, v, ..] = self.values(&at);
+            if !(y.is_finite() && v.is_finite()) {
+                return 0;
+            }
+            let t = half_width(horizon, d - 1);
+            stack[len].write(PeakNode {
+                t0: t,
+                y0: y,
+                v0: v,
+                at0: at,
+                depth: d,
+                ..right
+            });
+            right = PeakNode {
+                t1: t,
+                y1: y,
+                v1: v,
+                depth: d,
+                ..*root
+            };
+        }
+        stack[depth as usize].write(right);
+        depth as usize + 1
+    }
+
+    /// The shifts by the half-width at `depth` for a search over `horizon`,
+    /// made once per search from the caches `basis` and `drive` (see
+    /// [`Response::peak_with`]) and kept in `shifts`, whose entry `depth` is
+    /// written when bit `depth` of `known` is set.
+    fn depth_shift<'a>(
+        &self,
+        shifts: &'a mut [MaybeUninit<Shift>; STACK_LEN],
+        known: &mut u64,
+        depth: u32,
+        horizon: f64,
+        basis: &mut BasisShifts,
+        drive: &mut DriveShifts,
+    ) -> &'a Shift {
+        let i = depth as usize;
+        if *known & (1 << i) == 0 {
+            let r = half_width(horizon, depth);
+            let rotation = drive.get(depth);
+            shifts[i].write(self.shift_with(r, rotation, || basis.get(depth)));
+            *known |= 1 << i;
+        }
+        // SAFETY: bit `i` of `known` is set just after the entry is written,
+        // and never otherwise.
+        unsafe { shifts[i].assume_init_ref() }
     }
 
     /// What the values at the midpoint of node `n` prove about its interval
@@ -795,6 +889,19 @@ impl Response {
     ///   not decay, and `threshold · S == 0` with a nonzero transient.
     #[must_use]
     pub fn settling_time(&self, threshold: f64) -> Option<f64> {
+        self.settling_time_with(threshold, None)
+    }
+
+    /// [`Response::settling_time`] for the band of `guide`, the exit of a
+    /// decaying oscillation refined from its table's estimate: the same
+    /// root, in fewer evaluations.
+    #[must_use]
+    pub fn settling_time_guided(&self, guide: &SettlingGuide) -> Option<f64> {
+        self.settling_time_with(guide.threshold(), guide.exit())
+    }
+
+    /// [`Response::settling_time`], from the estimates of `exit` if given.
+    fn settling_time_with(&self, threshold: f64, exit: Option<&ExitTable>) -> Option<f64> {
         if threshold.is_nan() || threshold < 0.0 {
             return None;
         }
@@ -812,7 +919,7 @@ impl Response {
         if !(level > 0.0 && level.is_finite()) {
             return None;
         }
-        Some(self.h.last_exceedance(level))
+        Some(self.h.last_exceedance_with(level, exit))
     }
 }
 
@@ -908,6 +1015,16 @@ pub(super) struct Shift {
     /// d² sin(d r)/d]`.
     undamped: [f64; 5],
 }
+
+/// The peak search's caches of shifts: those of its depths (entry `d` valid
+/// when bit `d` is set), and the basis's and the drive's (see
+/// [`Response::peak_with`]).
+type Caches<'a> = (
+    &'a mut [MaybeUninit<Shift>; STACK_LEN],
+    &'a mut u64,
+    &'a mut BasisShifts,
+    &'a mut DriveShifts,
+);
 
 /// An interval of the peak search, with `y` and `y'` at both ends and the
 /// phase at its left end.

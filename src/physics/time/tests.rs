@@ -961,6 +961,18 @@ fn assert_same_step(got: &Step, want: &Step, what: &str) {
     );
 }
 
+/// A seeded system of the damping kind `case` (see [`random_zeta`]), free or
+/// forced, with wf within 1e-9 of wn in one case of ten.
+fn settling_system(rng: &mut Rng, case: usize) -> Oscillator {
+    let mut o = random_system(rng, 1);
+    let zeta = random_zeta(rng, case);
+    o.c = 2.0 * zeta * (o.k * o.m).sqrt();
+    if case % 10 == 3 {
+        o.wf = (o.k / o.m).sqrt() * (1.0 + rng.uniform(-1e-9, 1e-9));
+    }
+    o
+}
+
 #[test]
 fn fast_settling_matches_the_search() {
     // The closed-form bracket of the last exit from the band (oscillatory
@@ -969,12 +981,7 @@ fn fast_settling_matches_the_search() {
     let mut rng = Rng(0x5EED_001A);
     let mut exits = 0;
     for case in 0..40_000 {
-        let mut o = random_system(&mut rng, 1);
-        let zeta = random_zeta(&mut rng, case);
-        o.c = 2.0 * zeta * (o.k * o.m).sqrt();
-        if case % 10 == 3 {
-            o.wf = (o.k / o.m).sqrt() * (1.0 + rng.uniform(-1e-9, 1e-9));
-        }
+        let o = settling_system(&mut rng, case);
         let r = o.response(TOL);
         let level = 10f64.powf(rng.uniform(-6.0, 0.5));
         let (fast, slow) = (
@@ -1487,7 +1494,12 @@ fn exit_table_estimates_are_close_to_the_roots() {
         };
         let ratio = 10f64.powf(rng.uniform(level.log10(), 0.0));
         let guide = StepGuide::new((0.0, 0.5), level);
-        let sigma = guide.exit().unwrap().sigma(zeta, -ratio.ln()).unwrap();
+        let sigma = guide
+            .settling()
+            .exit()
+            .unwrap()
+            .sigma(zeta, -ratio.ln())
+            .unwrap();
         let c = 2.0 * zeta;
         let modes = Modes::new(1.0, 1.0, c, classify(1.0, 1.0, c, TOL));
         let step = metrics::StepResponse::new(modes, false);
@@ -1495,4 +1507,40 @@ fn exit_table_estimates_are_close_to_the_roots() {
         worst = worst.max((sigma - root).abs() / root);
     }
     assert!(worst < 1e-3, "worst relative error {worst:e}");
+}
+
+#[test]
+fn guided_settling_times_match_the_closed_form() {
+    // A sweep's transient settling times refine the oscillatory exits from
+    // its exit table (SettlingGuide): for 40 seeded bands (the default among
+    // them) and 500 systems each of eight damping kinds, free and forced,
+    // with wf within 1e-9 of wn in one case of ten, they agree with the
+    // closed-form bracket refined from its own estimate (itself checked
+    // against the proven subdivision in fast_settling_matches_the_search)
+    // within 1e-12 relative, and are `None` for the same systems.
+    let mut rng = Rng(0x5EED_0023);
+    let mut exits = 0;
+    for set in 0..40 {
+        let band = if set == 0 {
+            DEFAULT_SETTLING_THRESHOLD
+        } else {
+            10f64.powf(rng.uniform(-5.0, -0.3))
+        };
+        let guide = SettlingGuide::new(band);
+        for case in 0..500 {
+            let o = settling_system(&mut rng, case);
+            let r = o.response(TOL);
+            let (guided, closed) = (r.settling_time_guided(&guide), r.settling_time(band));
+            let what = format!("band {band} case {case}: {o:?}");
+            match (guided, closed) {
+                (Some(g), Some(c)) => {
+                    assert!((g - c).abs() <= 1e-12 * c, "{what}: {g:e} vs {c:e}");
+                    exits += usize::from(c > 0.0 && damping_ratio(o.m, o.k, o.c) < 1.0);
+                }
+                _ => assert_eq!(guided, closed, "{what}"),
+            }
+        }
+    }
+    // Most are exits of decaying oscillations, the table's case.
+    assert!(exits > 8_000, "{exits} oscillatory exits");
 }
