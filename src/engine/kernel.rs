@@ -10,7 +10,7 @@
 use std::ops::Range;
 
 use super::chain::ChainKernel;
-use crate::columns::{Group, MAX_PARAMETERS, METRICS, Metric, Twin};
+use crate::columns::{Group, METRICS, Metric, Twin};
 use crate::grid::Grid;
 pub use crate::output::{Buffer, Chunk};
 use crate::physics::sdof::System;
@@ -198,6 +198,7 @@ impl<'g> Kernel<'g> {
         }
         let first = (start % nw) as usize;
         let mut point = start;
+        let mut runs = self.grid.runs_from(start / nw);
         while point < end {
             let run = point / nw;
             let j0 = (point % nw) as usize;
@@ -207,20 +208,23 @@ impl<'g> Kernel<'g> {
                 first,
                 nw: nw as usize,
             };
-            self.push_run(out, run, j0..j0 + len, (point - start) as usize, scratch);
+            let rows = (j0..j0 + len, (point - start) as usize);
+            self.push_run(out, (run, runs.values()), rows, scratch);
+            runs.advance();
             point += len as u64;
         }
     }
 
-    /// Appends run `run` over wf indices `wf`, at row `at` of `out`.
-    fn push_run(&self, out: &mut Chunk, run: u64, wf: Range<usize>, at: usize, scratch: Scratch) {
-        let grid = self.grid;
-        let wf_axis = grid.fast_axis();
-        // The run's first point gives the slow parameters.
-        let mut values = [0.0; MAX_PARAMETERS];
-        let values = &mut values[..grid.axes.len()];
-        grid.parameters_into(run * wf_axis.len() as u64, values);
-        let slow = &values[..grid.slow_len()];
+    /// Appends run `run`, of slow parameters `slow`, over wf indices `wf`,
+    /// at row `at` of `out`.
+    fn push_run(
+        &self,
+        out: &mut Chunk,
+        (run, slow): (u64, &[f64]),
+        (wf, at): (Range<usize>, usize),
+        scratch: Scratch,
+    ) {
+        let wf_axis = self.grid.fast_axis();
         out.run_index.push(run);
         out.run_len.push(wf.len() as u64);
         for (buf, &x) in out.run_params.iter_mut().zip(slow) {

@@ -12,7 +12,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::columns::{ColumnInfo, Group, MetricSpec, ModelDef, ParameterSpec};
+use crate::columns::{ColumnInfo, Group, MAX_PARAMETERS, MetricSpec, ModelDef, ParameterSpec};
 pub use crate::models::Model;
 pub use crate::output::Compression;
 pub use diagnostics::{GridError, GridErrors, LoadError, MAX_SHOWN_ERRORS};
@@ -158,6 +158,11 @@ impl Grid {
         }
     }
 
+    /// The slow parameters of the runs from `run` on (see [`Runs`]).
+    pub fn runs_from(&self, run: u64) -> Runs<'_> {
+        Runs::new(self, run)
+    }
+
     /// Number of values of the fastest axis (wf): rows that share one system.
     pub fn inner_len(&self) -> usize {
         self.fast_axis().len()
@@ -259,6 +264,54 @@ pub fn load(path: &Path, limits: Limits) -> Result<Grid, LoadError> {
 mod axes;
 mod diagnostics;
 mod raw;
+/// The slow parameters (every axis but the fastest) of consecutive runs:
+/// those of the first decoded from its index as [`Grid::parameters_into`]
+/// does, one division per axis, and each next one counted on from it, the
+/// last slow axis fastest, as the mixed radix of SPEC §3 orders them.
+#[derive(Clone, Debug)]
+pub struct Runs<'g> {
+    axes: &'g [Vec<f64>],
+    index: [usize; MAX_PARAMETERS],
+    values: [f64; MAX_PARAMETERS],
+}
+
+impl<'g> Runs<'g> {
+    fn new(grid: &'g Grid, run: u64) -> Self {
+        let axes = &grid.axes[..grid.slow_len()];
+        let (mut index, mut values) = ([0; MAX_PARAMETERS], [0.0; MAX_PARAMETERS]);
+        let mut rest = run;
+        for (i, axis) in axes.iter().enumerate().rev() {
+            let size = axis.len() as u64;
+            index[i] = (rest % size) as usize;
+            values[i] = axis[index[i]];
+            rest /= size;
+        }
+        Self {
+            axes,
+            index,
+            values,
+        }
+    }
+
+    /// The current run's slow parameters, slowest axis first.
+    pub fn values(&self) -> &[f64] {
+        &self.values[..self.axes.len()]
+    }
+
+    /// Moves on to the next run (after the last, back to the first).
+    pub fn advance(&mut self) {
+        for (i, axis) in self.axes.iter().enumerate().rev() {
+            self.index[i] += 1;
+            if self.index[i] < axis.len() {
+                self.values[i] = axis[self.index[i]];
+                return;
+            }
+            self.index[i] = 0;
+            self.values[i] = axis[0];
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests;
 mod validate;

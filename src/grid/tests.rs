@@ -628,3 +628,28 @@ fn default_row_groups_shrink_for_wide_tables_only() {
     // Never below one chunk.
     assert_eq!(default_row_group_rows(10_000), 1 << 15);
 }
+
+#[test]
+fn runs_count_on_as_the_rows_are_numbered() {
+    // The slow parameters the kernel counts on from a run's (Runs) are those
+    // parameters_at decodes for each run's first row, from every start,
+    // through the last run and around to the first again; length-1 axes
+    // among them.
+    let g = grid(
+        "[parameters]\nm = { start = 1, stop = 3, num = 3 }\nk = 2\n\
+         c = { start = 0, stop = 0.3, num = 4 }\nf0 = { start = 1, stop = 2, num = 2 }\n\
+         y0 = 0.5\nwf = { start = 0.5, stop = 1.5, num = 5 }\n",
+    )
+    .unwrap();
+    let (nw, slow) = (g.inner_len() as u64, g.slow_len());
+    let runs = g.rows / nw;
+    assert_eq!(runs, 24);
+    for start in 0..runs {
+        let mut walk = g.runs_from(start);
+        for run in start..start + runs + 3 {
+            let want = g.parameters_at((run % runs) * nw);
+            assert_eq!(walk.values(), &want[..slow], "run {run} from {start}");
+            walk.advance();
+        }
+    }
+}
