@@ -198,10 +198,11 @@ impl<'g> Kernel<'g> {
         }
         let first = (start % nw) as usize;
         let mut point = start;
-        let mut runs = self.grid.runs_from(start / nw);
+        // Counted on run by run, without a division (see `Runs`): only the
+        // chunk's first run can start inside the wf axis.
+        let (mut run, mut j0) = (start / nw, first);
+        let mut runs = self.grid.runs_from(run);
         while point < end {
-            let run = point / nw;
-            let j0 = (point % nw) as usize;
             let len = (nw - j0 as u64).min(end - point) as usize;
             let scratch = Scratch {
                 drives: &mut drives,
@@ -211,6 +212,7 @@ impl<'g> Kernel<'g> {
             let rows = (j0..j0 + len, (point - start) as usize);
             self.push_run(out, (run, runs.values()), rows, scratch);
             runs.advance();
+            (run, j0) = (run + 1, 0);
             point += len as u64;
         }
     }
@@ -288,6 +290,10 @@ impl<'g> Kernel<'g> {
         // Every wf of the run has the same modes, so the same basis shifts.
         let mut basis = time::BasisShifts::new();
         let wf_axis = self.grid.fast_axis();
+        // The drive cache of wf index `j` is slot `(j - first) mod nw` (mod 1
+        // when there is one), counted on along the run.
+        let slots = scratch.drives.len();
+        let mut slot = (wf.start + scratch.nw - scratch.first) % scratch.nw % slots;
         for (j, index) in wf.enumerate() {
             let resp = time::Response::new(
                 &time::Oscillator {
@@ -296,7 +302,6 @@ impl<'g> Kernel<'g> {
                 },
                 self.grid.critical_tolerance,
             );
-            let slot = (index + scratch.nw - scratch.first) % scratch.nw % scratch.drives.len();
             let t = time::transient_metrics_guided(
                 &resp,
                 self.grid.horizon,
@@ -307,6 +312,7 @@ impl<'g> Kernel<'g> {
             peak[at + j] = t.peak_displacement;
             peak_time[at + j] = t.peak_time;
             settling[at + j] = t.settling_time.unwrap_or(f64::NAN);
+            slot = if slot + 1 == slots { 0 } else { slot + 1 };
         }
     }
 }
