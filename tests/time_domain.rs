@@ -300,6 +300,7 @@ fn transient_columns_equal_the_per_row_metrics_in_any_chunking() {
     )
     .unwrap();
     let kernel = Kernel::new(&g);
+    let guide = time::SettlingGuide::new(g.settling_threshold);
     for (start, end) in [(0, g.rows), (3, 5), (5, 40), (13, 14), (20, 56)] {
         let r = kernel.rows(start, end);
         for (i, point) in (start..end).enumerate() {
@@ -319,10 +320,13 @@ fn transient_columns_equal_the_per_row_metrics_in_any_chunking() {
                 y0: p[4],
                 v0: p[5],
             };
-            let want = time::transient_metrics(
+            // With the sweep's settling guide, as the kernel computes them.
+            let want = time::transient_metrics_guided(
                 &o.response(g.critical_tolerance),
                 25.0,
-                g.settling_threshold,
+                &guide,
+                &mut time::BasisShifts::new(),
+                &mut time::DriveShifts::new(),
             );
             let got = [PeakDisplacement, PeakTime, SettlingTime].map(|k| r.metric(k)[i]);
             let want = [
