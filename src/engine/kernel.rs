@@ -185,8 +185,10 @@ impl<'g> Kernel<'g> {
     /// Evaluates points `start..end` into `out`, reusing its allocations.
     pub fn evaluate_into(&self, start: u64, end: u64, out: &mut Chunk) {
         let len = (end - start) as usize;
-        out.reset(start, len, self.grid.slow_len(), &self.buffers);
         let nw = self.grid.inner_len() as u64;
+        // A run that starts before the chunk, whole ones, one that ends after.
+        let runs = len.div_ceil(nw as usize) + 1;
+        out.reset((start, len), runs, self.grid.slow_len(), &self.buffers);
         // The peak searches' drive rotations, one cache per wf of the chunk
         // (slot `(j - first) mod nw` for wf index `j`), shared by its runs;
         // a chunk shorter than the wf axis holds each wf once, and then one

@@ -55,26 +55,41 @@ impl Chunk {
         self.start..self.start + self.len as u64
     }
 
-    /// Prepares the buffers for `len` rows from `start`, keeping allocations:
-    /// per-run buffers are emptied, per-row ones sized to `len` (a no-op when
-    /// the previous chunk had as many rows, so nothing is zeroed that the
-    /// kernel is about to overwrite), unused ones emptied.
-    pub fn reset(&mut self, start: u64, len: usize, slow: usize, buffers: &[Buffer]) {
+    /// Prepares the buffers for `len` rows from `start` in at most `runs`
+    /// runs, keeping allocations: per-run buffers are emptied and given room
+    /// for `runs` values at once (not grown by doubling, which copies and,
+    /// in a fresh chunk, touches twice the memory), per-row ones sized to
+    /// `len` (a no-op when the previous chunk had as many rows, so nothing is
+    /// zeroed that the kernel is about to overwrite), unused ones emptied.
+    pub fn reset(
+        &mut self,
+        (start, len): (u64, usize),
+        runs: usize,
+        slow: usize,
+        buffers: &[Buffer],
+    ) {
         self.start = start;
         self.len = len;
-        self.run_index.clear();
-        self.run_len.clear();
+        per_run(&mut self.run_index, runs);
+        per_run(&mut self.run_len, runs);
         self.run_params.resize_with(slow, Vec::new);
-        self.run_params.iter_mut().for_each(Vec::clear);
-        self.class.clear();
+        self.run_params.iter_mut().for_each(|p| per_run(p, runs));
+        per_run(&mut self.class, runs);
         self.metrics.resize_with(buffers.len(), Vec::new);
         for (kind, buf) in buffers.iter().zip(&mut self.metrics) {
             match kind {
                 Buffer::PerRow => buf.resize(len, 0.0),
-                Buffer::PerRun | Buffer::Unused => buf.clear(),
+                Buffer::PerRun => per_run(buf, runs),
+                Buffer::Unused => buf.clear(),
             }
         }
     }
+}
+
+/// Empties a per-run buffer, with room for `runs` values.
+fn per_run<T>(buf: &mut Vec<T>, runs: usize) {
+    buf.clear();
+    buf.reserve(runs);
 }
 
 /// What a metric buffer of a chunk holds.
