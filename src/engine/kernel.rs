@@ -15,6 +15,7 @@ use crate::grid::Grid;
 pub use crate::output::{Buffer, Chunk};
 use crate::physics::sdof::System;
 use crate::physics::time;
+use rayon::prelude::*;
 
 /// A chunk with every column at one value per row (see [`Rows::of`]).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -145,17 +146,18 @@ impl<'g> Kernel<'g> {
                 )
                 .collect(),
         };
+        let (band, pool) = (grid.settling_threshold, &ThreadPool);
         let step = grid
             .groups
             .contains(&Group::Step)
-            .then(|| time::StepGuide::new(grid.rise_limits, grid.settling_threshold));
+            .then(|| time::StepGuide::new_with(grid.rise_limits, band, pool));
         // The transient's band is the step's: one table serves both.
         let transient = grid
             .groups
             .contains(&Group::Transient)
             .then(|| match &step {
                 Some(guide) => guide.settling().clone(),
-                None => time::SettlingGuide::new(grid.settling_threshold),
+                None => time::SettlingGuide::new_with(band, pool),
             });
         Kernel {
             grid,
@@ -316,6 +318,22 @@ impl<'g> Kernel<'g> {
             settling[at + j] = t.settling_time.unwrap_or(f64::NAN);
             slot = if slot + 1 == slots { 0 } else { slot + 1 };
         }
+    }
+}
+
+/// The time-domain guides' tables (see [`time::Pieces`]) built on the
+/// current rayon pool: they are a sweep's only serial work before its rows,
+/// 1.35 M instructions for the step group's, about a fifth of the time of a
+/// sweep of 8 000 systems on two threads.
+struct ThreadPool;
+
+impl time::Pieces for ThreadPool {
+    fn map(
+        &self,
+        n: usize,
+        piece: &(dyn Fn(usize) -> Option<Vec<f64>> + Sync),
+    ) -> Vec<Option<Vec<f64>>> {
+        (0..n).into_par_iter().map(piece).collect()
     }
 }
 

@@ -46,19 +46,25 @@ const BUILD_TOL: f64 = 1e-12;
 
 /// `tau_l (1 - x)` at the nodes `x_i = i X_MAX / (NODES - 1)` for one level
 /// `l`: bounded as `zeta -> inf`, where `tau_l` grows like `2 zeta ln(1/(1-l))`.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 struct LevelTable {
     level: f64,
     scaled: Box<[f64; NODES]>,
 }
 
 impl LevelTable {
-    /// The table of level `l`, or `None` outside `0 < l < 1`.
-    fn new(level: f64) -> Option<Self> {
+    /// The table of level `l` from its [`LevelTable::values`].
+    fn from_values(level: f64, values: Option<Vec<f64>>) -> Option<Self> {
+        let scaled = values?.into_boxed_slice().try_into().ok()?;
+        Some(Self { level, scaled })
+    }
+
+    /// The tabulated values of level `l`, or `None` outside `0 < l < 1`.
+    fn values(level: f64) -> Option<Vec<f64>> {
         if !(level > 0.0 && level < 1.0) {
             return None;
         }
-        let mut scaled = Box::new([0.0; NODES]);
+        let mut scaled = vec![0.0; NODES];
         for i in 0..NODES {
             let x = i as f64 * (X_MAX / (NODES - 1) as f64);
             let zeta = x / (1.0 - x);
@@ -68,7 +74,7 @@ impl LevelTable {
             let tau = unit_step(zeta).level_time(level, guess)?;
             scaled[i] = tau * (1.0 - x);
         }
-        Some(Self { level, scaled })
+        Some(scaled)
     }
 
     /// `tau_l` at `at`, by Lagrange interpolation through the [`STENCIL`]
@@ -141,32 +147,44 @@ const EXIT_NODES: usize = 33;
 /// `sigma / v` against `zeta` and `v = sqrt(ln(1/rho) / ln(1/level))`, both in
 /// `[0, 1]`: smooth, with `sigma ~ sqrt(2 (1 - rho))` near `rho = 1` taken
 /// out, and `sqrt(2 ln(1/level))` at `v = 0`.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub(super) struct ExitTable {
     log: f64,
     scaled: Vec<f64>,
 }
 
 impl ExitTable {
-    /// The table of band `level`, or `None` outside `0 < level < 1`.
-    fn new(level: f64) -> Option<Self> {
+    /// The table of band `level` from its rows (see [`ExitTable::row`]), or
+    /// `None` outside `0 < level < 1` or when a row is missing.
+    fn from_rows(level: f64, rows: impl IntoIterator<Item = Option<Vec<f64>>>) -> Option<Self> {
         if !(level > 0.0 && level < 1.0) {
             return None;
         }
+        let mut scaled = Vec::with_capacity(EXIT_NODES * EXIT_NODES);
+        for row in rows {
+            scaled.extend(row?);
+        }
+        (scaled.len() == EXIT_NODES * EXIT_NODES).then(|| Self {
+            log: -level.ln(),
+            scaled,
+        })
+    }
+
+    /// Row `iz` (the damping ratio `iz / (EXIT_NODES - 1)`) of the table of
+    /// band `level`, `0 < level < 1`: independent of the other rows.
+    fn row(level: f64, iz: usize) -> Option<Vec<f64>> {
         let log = -level.ln();
         let span = (EXIT_NODES - 1) as f64;
-        let mut scaled = vec![0.0; EXIT_NODES * EXIT_NODES];
-        for (iz, row) in scaled.chunks_exact_mut(EXIT_NODES).enumerate() {
-            let step = unit_step(iz as f64 / span);
-            row[0] = (2.0 * log).sqrt();
-            for iv in 1..EXIT_NODES {
-                let v = iv as f64 / span;
-                let rho = (-v * v * log).exp();
-                let guess = (iv > STENCIL).then(|| v * extrapolate(&row[iv - STENCIL..iv]));
-                row[iv] = step.level_time(1.0 - rho, guess)? / v;
-            }
+        let step = unit_step(iz as f64 / span);
+        let mut row = vec![0.0; EXIT_NODES];
+        row[0] = (2.0 * log).sqrt();
+        for iv in 1..EXIT_NODES {
+            let v = iv as f64 / span;
+            let rho = (-v * v * log).exp();
+            let guess = (iv > STENCIL).then(|| v * extrapolate(&row[iv - STENCIL..iv]));
+            row[iv] = step.level_time(1.0 - rho, guess)? / v;
         }
-        Some(Self { log, scaled })
+        Some(row)
     }
 
     /// The estimate of `sigma` for damping ratio `zeta` and
@@ -217,10 +235,39 @@ fn unit_step(zeta: f64) -> StepResponse {
     )
 }
 
+/// How a guide's tables are computed: `map(n, piece)` returns
+/// `[piece(0), ..., piece(n - 1)]`, pieces that are independent of each other
+/// (a level table, a row of the exit table), each `None` where it cannot be
+/// built. The physics builds its tables through it and knows nothing of
+/// threads: [`Serial`] is a loop, and the engine runs the pieces on its
+/// thread pool (a sweep's tables are its only serial work before the rows).
+pub trait Pieces {
+    /// The pieces `0..n`, in order.
+    fn map(
+        &self,
+        n: usize,
+        piece: &(dyn Fn(usize) -> Option<Vec<f64>> + Sync),
+    ) -> Vec<Option<Vec<f64>>>;
+}
+
+/// [`Pieces`] one after the other, on the calling thread.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Serial;
+
+impl Pieces for Serial {
+    fn map(
+        &self,
+        n: usize,
+        piece: &(dyn Fn(usize) -> Option<Vec<f64>> + Sync),
+    ) -> Vec<Option<Vec<f64>>> {
+        (0..n).map(piece).collect()
+    }
+}
+
 /// A sweep's rise limits and settling band, with tables of the step
 /// response's crossing times of each level in `(0, 1)` they ask for, built
 /// once and shared by every system's [`StepGuide::metrics`].
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct StepGuide {
     levels: StepLevels,
     tables: Vec<LevelTable>,
@@ -233,7 +280,7 @@ pub struct StepGuide {
 /// transient's, whose homogeneous part has the same shape from each of its
 /// extrema (see [`Homog::last_exceedance`]). An estimate only picks where
 /// the bracketed refinement starts, never what it returns.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SettlingGuide {
     threshold: f64,
     exit: Option<ExitTable>,
@@ -245,9 +292,18 @@ impl SettlingGuide {
     /// takes about a thousand root refinements to build.
     #[must_use]
     pub fn new(threshold: f64) -> Self {
+        Self::new_with(threshold, &Serial)
+    }
+
+    /// [`SettlingGuide::new`], its table's rows computed by `pieces`.
+    #[must_use]
+    pub fn new_with(threshold: f64, pieces: &dyn Pieces) -> Self {
+        let valid = threshold > 0.0 && threshold < 1.0;
+        let rows = if valid { EXIT_NODES } else { 0 };
+        let exit = pieces.map(rows, &|iz| ExitTable::row(threshold, iz));
         Self {
             threshold,
-            exit: ExitTable::new(threshold),
+            exit: ExitTable::from_rows(threshold, exit),
         }
     }
 
@@ -271,20 +327,47 @@ impl StepGuide {
     /// root refinements per level.
     #[must_use]
     pub fn new(rise_limits: (f64, f64), settling_threshold: f64) -> Self {
+        Self::new_with(rise_limits, settling_threshold, &Serial)
+    }
+
+    /// [`StepGuide::new`], its tables (each level's, each row of the exit
+    /// table's) computed by `pieces`, in one call.
+    #[must_use]
+    pub fn new_with(rise_limits: (f64, f64), settling_threshold: f64, pieces: &dyn Pieces) -> Self {
         let levels = StepLevels {
             rise_limits,
             settling_threshold,
         };
-        let mut tables: Vec<LevelTable> = Vec::new();
+        let mut distinct: Vec<f64> = Vec::new();
         for l in [rise_limits.0, rise_limits.1, levels.monotone_exit()] {
-            if !tables.iter().any(|t| t.level == l) {
-                tables.extend(LevelTable::new(l));
+            if !distinct.contains(&l) {
+                distinct.push(l);
             }
         }
+        let band = settling_threshold;
+        let rows = if band > 0.0 && band < 1.0 {
+            EXIT_NODES
+        } else {
+            0
+        };
+        let mut built = pieces
+            .map(distinct.len() + rows, &|i| match distinct.get(i) {
+                Some(&l) => LevelTable::values(l),
+                None => ExitTable::row(band, i - distinct.len()),
+            })
+            .into_iter();
+        let tables = distinct
+            .iter()
+            .zip(built.by_ref())
+            .filter_map(|(&l, values)| LevelTable::from_values(l, values))
+            .collect();
         Self {
             levels,
             tables,
-            settling: SettlingGuide::new(settling_threshold),
+            settling: SettlingGuide {
+                threshold: band,
+                exit: ExitTable::from_rows(band, built),
+            },
         }
     }
 

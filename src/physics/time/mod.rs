@@ -129,7 +129,7 @@ use basis::*;
 pub use basis::{Oscillator, damping_ratio};
 use brent::*;
 use guide::{ExitTable, Position};
-pub use guide::{SettlingGuide, StepGuide};
+pub use guide::{Pieces, Serial, SettlingGuide, StepGuide};
 use halley::*;
 use hermite::*;
 pub use metrics::{

@@ -1544,3 +1544,56 @@ fn guided_settling_times_match_the_closed_form() {
     // Most are exits of decaying oscillations, the table's case.
     assert!(exits > 8_000, "{exits} oscillatory exits");
 }
+
+/// [`Pieces`] computed on two threads, each piece on whichever thread takes
+/// it, the last ones first.
+struct Shuffled;
+
+impl Pieces for Shuffled {
+    fn map(
+        &self,
+        n: usize,
+        piece: &(dyn Fn(usize) -> Option<Vec<f64>> + Sync),
+    ) -> Vec<Option<Vec<f64>>> {
+        let next = std::sync::atomic::AtomicUsize::new(n);
+        let done = std::sync::Mutex::new(vec![None; n]);
+        std::thread::scope(|s| {
+            for _ in 0..2 {
+                s.spawn(|| {
+                    let relaxed = std::sync::atomic::Ordering::Relaxed;
+                    while let Ok(k) = next.fetch_update(relaxed, relaxed, |k| k.checked_sub(1)) {
+                        let value = piece(k - 1);
+                        done.lock().unwrap()[k - 1] = value;
+                    }
+                });
+            }
+        });
+        done.into_inner().unwrap()
+    }
+}
+
+#[test]
+fn guides_built_in_pieces_equal_the_serial_ones() {
+    // The engine builds the guides' tables piece by piece on its pool: in any
+    // order and on any thread they are the serial tables, bit for bit, for
+    // seeded levels (the defaults, a band of 1 or more without an exit
+    // table, rise limits that coincide with the monotone exit).
+    let mut rng = Rng(0x5EED_0024);
+    let mut sets = vec![
+        (DEFAULT_RISE_LIMITS, DEFAULT_SETTLING_THRESHOLD),
+        ((0.1, 0.9), 1.5),
+        ((0.1, 0.98), 0.02),
+    ];
+    sets.extend((0..5).map(|_| step_levels(&mut rng, false)));
+    for (limits, band) in sets {
+        let serial = StepGuide::new(limits, band);
+        assert_eq!(
+            StepGuide::new_with(limits, band, &Shuffled),
+            serial,
+            "{limits:?} {band}"
+        );
+        assert_eq!(serial.settling().exit().is_some(), band < 1.0, "{band}");
+        let settling = SettlingGuide::new_with(band, &Shuffled);
+        assert_eq!(&settling, serial.settling(), "{band}");
+    }
+}
