@@ -275,10 +275,10 @@ pub struct StepGuide {
 }
 
 /// A sweep's settling band, with the table of first estimates of the
-/// oscillatory exits from it ([`ExitTable`]), built once and shared by every
+/// oscillatory exits from it (`ExitTable`), built once and shared by every
 /// row's settling time: the step response's (see [`StepGuide`]) and the
 /// transient's, whose homogeneous part has the same shape from each of its
-/// extrema (see [`Homog::last_exceedance`]). An estimate only picks where
+/// extrema (see `Homog::last_exceedance`). An estimate only picks where
 /// the bracketed refinement starts, never what it returns.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SettlingGuide {
