@@ -150,12 +150,8 @@ impl Grid {
 
     /// [`Grid::parameters_at`] into `out`, one value per axis.
     pub fn parameters_into(&self, point: u64, out: &mut [f64]) {
-        let mut rest = point;
-        for (axis, x) in self.axes.iter().zip(out.iter_mut()).rev() {
-            let size = axis.len() as u64;
-            *x = axis[(rest % size) as usize];
-            rest /= size;
-        }
+        let axes = &self.axes[..out.len().min(self.axes.len())];
+        digits(axes, point, |i, d| out[i] = axes[i][d]);
     }
 
     /// The slow parameters of the runs from `run` on (see [`Runs`]).
@@ -261,13 +257,10 @@ pub fn load(path: &Path, limits: Limits) -> Result<Grid, LoadError> {
     parse(&text, &stem, limits).map_err(invalid)
 }
 
-mod axes;
-mod diagnostics;
-mod raw;
 /// The slow parameters (every axis but the fastest) of consecutive runs:
-/// those of the first decoded from its index as [`Grid::parameters_into`]
-/// does, one division per axis, and each next one counted on from it, the
-/// last slow axis fastest, as the mixed radix of SPEC §3 orders them.
+/// those of the first decoded from its index as [`Grid::parameters_at`]
+/// decodes a row's, one division per axis, and each next one counted on from
+/// it, the last slow axis fastest, as the mixed radix of SPEC §3 orders them.
 #[derive(Clone, Debug)]
 pub struct Runs<'g> {
     axes: &'g [Vec<f64>],
@@ -279,13 +272,7 @@ impl<'g> Runs<'g> {
     fn new(grid: &'g Grid, run: u64) -> Self {
         let axes = &grid.axes[..grid.slow_len()];
         let (mut index, mut values) = ([0; MAX_PARAMETERS], [0.0; MAX_PARAMETERS]);
-        let mut rest = run;
-        for (i, axis) in axes.iter().enumerate().rev() {
-            let size = axis.len() as u64;
-            index[i] = (rest % size) as usize;
-            values[i] = axis[index[i]];
-            rest /= size;
-        }
+        digits(axes, run, |i, d| (index[i], values[i]) = (d, axes[i][d]));
         Self {
             axes,
             index,
@@ -312,6 +299,20 @@ impl<'g> Runs<'g> {
     }
 }
 
+/// The digits of `n` in the mixed radix of the lengths of `axes`, the last
+/// axis fastest (SPEC §3): `put(i, d)` for each axis `i`, last first.
+fn digits(axes: &[Vec<f64>], n: u64, mut put: impl FnMut(usize, usize)) {
+    let mut rest = n;
+    for (i, axis) in axes.iter().enumerate().rev() {
+        let size = axis.len() as u64;
+        put(i, (rest % size) as usize);
+        rest /= size;
+    }
+}
+
+mod axes;
+mod diagnostics;
+mod raw;
 #[cfg(test)]
 mod tests;
 mod validate;

@@ -154,12 +154,20 @@ pub(super) struct ExitTable {
 }
 
 impl ExitTable {
-    /// The table of band `level` from its rows (see [`ExitTable::row`]), or
-    /// `None` outside `0 < level < 1` or when a row is missing.
-    fn from_rows(level: f64, rows: impl IntoIterator<Item = Option<Vec<f64>>>) -> Option<Self> {
-        if !(level > 0.0 && level < 1.0) {
-            return None;
+    /// How many rows the table of band `level` has: none outside
+    /// `0 < level < 1`, where there is no table.
+    fn rows(level: f64) -> usize {
+        if level > 0.0 && level < 1.0 {
+            EXIT_NODES
+        } else {
+            0
         }
+    }
+
+    /// The table of band `level` from its [`ExitTable::rows`] rows (see
+    /// [`ExitTable::row`]), or `None` when one is missing (or there are
+    /// none).
+    fn from_rows(level: f64, rows: impl IntoIterator<Item = Option<Vec<f64>>>) -> Option<Self> {
         let mut scaled = Vec::with_capacity(EXIT_NODES * EXIT_NODES);
         for row in rows {
             scaled.extend(row?);
@@ -298,12 +306,18 @@ impl SettlingGuide {
     /// [`SettlingGuide::new`], its table's rows computed by `pieces`.
     #[must_use]
     pub fn new_with(threshold: f64, pieces: &dyn Pieces) -> Self {
-        let valid = threshold > 0.0 && threshold < 1.0;
-        let rows = if valid { EXIT_NODES } else { 0 };
-        let exit = pieces.map(rows, &|iz| ExitTable::row(threshold, iz));
+        let rows = ExitTable::rows(threshold);
+        Self::from_rows(
+            threshold,
+            pieces.map(rows, &|iz| ExitTable::row(threshold, iz)),
+        )
+    }
+
+    /// The guide of band `threshold` from its exit table's rows.
+    fn from_rows(threshold: f64, rows: impl IntoIterator<Item = Option<Vec<f64>>>) -> Self {
         Self {
             threshold,
-            exit: ExitTable::from_rows(threshold, exit),
+            exit: ExitTable::from_rows(threshold, rows),
         }
     }
 
@@ -345,11 +359,7 @@ impl StepGuide {
             }
         }
         let band = settling_threshold;
-        let rows = if band > 0.0 && band < 1.0 {
-            EXIT_NODES
-        } else {
-            0
-        };
+        let rows = ExitTable::rows(band);
         let mut built = pieces
             .map(distinct.len() + rows, &|i| match distinct.get(i) {
                 Some(&l) => LevelTable::values(l),
@@ -364,10 +374,7 @@ impl StepGuide {
         Self {
             levels,
             tables,
-            settling: SettlingGuide {
-                threshold: band,
-                exit: ExitTable::from_rows(band, built),
-            },
+            settling: SettlingGuide::from_rows(band, built),
         }
     }
 
