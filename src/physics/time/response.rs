@@ -435,10 +435,16 @@ impl Response {
         // Uninitialised: the search writes every entry before it reads it, and
         // filling ~10 KiB per call would cost as much as a few nodes.
         let mut stack = [const { MaybeUninit::<PeakNode>::uninit() }; STACK_LEN];
-        let mut shifts = [const { MaybeUninit::<Shift>::uninit() }; STACK_LEN];
         basis.prepare(&self.h.modes, horizon);
         drive.prepare(self.osc.wf, horizon);
-        let mut known = 0u64;
+        let mut shifts = SearchShifts {
+            basis,
+            drive,
+            horizon,
+            known: 0,
+            undamped: self.undamped.is_some(),
+            own: [const { MaybeUninit::uninit() }; STACK_LEN],
+        };
         let root = PeakNode {
             t0: 0.0,
             y0: y_start,
@@ -452,8 +458,7 @@ impl Response {
         // The fast path starts on the left spine (see `Response::spine`).
         let mut len = if fast {
             let depth = self.start_depth(horizon);
-            let caches = (&mut shifts, &mut known, &mut *basis, &mut *drive);
-            self.spine(&root, depth, horizon, &mut stack, caches)
+            self.spine(&root, depth, horizon, &mut stack, &mut shifts)
         } else {
             0
         };
@@ -513,8 +518,10 @@ impl Response {
                 (decided, limited) = end_verdict(n.t1 - n.t0, ends, m4, peak, floor);
             }
             // The shifts by this depth's half-width, for the midpoint.
-            let shift = (fast && decided == Verdict::Halve)
-                .then(|| self.depth_shift(&mut shifts, &mut known, n.depth, horizon, basis, drive));
+            if fast && decided == Verdict::Halve {
+                self.make_shifts(&mut shifts, n.depth);
+            }
+            let shift = (fast && decided == Verdict::Halve).then(|| shifts.at(n.depth));
             let (at_m, [mut ym, mut vm]) = if decided != Verdict::Halve {
                 // Unused: the interval is decided.
                 (n.at0, [0.0; 2])
@@ -627,15 +634,17 @@ impl Response {
         depth: u32,
         horizon: f64,
         stack: &mut [MaybeUninit<PeakNode>; STACK_LEN],
-        (shifts, known, basis, drive): Caches<'_>,
+        shifts: &mut SearchShifts<'_>,
     ) -> usize {
         if depth == 0 {
             return 0;
         }
+        for d in 0..depth {
+            self.make_shifts(shifts, d);
+        }
         let mut right = *root;
         for (len, d) in (1..=depth).enumerate() {
-            let shift = self.depth_shift(shifts, known, d - 1, horizon, basis, drive);
-            let at = root.at0.shifted(shift, self.undamped.is_some());
+            let at = root.at0.shifted(shifts.at(d - 1), self.undamped.is_some());
             let [y, v, ..] = self.values(&at);
             if !(y.is_finite() && v.is_finite()) {
                 return 0;
@@ -661,29 +670,23 @@ impl Response {
         depth as usize + 1
     }
 
-    /// The shifts by the half-width at `depth` for a search over `horizon`,
-    /// made once per search from the caches `basis` and `drive` (see
-    /// [`Response::peak_with`]) and kept in `shifts`, whose entry `depth` is
-    /// written when bit `depth` of `known` is set.
-    fn depth_shift<'a>(
-        &self,
-        shifts: &'a mut [MaybeUninit<Shift>; STACK_LEN],
-        known: &mut u64,
-        depth: u32,
-        horizon: f64,
-        basis: &mut BasisShifts,
-        drive: &mut DriveShifts,
-    ) -> &'a Shift {
-        let i = depth as usize;
-        if *known & (1 << i) == 0 {
-            let r = half_width(horizon, depth);
-            let rotation = drive.get(depth);
-            shifts[i].write(self.shift_with(r, rotation, || basis.get(depth)));
-            *known |= 1 << i;
+    /// Makes the shifts by the half-width at `depth` of the search of
+    /// `shifts` (see [`SearchShifts`]), unless they are made: the basis's and
+    /// the drive's in the sweep's caches (see [`Response::peak_with`]), the
+    /// undamped drive's for this search.
+    fn make_shifts(&self, shifts: &mut SearchShifts<'_>, depth: u32) {
+        let bit = 1u64 << depth;
+        if shifts.known & bit != 0 {
+            return;
         }
-        // SAFETY: bit `i` of `known` is set just after the entry is written,
-        // and never otherwise.
-        unsafe { shifts[i].assume_init_ref() }
+        shifts.drive.ensure(depth);
+        if let Some(u) = self.undamped {
+            let r = half_width(shifts.horizon, depth);
+            shifts.own[depth as usize].write(self.undamped_shift(&u, r));
+        } else {
+            shifts.basis.ensure(depth);
+        }
+        shifts.known |= bit;
     }
 
     /// What the values at the midpoint of node `n` prove about its interval
@@ -695,7 +698,7 @@ impl Response {
     fn midpoint_verdict(
         &self,
         n: &PeakNode,
-        shift: Option<&Shift>,
+        shift: Option<Shift<'_>>,
         [m0, m1, m2, m3, m4]: [f64; 5],
         peak: f64,
         floor: f64,
@@ -800,7 +803,7 @@ impl Response {
     pub(super) fn shifted_values(
         &self,
         at0: &Phase,
-        shift: &Shift,
+        shift: Shift<'_>,
         depth: u32,
         t1: f64,
         m: [f64; 5],
@@ -812,36 +815,34 @@ impl Response {
         (self.values(&at), err, at)
     }
 
-    /// The shifts of a damped system by `r` (see [`Phase::shifted`]).
+    /// The shifts of a system by `r` (see [`Phase::shifted`]), made as the
+    /// search makes them.
     #[cfg(test)]
-    pub(super) fn shift(&self, r: f64) -> Shift {
-        self.shift_with(r, sin_cos(self.osc.wf * r).into(), || self.h.modes.shift(r))
-    }
-
-    /// [`Response::shift`] from the drive's rotation by `r` and, for a damped
-    /// system, the basis's shift (see [`Modes::shift`]).
-    fn shift_with(&self, r: f64, drive: [f64; 2], basis: impl FnOnce() -> BasisShift) -> Shift {
-        if let Some(u) = self.undamped {
-            // b = [sin wn t, cos wn t] rotates; so do (sin s t, cos s t), and
-            // (cos d t, sin(d t)/d) by the sinc form of the same rotation,
-            // which stays exact to rounding as d -> 0 (see `Phase::shifted`).
-            let (sr, cr) = sin_cos(self.wn * r);
-            let (ss, cs) = sin_cos(u.s * r);
-            let (cd, sd) = cos_sinc(u.d, r);
-            return Shift {
-                basis: [[cr, sr], [-sr, cr]],
-                drive,
-                decay: [1.0; 2],
-                undamped: [ss, cs, cd, sd, u.d * u.d * sd],
-            };
-        }
-        let (basis, decay) = basis();
-        Shift {
+    pub(super) fn shift(&self, r: f64) -> OwnShift {
+        let drive = sin_cos(self.osc.wf * r).into();
+        let (basis, undamped) = match self.undamped {
+            Some(u) => self.undamped_shift(&u, r),
+            None => (self.h.modes.shift(r), [0.0; 5]),
+        };
+        OwnShift {
             basis,
             drive,
-            decay,
-            undamped: [0.0; 5],
+            undamped,
         }
+    }
+
+    /// The undamped drive's shifts by `r`: `b = [sin wn t, cos wn t]`
+    /// rotates, with unit decay; so do `(sin s t, cos s t)`, and
+    /// `(cos d t, sin(d t)/d)` by the sinc form of the same rotation, which
+    /// stays exact to rounding as `d -> 0` (see [`Phase::shifted`]).
+    fn undamped_shift(&self, u: &UndampedDrive, r: f64) -> (BasisShift, [f64; 5]) {
+        let (sr, cr) = sin_cos(self.wn * r);
+        let (ss, cs) = sin_cos(u.s * r);
+        let (cd, sd) = cos_sinc(u.d, r);
+        (
+            ([[cr, sr], [-sr, cr]], [1.0; 2]),
+            [ss, cs, cd, sd, u.d * u.d * sd],
+        )
     }
 
     /// `[y, y', y'', y''']` from the phase (see [`Phase`]); for the undamped
@@ -977,17 +978,17 @@ impl Phase {
 
     /// The phase at `t + r` from the phase at `t` and the shifts by `r`;
     /// `q` is shifted only for the `undamped` drive, which alone uses it.
-    fn shifted(&self, s: &Shift, undamped: bool) -> Self {
-        let [[m00, m01], [m10, m11]] = s.basis;
+    fn shifted(&self, s: Shift<'_>, undamped: bool) -> Self {
+        let ([[m00, m01], [m10, m11]], decay) = *s.basis;
         let [b0, b1] = self.b;
         let [sn, cs] = self.p;
-        let [sr, cr] = s.drive;
+        let [sr, cr] = *s.drive;
         let [ss, cs2, cd, sd] = self.q;
-        let [ssr, csr, cdr, sdr, d2sdr] = s.undamped;
+        let [ssr, csr, cdr, sdr, d2sdr] = *s.undamped;
         Self {
             b: [m00 * b0 + m01 * b1, m10 * b0 + m11 * b1],
             p: [sn * cr + cs * sr, cs * cr - sn * sr],
-            d: [self.d[0] * s.decay[0], self.d[1] * s.decay[1]],
+            d: [self.d[0] * decay[0], self.d[1] * decay[1]],
             // cos(d (t + r)) = cos cos - d² (sin/d)(sin/d), and
             // sin(d (t + r))/d = (sin/d) cos + cos (sin/d).
             q: if undamped {
@@ -1004,27 +1005,80 @@ impl Phase {
     }
 }
 
-/// The shifts by one half-width `r`: the basis matrix of [`Modes::shift`],
-/// the drive's rotation `[sin wf r, cos wf r]` and the decay factors.
-#[derive(Clone, Copy, Debug, Default)]
-pub(super) struct Shift {
-    basis: [[f64; 2]; 2],
-    drive: [f64; 2],
-    decay: [f64; 2],
+/// The shifts by one half-width `r`: the basis matrix of [`Modes::shift`]
+/// and its decay factors, and the drive's rotation `[sin wf r, cos wf r]`,
+/// where the search keeps them (see [`SearchShifts`]).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Shift<'a> {
+    basis: &'a BasisShift,
+    drive: &'a [f64; 2],
     /// The undamped drive's `[sin s r, cos s r, cos d r, sin(d r)/d,
-    /// d² sin(d r)/d]`.
+    /// d² sin(d r)/d]` (zeros for the others, which do not read them).
+    undamped: &'a [f64; 5],
+}
+
+/// A [`Shift`] of its own, for the tests.
+#[cfg(test)]
+#[derive(Clone, Copy, Debug)]
+pub(super) struct OwnShift {
+    basis: BasisShift,
+    drive: [f64; 2],
     undamped: [f64; 5],
 }
 
-/// The peak search's caches of shifts: those of its depths (entry `d` valid
-/// when bit `d` is set), and the basis's and the drive's (see
-/// [`Response::peak_with`]).
-type Caches<'a> = (
-    &'a mut [MaybeUninit<Shift>; STACK_LEN],
-    &'a mut u64,
-    &'a mut BasisShifts,
-    &'a mut DriveShifts,
-);
+#[cfg(test)]
+impl OwnShift {
+    /// The shift, as the search reads it.
+    pub(super) fn view(&self) -> Shift<'_> {
+        Shift {
+            basis: &self.basis,
+            drive: &self.drive,
+            undamped: &self.undamped,
+        }
+    }
+}
+
+/// The shifts of one peak search by the half-widths `horizon / 2^(d+1)` of
+/// its depths `d`: the basis's and the drive's in the sweep's caches, which
+/// rows share, and the undamped drive's, which are the row's own. Bit `d` of
+/// `known` is set once those of depth `d` are made (see
+/// [`Response::make_shifts`]), and only then are they read.
+pub(super) struct SearchShifts<'c> {
+    basis: &'c mut BasisShifts,
+    drive: &'c mut DriveShifts,
+    horizon: f64,
+    known: u64,
+    /// Whether the shifts are the undamped drive's, in `own`.
+    undamped: bool,
+    own: [MaybeUninit<(BasisShift, [f64; 5])>; STACK_LEN],
+}
+
+impl SearchShifts<'_> {
+    /// The shifts at `depth`, which [`Response::make_shifts`] made.
+    ///
+    /// # Panics
+    /// When it did not.
+    fn at(&self, depth: u32) -> Shift<'_> {
+        assert!(self.known & (1 << depth) != 0, "shifts made first");
+        let drive = self.drive.at(depth);
+        if self.undamped {
+            // SAFETY: bit `depth` of `known` is set only by `make_shifts`,
+            // just after it writes `own[depth]` for an undamped drive.
+            let (basis, undamped) = unsafe { self.own[depth as usize].assume_init_ref() };
+            Shift {
+                basis,
+                drive,
+                undamped,
+            }
+        } else {
+            Shift {
+                basis: self.basis.at(depth),
+                drive,
+                undamped: &[0.0; 5],
+            }
+        }
+    }
+}
 
 /// An interval of the peak search, with `y` and `y'` at both ends and the
 /// phase at its left end.

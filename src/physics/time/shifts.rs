@@ -14,9 +14,10 @@ use std::mem::MaybeUninit;
 
 use super::*;
 
-/// Depths whose shifts are kept; deeper ones (rare: a subdivision that deep
-/// isolates extrema closer than `horizon / 2^32`) are computed in place.
-const CACHED_DEPTHS: usize = 32;
+/// Depths whose shifts are kept: every depth the search can halve at (it
+/// stops halving at `MAX_DEPTH`, below this).
+const CACHED_DEPTHS: usize = 64;
+const _: () = assert!(MAX_DEPTH as usize <= CACHED_DEPTHS);
 
 /// Values at the depths `0..CACHED_DEPTHS` of the subdivision, each
 /// computed on first use.
@@ -36,19 +37,26 @@ impl<T: Copy> Table<T> {
         }
     }
 
-    /// The value at `depth`, from `make` when it is not known yet.
-    fn get_or(&mut self, depth: u32, make: impl FnOnce() -> T) -> T {
+    /// Makes the value at `depth` (below `CACHED_DEPTHS`) from `make` unless
+    /// it is known.
+    fn ensure(&mut self, depth: u32, make: impl FnOnce() -> T) {
         let d = depth as usize;
-        if d >= CACHED_DEPTHS {
-            return make();
-        }
         if self.known & (1 << d) == 0 {
             self.values[d].write(make());
             self.known |= 1 << d;
         }
+    }
+
+    /// The value at `depth`, which [`Table::ensure`] made.
+    ///
+    /// # Panics
+    /// When it did not.
+    fn at(&self, depth: u32) -> &T {
+        let d = depth as usize;
+        assert!(self.known & (1 << d) != 0, "shift at depth {d} made first");
         // SAFETY: bit `d` of `known` is set only just after `values[d]` is
         // written, and cleared for every entry when the key changes.
-        unsafe { self.values[d].assume_init_read() }
+        unsafe { self.values[d].assume_init_ref() }
     }
 }
 
@@ -86,12 +94,18 @@ impl BasisShifts {
         }
     }
 
-    /// The basis shift at `depth`, by `horizon / 2^(depth+1)`, for the
-    /// modes and horizon of the last [`BasisShifts::prepare`].
-    pub(super) fn get(&mut self, depth: u32) -> BasisShift {
+    /// Makes the basis shift at `depth`, by `horizon / 2^(depth+1)`, for
+    /// the modes and horizon of the last [`BasisShifts::prepare`], unless it
+    /// is known.
+    pub(super) fn ensure(&mut self, depth: u32) {
         let (modes, horizon) = self.key.expect("prepared before use");
         self.table
-            .get_or(depth, || modes.shift(half_width(horizon, depth)))
+            .ensure(depth, || modes.shift(half_width(horizon, depth)));
+    }
+
+    /// The basis shift at `depth`, which [`BasisShifts::ensure`] made.
+    pub(super) fn at(&self, depth: u32) -> &BasisShift {
+        self.table.at(depth)
     }
 }
 
@@ -130,12 +144,18 @@ impl DriveShifts {
         }
     }
 
-    /// `[sin wf r, cos wf r]` at `depth`, `r = horizon / 2^(depth+1)`, for the
-    /// wf and horizon of the last [`DriveShifts::prepare`].
-    pub(super) fn get(&mut self, depth: u32) -> [f64; 2] {
+    /// Makes `[sin wf r, cos wf r]` at `depth`, `r = horizon / 2^(depth+1)`,
+    /// for the wf and horizon of the last [`DriveShifts::prepare`], unless it
+    /// is known.
+    pub(super) fn ensure(&mut self, depth: u32) {
         let (wf, horizon) = self.key.expect("prepared before use");
         self.table
-            .get_or(depth, || sin_cos(wf * half_width(horizon, depth)).into())
+            .ensure(depth, || sin_cos(wf * half_width(horizon, depth)).into());
+    }
+
+    /// The rotation at `depth`, which [`DriveShifts::ensure`] made.
+    pub(super) fn at(&self, depth: u32) -> &[f64; 2] {
+        self.table.at(depth)
     }
 }
 

@@ -1124,7 +1124,7 @@ fn walk_shifted(
         let d0 = at.decay().map(|d| d * (1.0 + shift_error(depth)));
         let m = r.bounds_from(d0, t1);
         let shift = r.shift(horizon * 0.5f64.powi(depth as i32 + 1));
-        let (values, err, at_m) = r.shifted_values(&at, &shift, depth, t1, m);
+        let (values, err, at_m) = r.shifted_values(&at, shift.view(), depth, t1, m);
         let (exact, _, _) = r.eval4(tm);
         for (i, exact) in exact.into_iter().enumerate() {
             let room = err[i] + SLACK * m[i];
