@@ -555,7 +555,10 @@ impl Response {
                 Verdict::Drop => continue,
                 Verdict::Monotone => {
                     if n.v0 == 0.0 {
-                        offer(&mut best, n.t0, exact(n.t0, n.y0));
+                        // t = 0 was offered first, with this value.
+                        if n.t0 > 0.0 {
+                            offer(&mut best, n.t0, exact(n.t0, n.y0));
+                        }
                     } else if n.v1 == 0.0 {
                         offer(&mut best, n.t1, exact(n.t1, n.y1));
                     } else if (n.v0 < 0.0) != (n.v1 < 0.0) {
