@@ -677,11 +677,17 @@ impl Response {
     /// `shifts` (see [`SearchShifts`]), unless they are made: the basis's and
     /// the drive's in the sweep's caches (see [`Response::peak_with`]), the
     /// undamped drive's for this search.
+    #[inline(always)]
     fn make_shifts(&self, shifts: &mut SearchShifts<'_>, depth: u32) {
-        let bit = 1u64 << depth;
-        if shifts.known & bit != 0 {
-            return;
+        if shifts.known & (1 << depth) == 0 {
+            self.make_new_shifts(shifts, depth);
         }
+    }
+
+    /// [`Response::make_shifts`] for a depth whose shifts this search has
+    /// not made, out of the search's loop.
+    #[inline(never)]
+    fn make_new_shifts(&self, shifts: &mut SearchShifts<'_>, depth: u32) {
         shifts.drive.ensure(depth);
         if let Some(u) = self.undamped {
             let r = half_width(shifts.horizon, depth);
@@ -689,7 +695,7 @@ impl Response {
         } else {
             shifts.basis.ensure(depth);
         }
-        shifts.known |= bit;
+        shifts.known |= 1 << depth;
     }
 
     /// What the values at the midpoint of node `n` prove about its interval
@@ -1061,6 +1067,7 @@ impl SearchShifts<'_> {
     ///
     /// # Panics
     /// When it did not.
+    #[inline(always)]
     fn at(&self, depth: u32) -> Shift<'_> {
         assert!(self.known & (1 << depth) != 0, "shifts made first");
         let drive = self.drive.at(depth);
