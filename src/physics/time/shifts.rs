@@ -98,9 +98,11 @@ impl BasisShifts {
     /// the modes and horizon of the last [`BasisShifts::prepare`], unless it
     /// is known.
     pub(super) fn ensure(&mut self, depth: u32) {
-        let (modes, horizon) = self.key.expect("prepared before use");
-        self.table
-            .ensure(depth, || modes.shift(half_width(horizon, depth)));
+        let key = &self.key;
+        self.table.ensure(depth, || {
+            let (modes, horizon) = key.as_ref().expect("prepared before use");
+            modes.shift(half_width(*horizon, depth))
+        });
     }
 
     /// The basis shift at `depth`, which [`BasisShifts::ensure`] made.
@@ -148,9 +150,11 @@ impl DriveShifts {
     /// for the wf and horizon of the last [`DriveShifts::prepare`], unless it
     /// is known.
     pub(super) fn ensure(&mut self, depth: u32) {
-        let (wf, horizon) = self.key.expect("prepared before use");
-        self.table
-            .ensure(depth, || sin_cos(wf * half_width(horizon, depth)).into());
+        let key = &self.key;
+        self.table.ensure(depth, || {
+            let (wf, horizon) = key.expect("prepared before use");
+            sin_cos(wf * half_width(horizon, depth)).into()
+        });
     }
 
     /// The rotation at `depth`, which [`DriveShifts::ensure`] made.
