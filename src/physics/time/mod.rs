@@ -87,8 +87,8 @@ const MAX_NODES: u32 = 1 << 20;
 /// nodes (20.8 -> 14.4 a search on the `time_domain` bench grid).
 const START_WIDTH: f64 = 0.5;
 
-/// The deepest start of the fast peak search, well within the depths whose
-/// shifts are cached (see `BasisShifts`).
+/// The deepest start of the fast peak search: its spine makes the shifts of
+/// every depth above it before the first interval is examined.
 const START_MAX_DEPTH: u32 = 24;
 
 /// Depth-first traversal keeps at most one pending sibling per level.

@@ -199,6 +199,66 @@ impl Response {
         (yp + self.h.value(0, b), vp + self.h.value(1, b))
     }
 
+    /// [`Response::eval`] at the horizon of the search of `shifts`: the same
+    /// values, from the basis and the drive's `(sin wf t, cos wf t)` there,
+    /// which the sweep's caches make once for a run and once for a wf, not
+    /// for every row. The undamped drive's form, whose factors are the row's
+    /// own, is evaluated directly.
+    fn eval_at_horizon(&self, shifts: &mut SearchShifts<'_>) -> (f64, f64) {
+        let (yp, vp) = match self.drive {
+            _ if self.undamped.is_some() => return self.eval(shifts.horizon),
+            Drive::Off => (0.0, 0.0),
+            Drive::Steady { p, q } => {
+                let wf = self.osc.wf;
+                let [s, c] = shifts.drive.at_horizon();
+                (p * s + q * c, wf * (p * c - q * s))
+            }
+            Drive::Resonant { .. } => return self.eval(shifts.horizon),
+        };
+        let b = shifts.basis.at_horizon();
+        (yp + self.h.value(0, b), vp + self.h.value(1, b))
+    }
+
+    /// The shifts a peak search of this response over `horizon` reads at
+    /// each of `depths`, made in that order through the caches `basis` and
+    /// `drive`, as the search makes and reads them (for the tests).
+    #[cfg(test)]
+    pub(super) fn searched_shifts(
+        &self,
+        horizon: f64,
+        depths: &[u32],
+        basis: &mut BasisShifts,
+        drive: &mut DriveShifts,
+    ) -> Vec<OwnShift> {
+        let mut shifts = SearchShifts::new(self, horizon, basis, drive);
+        for &d in depths {
+            self.make_shifts(&mut shifts, d);
+        }
+        depths
+            .iter()
+            .map(|&d| {
+                let s = shifts.at(d);
+                OwnShift {
+                    basis: *s.basis,
+                    drive: *s.drive,
+                    undamped: *s.undamped,
+                }
+            })
+            .collect()
+    }
+
+    /// [`Response::eval_at_horizon`] through the caches `basis` and
+    /// `drive`, as the search reads it (for the tests).
+    #[cfg(test)]
+    pub(super) fn searched_end(
+        &self,
+        horizon: f64,
+        basis: &mut BasisShifts,
+        drive: &mut DriveShifts,
+    ) -> (f64, f64) {
+        self.eval_at_horizon(&mut SearchShifts::new(self, horizon, basis, drive))
+    }
+
     /// [`Response::eval`] at `t = 0`, the same values without its sines and
     /// exponentials, which are 0 and 1 there.
     pub(super) fn eval_at_zero(&self) -> (f64, f64) {
@@ -431,20 +491,11 @@ impl Response {
                 *best = (y.abs(), t);
             }
         };
-        let (y_end, v_end) = self.eval(horizon);
         // Uninitialised: the search writes every entry before it reads it, and
         // filling ~10 KiB per call would cost as much as a few nodes.
         let mut stack = [const { MaybeUninit::<PeakNode>::uninit() }; STACK_LEN];
-        basis.prepare(&self.h.modes, horizon);
-        drive.prepare(self.osc.wf, horizon);
-        let mut shifts = SearchShifts {
-            basis,
-            drive,
-            horizon,
-            known: 0,
-            undamped: self.undamped.is_some(),
-            own: [const { MaybeUninit::uninit() }; STACK_LEN],
-        };
+        let mut shifts = SearchShifts::new(self, horizon, basis, drive);
+        let (y_end, v_end) = self.eval_at_horizon(&mut shifts);
         let root = PeakNode {
             t0: 0.0,
             y0: y_start,
@@ -555,7 +606,10 @@ impl Response {
                 Verdict::Drop => continue,
                 Verdict::Monotone => {
                     if n.v0 == 0.0 {
-                        // t = 0 was offered first, with this value.
+                        // The search starts from (|y(0)|, 0), by `eval_at_zero`,
+                        // which is `eval(0)` bit for bit
+                        // (`start_values_are_the_closed_form_at_zero`): offering
+                        // it again could change nothing.
                         if n.t0 > 0.0 {
                             offer(&mut best, n.t0, exact(n.t0, n.y0));
                         }
@@ -625,7 +679,7 @@ impl Response {
     /// then `[r, 2r]`, `[2r, 4r]`, ... `[horizon/2, horizon]`, with
     /// `r = horizon / 2^depth`, and returns how many: the same intervals,
     /// with the same values at their ends (each one shift from 0, see
-    /// [`Response::depth_shift`]), as the halving, without the verdicts of
+    /// [`Response::make_shifts`]), as the halving, without the verdicts of
     /// the intervals `[0, 2^j r]` above them, which intervals so wide all but
     /// never pass. Returns 0, leaving the root to the halving, for `depth` 0
     /// or when a value is not finite. Out of the search's loop, whose code it
@@ -689,7 +743,7 @@ impl Response {
     #[inline(never)]
     fn make_new_shifts(&self, shifts: &mut SearchShifts<'_>, depth: u32) {
         shifts.drive.ensure(depth);
-        if let Some(u) = self.undamped {
+        if let Some(u) = shifts.undamped {
             let r = half_width(shifts.horizon, depth);
             shifts.own[depth as usize].write(self.undamped_shift(&u, r));
         } else {
@@ -1015,20 +1069,22 @@ impl Phase {
 }
 
 /// The shifts by one half-width `r`: the basis matrix of [`Modes::shift`]
-/// and its decay factors, and the drive's rotation `[sin wf r, cos wf r]`,
-/// where the search keeps them (see [`SearchShifts`]).
+/// and its decay factors (for the undamped drive, the rotation of
+/// `[sin wn t, cos wn t]` with unit decay, see [`Response::undamped_shift`]),
+/// and the drive's rotation `[sin wf r, cos wf r]`, where the search keeps
+/// them (see [`SearchShifts`]).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Shift<'a> {
     basis: &'a BasisShift,
     drive: &'a [f64; 2],
     /// The undamped drive's `[sin s r, cos s r, cos d r, sin(d r)/d,
-    /// d² sin(d r)/d]` (zeros for the others, which do not read them).
+    /// d² sin(d r)/d]` (zeros for the others, whose phases do not use them).
     undamped: &'a [f64; 5],
 }
 
 /// A [`Shift`] of its own, for the tests.
 #[cfg(test)]
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct OwnShift {
     basis: BasisShift,
     drive: [f64; 2],
@@ -1057,12 +1113,35 @@ pub(super) struct SearchShifts<'c> {
     drive: &'c mut DriveShifts,
     horizon: f64,
     known: u64,
-    /// Whether the shifts are the undamped drive's, in `own`.
-    undamped: bool,
+    /// The undamped drive, whose shifts are kept in `own`.
+    undamped: Option<UndampedDrive>,
     own: [MaybeUninit<(BasisShift, [f64; 5])>; STACK_LEN],
 }
 
-impl SearchShifts<'_> {
+// `SearchShifts::known` has a bit for every depth a search can reach.
+const _: () = assert!(STACK_LEN <= 64);
+
+impl<'c> SearchShifts<'c> {
+    /// The shifts of a search of `r` over `horizon`, none made yet, with the
+    /// sweep's caches `basis` and `drive` keyed to it.
+    fn new(
+        r: &Response,
+        horizon: f64,
+        basis: &'c mut BasisShifts,
+        drive: &'c mut DriveShifts,
+    ) -> Self {
+        basis.prepare(&r.h.modes, horizon);
+        drive.prepare(r.osc.wf, horizon);
+        Self {
+            basis,
+            drive,
+            horizon,
+            known: 0,
+            undamped: r.undamped,
+            own: [const { MaybeUninit::uninit() }; STACK_LEN],
+        }
+    }
+
     /// The shifts at `depth`, which [`Response::make_shifts`] made.
     ///
     /// # Panics
@@ -1071,9 +1150,10 @@ impl SearchShifts<'_> {
     fn at(&self, depth: u32) -> Shift<'_> {
         assert!(self.known & (1 << depth) != 0, "shifts made first");
         let drive = self.drive.at(depth);
-        if self.undamped {
-            // SAFETY: bit `depth` of `known` is set only by `make_shifts`,
-            // just after it writes `own[depth]` for an undamped drive.
+        if self.undamped.is_some() {
+            // SAFETY: bit `depth` of `known` is set only by
+            // `make_new_shifts`, just after it writes `own[depth]` when
+            // `undamped` is set.
             let (basis, undamped) = unsafe { self.own[depth as usize].assume_init_ref() };
             Shift {
                 basis,

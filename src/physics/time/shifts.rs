@@ -6,21 +6,23 @@
 //! drive's rotation `[sin wf r_d, cos wf r_d]` on `wf` and `r_d` only. A sweep
 //! searches every wf of a run with the same modes, and every run with the same
 //! wf axis, so [`BasisShifts`] (one per run) and [`DriveShifts`] (one per wf)
-//! compute each shift once instead of once per row. The cached values are the
-//! ones the search would compute itself, bit for bit, so results do not
-//! depend on what was cached.
+//! compute each shift once instead of once per row. So do the values at the
+//! horizon, the basis's (per run) and the drive's `(sin wf T, cos wf T)` (per
+//! wf). Each value is a function of its key and depth alone, so results do
+//! not depend on what was cached. (The undamped drive's shifts depend on wn
+//! and wf together, so each search makes its own; see `SearchShifts`.)
 
 use std::mem::MaybeUninit;
 
 use super::*;
 
 /// Depths whose shifts are kept: every depth the search can halve at (it
-/// stops halving at `MAX_DEPTH`, below this).
+/// stops halving at `MAX_DEPTH`, at most this).
 const CACHED_DEPTHS: usize = 64;
 const _: () = assert!(MAX_DEPTH as usize <= CACHED_DEPTHS);
 
-/// Values at the depths `0..CACHED_DEPTHS` of the subdivision, each
-/// computed on first use.
+/// Values at the depths `0..CACHED_DEPTHS` of the subdivision, each made by
+/// [`Table::ensure`] when a search first needs it.
 #[derive(Clone, Copy)]
 struct Table<T: Copy> {
     /// Bit `d` is set once `values[d]` is written.
@@ -71,6 +73,8 @@ impl<T: Copy> Table<T> {
 pub struct BasisShifts {
     key: Option<(Modes, f64)>,
     table: Table<BasisShift>,
+    /// The basis at the horizon, once made.
+    end: Option<[f64; 2]>,
 }
 
 /// A basis shift and its decay factors (see [`Modes::shift`]).
@@ -83,6 +87,7 @@ impl BasisShifts {
         Self {
             key: None,
             table: Table::new(),
+            end: None,
         }
     }
 
@@ -91,7 +96,18 @@ impl BasisShifts {
         if self.key != Some((*modes, horizon)) {
             self.key = Some((*modes, horizon));
             self.table.known = 0;
+            self.end = None;
         }
+    }
+
+    /// The basis at the horizon of the last [`BasisShifts::prepare`]
+    /// (see [`Modes::basis`]).
+    pub(super) fn at_horizon(&mut self) -> [f64; 2] {
+        let key = &self.key;
+        *self.end.get_or_insert_with(|| {
+            let (modes, horizon) = key.as_ref().expect("prepared before use");
+            modes.basis(*horizon)
+        })
     }
 
     /// Makes the basis shift at `depth`, by `horizon / 2^(depth+1)`, for
@@ -126,6 +142,8 @@ impl Default for BasisShifts {
 pub struct DriveShifts {
     key: Option<(f64, f64)>,
     table: Table<[f64; 2]>,
+    /// `[sin wf T, cos wf T]` at the horizon `T`, once made.
+    end: Option<[f64; 2]>,
 }
 
 impl DriveShifts {
@@ -135,6 +153,7 @@ impl DriveShifts {
         Self {
             key: None,
             table: Table::new(),
+            end: None,
         }
     }
 
@@ -143,7 +162,18 @@ impl DriveShifts {
         if self.key != Some((wf, horizon)) {
             self.key = Some((wf, horizon));
             self.table.known = 0;
+            self.end = None;
         }
+    }
+
+    /// `[sin wf T, cos wf T]` at the horizon `T` of the last
+    /// [`DriveShifts::prepare`].
+    pub(super) fn at_horizon(&mut self) -> [f64; 2] {
+        let key = &self.key;
+        *self.end.get_or_insert_with(|| {
+            let (wf, horizon) = key.expect("prepared before use");
+            sin_cos(wf * horizon).into()
+        })
     }
 
     /// Makes `[sin wf r, cos wf r]` at `depth`, `r = horizon / 2^(depth+1)`,

@@ -1187,6 +1187,46 @@ fn shared_shift_caches_give_each_search_its_own_result() {
 }
 
 #[test]
+fn searches_read_the_shifts_and_end_values_of_their_own_depths_and_horizon() {
+    // The search makes each depth's shifts in the sweep's caches (or its
+    // own, for the undamped drive) and reads them back by reference, and
+    // takes the values at the horizon from the caches too: for systems of
+    // every damping kind, in runs sharing a basis cache and wf slots sharing
+    // drive caches across runs and horizons, every depth read (in a random
+    // order, repeats included) must equal, bit for bit, the shift made
+    // afresh for that depth's half-width, and the end values the closed form
+    // at the horizon.
+    let mut rng = Rng(0x5EED_5A1F);
+    let bits = |s: &OwnShift| format!("{s:?}");
+    let wfs = [0.4, 1.3, 2.2];
+    let mut drives = [DriveShifts::new(); 3];
+    for run in 0..400 {
+        let mut o = random_system(&mut rng, run % 4);
+        o.f0 = if run % 5 == 0 { 0.0 } else { 0.7 };
+        let horizon = [7.5, 20.0, 1e3][run % 3];
+        let mut basis = BasisShifts::new();
+        for (j, &wf) in wfs.iter().enumerate() {
+            let r = Oscillator { wf, ..o }.response(TOL);
+            let depths: Vec<u32> = (0..12)
+                .map(|_| (rng.uniform(0.0, 60.0) as u32).min(59))
+                .collect();
+            let read = r.searched_shifts(horizon, &depths, &mut basis, &mut drives[j]);
+            for (&d, got) in depths.iter().zip(&read) {
+                let want = r.shift(half_width(horizon, d));
+                assert_eq!(bits(got), bits(&want), "run {run} wf {wf} depth {d}");
+            }
+            let (y, v) = r.searched_end(horizon, &mut basis, &mut drives[j]);
+            let (ye, ve) = r.eval(horizon);
+            assert_eq!(
+                (y.to_bits(), v.to_bits()),
+                (ye.to_bits(), ve.to_bits()),
+                "run {run} wf {wf}: end ({y}, {v}) vs ({ye}, {ve})"
+            );
+        }
+    }
+}
+
+#[test]
 fn derivative_bounds_hold_on_their_intervals() {
     // What every exclusion test of the peak search rests on: the bounds M_n
     // of |y^(n)| (n = 0..4) over [t0, t1] hold at every sampled point, for
