@@ -298,14 +298,10 @@ impl<'g> Kernel<'g> {
         // when there is one), counted on along the run.
         let slots = scratch.drives.len();
         let mut slot = (wf.start + scratch.nw - scratch.first) % scratch.nw % slots;
+        // Classified once: every wf of the run has the same m, k and c.
+        let run = time::Response::new(&osc, self.grid.critical_tolerance);
         for (j, index) in wf.enumerate() {
-            let resp = time::Response::new(
-                &time::Oscillator {
-                    wf: wf_axis[index],
-                    ..osc
-                },
-                self.grid.critical_tolerance,
-            );
+            let resp = run.at_frequency(wf_axis[index]);
             let t = time::transient_metrics_guided(
                 &resp,
                 self.grid.horizon,

@@ -59,12 +59,28 @@ impl Response {
     /// unspecified (typically NaN) otherwise.
     #[must_use]
     pub fn new(osc: &Oscillator, tol: f64) -> Self {
+        let Oscillator { m, k, c, .. } = *osc;
+        let class = classify(m, k, c, tol);
+        let modes = Modes::new(m, k, c, class);
+        Self::driven(osc, class, (k / m).sqrt(), damping_ratio(m, k, c), modes)
+    }
+
+    /// The response of the same system and initial state driven at `wf`:
+    /// [`Response::new`] of this oscillator with `wf`, bit for bit, without
+    /// its classification and modes again (which depend on `m`, `k`, `c` and
+    /// the tolerance alone), as a sweep's run of wf values needs it.
+    #[must_use]
+    pub fn at_frequency(&self, wf: f64) -> Self {
+        let osc = Oscillator { wf, ..self.osc };
+        Self::driven(&osc, self.class, self.wn, self.zeta, self.h.modes)
+    }
+
+    /// [`Response::new`] from the classification, `wn`, `zeta` and modes of
+    /// `osc`'s `m`, `k` and `c`: the drive's part and the transient.
+    fn driven(osc: &Oscillator, class: DampingClass, wn: f64, zeta: f64, modes: Modes) -> Self {
         let Oscillator {
             m, k, c, f0, wf, ..
         } = *osc;
-        let class = classify(m, k, c, tol);
-        let wn = (k / m).sqrt();
-        let modes = Modes::new(m, k, c, class);
         let forced = f0 != 0.0 && wf > 0.0;
         let mut undamped = None;
         let (drive, amplitude, phase_of) = if !forced {
@@ -117,7 +133,7 @@ impl Response {
             osc: *osc,
             class,
             wn,
-            zeta: damping_ratio(m, k, c),
+            zeta,
             drive,
             amplitude,
             phase_of,

@@ -1227,6 +1227,34 @@ fn searches_read_the_shifts_and_end_values_of_their_own_depths_and_horizon() {
 }
 
 #[test]
+fn responses_at_other_frequencies_equal_new_ones() {
+    // A sweep builds one response a run and the others by `at_frequency`,
+    // which keeps its classification and modes: each must be the response
+    // built afresh, bit for bit (its Debug text prints every field, with
+    // every float's shortest round-trip digits), at the critical tolerance's
+    // edge and at undamped resonance too.
+    let mut rng = Rng(0x5EED_F0F0);
+    for case in 0..2000 {
+        let mut o = random_system(&mut rng, case % 4);
+        let wn = (o.k / o.m).sqrt();
+        if case % 7 == 0 {
+            // Just inside or outside the critical band.
+            let zeta = 1.0 + TOL * [0.999, 1.001][case % 2];
+            o.c = 2.0 * zeta * (o.k * o.m).sqrt();
+        }
+        let run = o.response(TOL);
+        for wf in [0.0, rng.uniform(0.05, 3.0), wn, wn * (1.0 + 1e-9), o.wf] {
+            let fresh = Oscillator { wf, ..o }.response(TOL);
+            assert_eq!(
+                format!("{:?}", run.at_frequency(wf)),
+                format!("{fresh:?}"),
+                "case {case} wf {wf}"
+            );
+        }
+    }
+}
+
+#[test]
 fn derivative_bounds_hold_on_their_intervals() {
     // What every exclusion test of the peak search rests on: the bounds M_n
     // of |y^(n)| (n = 0..4) over [t0, t1] hold at every sampled point, for
