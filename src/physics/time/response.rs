@@ -221,15 +221,12 @@ impl Response {
     /// for every row. The undamped drive's form, whose factors are the row's
     /// own, is evaluated directly.
     fn eval_at_horizon(&self, shifts: &mut SearchShifts<'_>) -> (f64, f64) {
+        if self.undamped.is_some() {
+            return self.eval(shifts.horizon);
+        }
         let (yp, vp) = match self.drive {
-            _ if self.undamped.is_some() => return self.eval(shifts.horizon),
-            Drive::Off => (0.0, 0.0),
-            Drive::Steady { p, q } => {
-                let wf = self.osc.wf;
-                let [s, c] = shifts.drive.at_horizon();
-                (p * s + q * c, wf * (p * c - q * s))
-            }
-            Drive::Resonant { .. } => return self.eval(shifts.horizon),
+            Drive::Steady { p, q } => steady_state(p, q, self.osc.wf, shifts.drive.at_horizon()),
+            _ => self.particular(shifts.horizon),
         };
         let b = shifts.basis.at_horizon();
         (yp + self.h.value(0, b), vp + self.h.value(1, b))
@@ -304,8 +301,7 @@ impl Response {
             Drive::Off => (0.0, 0.0),
             Drive::Steady { p, q } => {
                 let wf = self.osc.wf;
-                let (s, c) = sin_cos(wf * t);
-                (p * s + q * c, wf * (p * c - q * s))
+                steady_state(p, q, wf, sin_cos(wf * t).into())
             }
             Drive::Resonant { kr } => {
                 let wn = self.wn;
@@ -585,10 +581,11 @@ impl Response {
                 (decided, limited) = end_verdict(n.t1 - n.t0, ends, m4, peak, floor);
             }
             // The shifts by this depth's half-width, for the midpoint.
-            if fast && decided == Verdict::Halve {
+            let shifted = fast && decided == Verdict::Halve;
+            if shifted {
                 self.make_shifts(&mut shifts, n.depth);
             }
-            let shift = (fast && decided == Verdict::Halve).then(|| shifts.at(n.depth));
+            let shift = shifted.then(|| shifts.at(n.depth));
             let (at_m, [mut ym, mut vm]) = if decided != Verdict::Halve {
                 // Unused: the interval is decided.
                 (n.at0, [0.0; 2])
@@ -1001,6 +998,12 @@ impl Response {
         }
         Some(self.h.last_exceedance_with(level, exit))
     }
+}
+
+/// The steady state `(yp, yp')` of `yp = p sin(wf t) + q cos(wf t)` from
+/// `[sin wf t, cos wf t]`.
+fn steady_state(p: f64, q: f64, wf: f64, [s, c]: [f64; 2]) -> (f64, f64) {
+    (p * s + q * c, wf * (p * c - q * s))
 }
 
 /// The half-width `horizon / 2^(depth + 1)` of the peak search's intervals

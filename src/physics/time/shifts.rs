@@ -21,35 +21,59 @@ use super::*;
 const CACHED_DEPTHS: usize = 64;
 const _: () = assert!(MAX_DEPTH as usize <= CACHED_DEPTHS);
 
-/// Values at the depths `0..CACHED_DEPTHS` of the subdivision, each made by
-/// [`Table::ensure`] when a search first needs it.
+/// One key's values at the depths `0..CACHED_DEPTHS` of the subdivision,
+/// each made by [`Keyed::ensure`] when a search first needs it, and its
+/// value at the horizon, made by [`Keyed::at_horizon`]; a new key (see
+/// [`Keyed::prepare`]) forgets them all.
 #[derive(Clone, Copy)]
-struct Table<T: Copy> {
+struct Keyed<K: Copy + PartialEq, T: Copy> {
+    key: Option<K>,
     /// Bit `d` is set once `values[d]` is written.
     known: u64,
     values: [MaybeUninit<T>; CACHED_DEPTHS],
+    end: Option<[f64; 2]>,
 }
 
-impl<T: Copy> Table<T> {
+impl<K: Copy + PartialEq, T: Copy> Keyed<K, T> {
     fn new() -> Self {
         Self {
+            key: None,
             known: 0,
             // Uninitialised: only entries marked in `known` are read.
             values: [const { MaybeUninit::uninit() }; CACHED_DEPTHS],
+            end: None,
         }
     }
 
-    /// Makes the value at `depth` (below `CACHED_DEPTHS`) from `make` unless
-    /// it is known.
-    fn ensure(&mut self, depth: u32, make: impl FnOnce() -> T) {
+    /// Keys the cache to `key`, forgetting every value unless it already is.
+    fn prepare(&mut self, key: K) {
+        if self.key != Some(key) {
+            self.key = Some(key);
+            self.known = 0;
+            self.end = None;
+        }
+    }
+
+    /// The value at the horizon, from `make(key)` unless it is known.
+    fn at_horizon(&mut self, make: impl FnOnce(&K) -> [f64; 2]) -> [f64; 2] {
+        let key = &self.key;
+        *self
+            .end
+            .get_or_insert_with(|| make(key.as_ref().expect("prepared before use")))
+    }
+
+    /// Makes the value at `depth` (below `CACHED_DEPTHS`) from
+    /// `make(key, depth)` unless it is known.
+    fn ensure(&mut self, depth: u32, make: impl FnOnce(&K, u32) -> T) {
         let d = depth as usize;
         if self.known & (1 << d) == 0 {
-            self.values[d].write(make());
+            let key = self.key.as_ref().expect("prepared before use");
+            self.values[d].write(make(key, depth));
             self.known |= 1 << d;
         }
     }
 
-    /// The value at `depth`, which [`Table::ensure`] made.
+    /// The value at `depth`, which [`Keyed::ensure`] made.
     ///
     /// # Panics
     /// When it did not.
@@ -71,10 +95,9 @@ impl<T: Copy> Table<T> {
 /// searches share them.
 #[derive(Clone, Copy)]
 pub struct BasisShifts {
-    key: Option<(Modes, f64)>,
-    table: Table<BasisShift>,
-    /// The basis at the horizon, once made.
-    end: Option<[f64; 2]>,
+    /// Keyed by the modes and the horizon; the value at the horizon is the
+    /// basis there.
+    cache: Keyed<(Modes, f64), BasisShift>,
 }
 
 /// A basis shift and its decay factors (see [`Modes::shift`]).
@@ -85,45 +108,34 @@ impl BasisShifts {
     #[must_use]
     pub fn new() -> Self {
         Self {
-            key: None,
-            table: Table::new(),
-            end: None,
+            cache: Keyed::new(),
         }
     }
 
     /// Keys the cache to a search of `modes` over `horizon`.
     pub(super) fn prepare(&mut self, modes: &Modes, horizon: f64) {
-        if self.key != Some((*modes, horizon)) {
-            self.key = Some((*modes, horizon));
-            self.table.known = 0;
-            self.end = None;
-        }
+        self.cache.prepare((*modes, horizon));
     }
 
     /// The basis at the horizon of the last [`BasisShifts::prepare`]
     /// (see [`Modes::basis`]).
     pub(super) fn at_horizon(&mut self) -> [f64; 2] {
-        let key = &self.key;
-        *self.end.get_or_insert_with(|| {
-            let (modes, horizon) = key.as_ref().expect("prepared before use");
-            modes.basis(*horizon)
-        })
+        self.cache
+            .at_horizon(|(modes, horizon)| modes.basis(*horizon))
     }
 
     /// Makes the basis shift at `depth`, by `horizon / 2^(depth+1)`, for
     /// the modes and horizon of the last [`BasisShifts::prepare`], unless it
     /// is known.
     pub(super) fn ensure(&mut self, depth: u32) {
-        let key = &self.key;
-        self.table.ensure(depth, || {
-            let (modes, horizon) = key.as_ref().expect("prepared before use");
-            modes.shift(half_width(*horizon, depth))
+        self.cache.ensure(depth, |(modes, horizon), d| {
+            modes.shift(half_width(*horizon, d))
         });
     }
 
     /// The basis shift at `depth`, which [`BasisShifts::ensure`] made.
     pub(super) fn at(&self, depth: u32) -> &BasisShift {
-        self.table.at(depth)
+        self.cache.at(depth)
     }
 }
 
@@ -140,10 +152,9 @@ impl Default for BasisShifts {
 /// [`BasisShifts`]).
 #[derive(Clone, Copy)]
 pub struct DriveShifts {
-    key: Option<(f64, f64)>,
-    table: Table<[f64; 2]>,
-    /// `[sin wf T, cos wf T]` at the horizon `T`, once made.
-    end: Option<[f64; 2]>,
+    /// Keyed by wf and the horizon `T`; the value at the horizon is
+    /// `[sin wf T, cos wf T]`.
+    cache: Keyed<(f64, f64), [f64; 2]>,
 }
 
 impl DriveShifts {
@@ -151,45 +162,34 @@ impl DriveShifts {
     #[must_use]
     pub fn new() -> Self {
         Self {
-            key: None,
-            table: Table::new(),
-            end: None,
+            cache: Keyed::new(),
         }
     }
 
     /// Keys the cache to a search at `wf` over `horizon`.
     pub(super) fn prepare(&mut self, wf: f64, horizon: f64) {
-        if self.key != Some((wf, horizon)) {
-            self.key = Some((wf, horizon));
-            self.table.known = 0;
-            self.end = None;
-        }
+        self.cache.prepare((wf, horizon));
     }
 
     /// `[sin wf T, cos wf T]` at the horizon `T` of the last
     /// [`DriveShifts::prepare`].
     pub(super) fn at_horizon(&mut self) -> [f64; 2] {
-        let key = &self.key;
-        *self.end.get_or_insert_with(|| {
-            let (wf, horizon) = key.expect("prepared before use");
-            sin_cos(wf * horizon).into()
-        })
+        self.cache
+            .at_horizon(|&(wf, horizon)| sin_cos(wf * horizon).into())
     }
 
     /// Makes `[sin wf r, cos wf r]` at `depth`, `r = horizon / 2^(depth+1)`,
     /// for the wf and horizon of the last [`DriveShifts::prepare`], unless it
     /// is known.
     pub(super) fn ensure(&mut self, depth: u32) {
-        let key = &self.key;
-        self.table.ensure(depth, || {
-            let (wf, horizon) = key.expect("prepared before use");
-            sin_cos(wf * half_width(horizon, depth)).into()
+        self.cache.ensure(depth, |&(wf, horizon), d| {
+            sin_cos(wf * half_width(horizon, d)).into()
         });
     }
 
     /// The rotation at `depth`, which [`DriveShifts::ensure`] made.
     pub(super) fn at(&self, depth: u32) -> &[f64; 2] {
-        self.table.at(depth)
+        self.cache.at(depth)
     }
 }
 
