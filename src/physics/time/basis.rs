@@ -439,6 +439,7 @@ impl Homog {
             hi,
             lo_negative,
             guess,
+            0.0,
         )
     }
 

@@ -9,6 +9,11 @@ use super::*;
 /// `lo`. The closed forms give the derivatives from the basis values that
 /// give `f`, so a step costs one evaluation, as a Newton step would.
 ///
+/// `noise` is what the rounding of the computed `f` may reach: at or below
+/// it the sign of `f` says nothing about the side of the root, so the
+/// iteration stops at the first `t` with `|f(t)| <= noise` (0: only at an
+/// exact zero).
+///
 /// Every evaluation shrinks the bracket to the side of the root, and a
 /// step that would leave it (or is not finite) is replaced by the
 /// bisection of what is left. So the result always lies in the bracket, the
@@ -25,6 +30,7 @@ pub(super) fn halley_bracketed(
     hi: f64,
     lo_negative: bool,
     guess: f64,
+    noise: f64,
 ) -> f64 {
     let (mut neg, mut pos) = if lo_negative { (lo, hi) } else { (hi, lo) };
     let inside = |t: f64, neg: f64, pos: f64| t > neg.min(pos) && t < neg.max(pos);
@@ -35,7 +41,7 @@ pub(super) fn halley_bracketed(
     };
     for _ in 0..ROOT_MAX_ITER {
         let [f, d, d2, d3] = fd(t);
-        if f == 0.0 {
+        if f.abs() <= noise {
             return t;
         }
         if f < 0.0 {

@@ -328,7 +328,7 @@ impl StepResponse {
                 };
                 OscShape::new(modes.a, w).crossing(1.0 - l)
             });
-            return Some(halley_bracketed(fd, 0.0, tp, true, guess));
+            return Some(halley_bracketed(fd, 0.0, tp, true, guess, 0.0));
         }
         if l >= 1.0 {
             return None;
@@ -338,7 +338,7 @@ impl StepResponse {
         let mut hi = u.envelope_time(1.0 - l);
         if fast && hi.is_finite() {
             let guess = guess.unwrap_or_else(|| monotone_crossing(modes, u.coef[0][0], 1.0 - l));
-            return Some(halley_bracketed(fd, 0.0, hi, true, guess));
+            return Some(halley_bracketed(fd, 0.0, hi, true, guess, 0.0));
         }
         let mut fh = f(hi);
         while fh < 0.0 && hi.is_finite() {

@@ -638,6 +638,7 @@ impl Response {
                                 n.t1,
                                 n.v0 < 0.0,
                                 guess,
+                                ROOT_NOISE * m1,
                             )
                         } else {
                             brent(|t| self.eval(t).1, n.t0, n.t1, n.v0, n.v1)

@@ -1665,3 +1665,85 @@ fn guides_built_in_pieces_equal_the_serial_ones() {
         assert_eq!(&settling, serial.settling(), "{band}");
     }
 }
+
+/// Halley's iteration stops where the computed `f` is within its rounding
+/// of zero: a root at the ulps of 0, whose `f` is noise, takes one
+/// evaluation with the noise given, and dozens of halvings without it.
+#[test]
+fn halley_stops_where_the_sign_of_f_is_rounding() {
+    let evals = std::cell::Cell::new(0u32);
+    // f = 1e-18 - t/10 with 2e-17 of pseudo-random rounding: f(0) > 0 and
+    // f(0.1) < 0, and within about 2e-16 of the root the sign of f is noise.
+    let fd = |t: f64| {
+        evals.set(evals.get() + 1);
+        let bits = t.to_bits().wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11;
+        let rounding = 2e-17 * (2.0 * bits as f64 / (1u64 << 53) as f64 - 1.0);
+        let f = if t == 0.0 {
+            1e-18
+        } else {
+            1e-18 - 0.1 * t + rounding
+        };
+        [f, -0.1, 0.1, 0.1]
+    };
+    let noise = ROOT_NOISE * 0.1;
+    let guess = 5e-17;
+    let t = halley_bracketed(fd, 0.0, 0.1, false, guess, noise);
+    assert!(
+        evals.get() <= 2,
+        "{} evaluations with the noise",
+        evals.get()
+    );
+    assert!(t > 0.0 && t < 0.1 && fd(t)[0].abs() <= noise, "t = {t:e}");
+    evals.set(0);
+    halley_bracketed(fd, 0.0, 0.1, false, guess, 0.0);
+    assert!(
+        evals.get() > 20,
+        "{} evaluations without the noise",
+        evals.get()
+    );
+}
+
+/// The first interval of a peak search of a forced system that starts at
+/// rest brackets the rounding of `y'(0)` about 0 whenever `y'(0)` is not
+/// exactly 0: Halley's iteration with the search's noise (`ROOT_NOISE M1`)
+/// ends there within a few evaluations, at a point where `|y'|` is that
+/// noise, and `|y|` equals `|y(0)|` to rounding.
+#[test]
+fn root_searches_at_a_start_at_rest_stop_at_the_rounding_of_v0() {
+    let mut rng = Rng(0x5eed_0017);
+    let mut bracketed = 0;
+    for _ in 0..4000 {
+        let (m, k) = (rng.uniform(0.5, 2.0), rng.uniform(0.5, 2.0));
+        let zeta = rng.uniform(0.05, 3.0);
+        let c = 2.0 * zeta * (m * k).sqrt();
+        let o = osc(m, k, c, 0.1, rng.uniform(0.1, 3.0), 0.1, 0.0);
+        let r = Response::new(&o, DEFAULT_CRITICAL_TOL);
+        let (y0, v0) = r.eval_at_zero();
+        let h = 0.5 / (k / m).sqrt().max(o.wf).max(r.h.modes.fastest_rate());
+        let v1 = r.eval(h).1;
+        if v0 == 0.0 || (v0 < 0.0) == (v1 < 0.0) {
+            continue;
+        }
+        bracketed += 1;
+        let noise = ROOT_NOISE * r.bounds(0.0, h)[1];
+        assert!(v0.abs() <= noise, "{o:?}: y'(0) = {v0:e} is not rounding");
+        let evals = std::cell::Cell::new(0u32);
+        let fd = |t: f64| {
+            evals.set(evals.get() + 1);
+            r.velocity_derivatives(t)
+        };
+        let guess = -v0 * h / (v1 - v0);
+        let t = halley_bracketed(fd, 0.0, h, v0 < 0.0, guess, noise);
+        assert!(evals.get() <= 3, "{o:?}: {} evaluations", evals.get());
+        let (y, v) = r.eval(t);
+        assert!(v.abs() <= noise, "{o:?}: y'({t:e}) = {v:e}");
+        assert!(
+            (y.abs() - y0.abs()).abs() <= TIE * y0.abs(),
+            "{o:?}: {y} against {y0}"
+        );
+    }
+    assert!(
+        bracketed > 100,
+        "only {bracketed} starts bracket a rounded y'(0)"
+    );
+}
