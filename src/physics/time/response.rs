@@ -649,20 +649,22 @@ impl Response {
                 }
                 Verdict::Halve => {}
             }
-            // Undecided: halve, pushing the right half first so the left half
-            // (earlier times) is resolved first.
+            // Undecided: halve, the right half below the left so that the left
+            // (earlier times) is resolved first. The left half is written
+            // first: the right one then leaves in place what it shares with
+            // the node's own slot, `t1`, `y1` and `v1`.
+            stack[len + 1].write(PeakNode {
+                t1: tm,
+                y1: ym,
+                v1: vm,
+                depth: n.depth + 1,
+                ..n
+            });
             stack[len].write(PeakNode {
                 t0: tm,
                 y0: ym,
                 v0: vm,
                 at0: at_m,
-                depth: n.depth + 1,
-                ..n
-            });
-            stack[len + 1].write(PeakNode {
-                t1: tm,
-                y1: ym,
-                v1: vm,
                 depth: n.depth + 1,
                 ..n
             });
@@ -710,8 +712,10 @@ impl Response {
         if depth == 0 {
             return 0;
         }
-        for d in 0..depth {
-            self.make_shifts(shifts, d);
+        // The depths above the spine's start: 0..depth (depth <= 24).
+        let depths = (1 << depth) - 1;
+        if shifts.known & depths != depths {
+            self.make_new_shifts(shifts, depths);
         }
         let mut right = *root;
         for (len, d) in (1..=depth).enumerate() {
@@ -748,22 +752,29 @@ impl Response {
     #[inline(always)]
     fn make_shifts(&self, shifts: &mut SearchShifts<'_>, depth: u32) {
         if shifts.known & (1 << depth) == 0 {
-            self.make_new_shifts(shifts, depth);
+            self.make_new_shifts(shifts, 1 << depth);
         }
     }
 
-    /// [`Response::make_shifts`] for a depth whose shifts this search has
-    /// not made, out of the search's loop.
+    /// Makes the shifts at each depth whose bit is set in `depths`, some of
+    /// which this search has not made (see [`Response::make_shifts`]): the
+    /// caches' in one test each when they hold them all, as they mostly do.
+    /// Out of the search's loop.
     #[inline(never)]
-    fn make_new_shifts(&self, shifts: &mut SearchShifts<'_>, depth: u32) {
-        shifts.drive.ensure(depth);
+    fn make_new_shifts(&self, shifts: &mut SearchShifts<'_>, depths: u64) {
+        shifts.drive.ensure(depths);
         if let Some(u) = shifts.undamped {
-            let r = half_width(shifts.horizon, depth);
-            shifts.own[depth as usize].write(self.undamped_shift(&u, r));
+            let mut missing = depths & !shifts.known;
+            while missing != 0 {
+                let d = missing.trailing_zeros();
+                let r = half_width(shifts.horizon, d);
+                shifts.own[d as usize].write(self.undamped_shift(&u, r));
+                missing &= missing - 1;
+            }
         } else {
-            shifts.basis.ensure(depth);
+            shifts.basis.ensure(depths);
         }
-        shifts.known |= 1 << depth;
+        shifts.known |= depths;
     }
 
     /// What the values at the midpoint of node `n` prove about its interval

@@ -62,15 +62,20 @@ impl<K: Copy + PartialEq, T: Copy> Keyed<K, T> {
             .get_or_insert_with(|| make(key.as_ref().expect("prepared before use")))
     }
 
-    /// Makes the value at `depth` (below `CACHED_DEPTHS`) from
-    /// `make(key, depth)` unless it is known.
-    fn ensure(&mut self, depth: u32, make: impl FnOnce(&K, u32) -> T) {
-        let d = depth as usize;
-        if self.known & (1 << d) == 0 {
-            let key = self.key.as_ref().expect("prepared before use");
-            self.values[d].write(make(key, depth));
-            self.known |= 1 << d;
+    /// Makes the value at each depth `d` whose bit is set in `depths` from
+    /// `make(key, d)` unless it is known: one test when all are.
+    fn ensure(&mut self, depths: u64, mut make: impl FnMut(&K, u32) -> T) {
+        let mut missing = depths & !self.known;
+        if missing == 0 {
+            return;
         }
+        let key = self.key.as_ref().expect("prepared before use");
+        while missing != 0 {
+            let d = missing.trailing_zeros();
+            self.values[d as usize].write(make(key, d));
+            missing &= missing - 1;
+        }
+        self.known |= depths;
     }
 
     /// The value at `depth`, which [`Keyed::ensure`] made.
@@ -124,11 +129,11 @@ impl BasisShifts {
             .at_horizon(|(modes, horizon)| modes.basis(*horizon))
     }
 
-    /// Makes the basis shift at `depth`, by `horizon / 2^(depth+1)`, for
-    /// the modes and horizon of the last [`BasisShifts::prepare`], unless it
-    /// is known.
-    pub(super) fn ensure(&mut self, depth: u32) {
-        self.cache.ensure(depth, |(modes, horizon), d| {
+    /// Makes the basis shift at each depth `d` whose bit is set in
+    /// `depths`, by `horizon / 2^(d+1)`, for the modes and horizon of the
+    /// last [`BasisShifts::prepare`], unless it is known.
+    pub(super) fn ensure(&mut self, depths: u64) {
+        self.cache.ensure(depths, |(modes, horizon), d| {
             modes.shift(half_width(*horizon, d))
         });
     }
@@ -178,11 +183,11 @@ impl DriveShifts {
             .at_horizon(|&(wf, horizon)| sin_cos(wf * horizon).into())
     }
 
-    /// Makes `[sin wf r, cos wf r]` at `depth`, `r = horizon / 2^(depth+1)`,
-    /// for the wf and horizon of the last [`DriveShifts::prepare`], unless it
-    /// is known.
-    pub(super) fn ensure(&mut self, depth: u32) {
-        self.cache.ensure(depth, |&(wf, horizon), d| {
+    /// Makes `[sin wf r, cos wf r]` at each depth `d` whose bit is set in
+    /// `depths`, `r = horizon / 2^(d+1)`, for the wf and horizon of the last
+    /// [`DriveShifts::prepare`], unless it is known.
+    pub(super) fn ensure(&mut self, depths: u64) {
+        self.cache.ensure(depths, |&(wf, horizon), d| {
             sin_cos(wf * half_width(horizon, d)).into()
         });
     }
