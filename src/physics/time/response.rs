@@ -25,6 +25,9 @@ pub(super) struct UndampedDrive {
     pub(super) s: f64,
     /// `(wf - wn) / 2`.
     pub(super) d: f64,
+    /// `sqrt(y0² + (v0/wn)²)`, the free motion's amplitude, which every
+    /// bound of the peak search adds (see [`Response::bounds_from`]).
+    pub(super) r0: f64,
 }
 
 /// Closed-form response of `m y'' + c y' + k y = f0 sin(wf t)`, `y(0) = y0`,
@@ -90,6 +93,7 @@ impl Response {
                 fm: f0 / m,
                 s: 0.5 * (wf + wn),
                 d: 0.5 * (wf - wn),
+                r0: osc.y0.hypot(osc.v0 / wn),
             });
             if wf == wn {
                 let kr = -f0 / (2.0 * m * wn);
@@ -386,9 +390,8 @@ impl Response {
             // Bounds straight from the cancellation-free form (|sinc| <= 1 and
             // |t sinc(d t)| <= 1/|d|), then y'' and y''' from the ODE; bounding
             // yp and h separately would blow up near resonance.
-            let Oscillator { y0, v0, .. } = self.osc;
             let wn = self.wn;
-            let r0 = y0.hypot(v0 / wn);
+            let r0 = u.r0;
             let tt = t1.min(1.0 / u.d.abs());
             let fm = u.fm.abs();
             let ymax = r0 + fm * (1.0 / wn + tt) / (2.0 * u.s);
