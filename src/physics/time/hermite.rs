@@ -40,6 +40,7 @@ pub(super) struct Ends {
 /// `floor`, on it; [`Verdict::Monotone`] when `y''` has no zero in it;
 /// [`Verdict::Halve`] otherwise. The flag is true when the data's errors
 /// outweigh the remainder, so that halving cannot make these tests pass.
+#[inline(always)]
 pub(super) fn end_verdict(h: f64, ends: &Ends, m4: f64, peak: f64, floor: f64) -> (Verdict, bool) {
     let [y0, v0, y1, v1] = ends.data;
     let [ey, ev] = ends.err;

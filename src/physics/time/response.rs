@@ -384,6 +384,7 @@ impl Response {
     /// [`Response::bounds`] over `[t0, t1]` from the decay factors `d0` at
     /// `t0` (see [`Modes::basis_decay`]), which the search carries from the
     /// evaluation that made `t0` an interval's end.
+    #[inline(always)]
     pub(super) fn bounds_from(&self, d0: [f64; 2], t1: f64) -> [f64; 5] {
         let wf = self.osc.wf;
         if let Some(u) = self.undamped {
@@ -497,6 +498,29 @@ impl Response {
             }
             return best;
         }
+        // The damped searches' phases leave out the undamped drive's factors.
+        if self.undamped.is_some() {
+            self.search::<[f64; 4]>(horizon, envelope, fast, (y_start, v_start), basis, drive)
+        } else {
+            self.search::<()>(horizon, envelope, fast, (y_start, v_start), basis, drive)
+        }
+    }
+
+    /// [`Response::peak_search`] of a forced or damped response over
+    /// `horizon > 0`, from `y(0)` and `y'(0)`, with phases of type
+    /// `Phase<Q>` (`Q` the undamped drive's factors, or none).
+    fn search<Q: Factors>(
+        &self,
+        horizon: f64,
+        envelope: bool,
+        fast: bool,
+        (y_start, v_start): (f64, f64),
+        basis: &mut BasisShifts,
+        drive: &mut DriveShifts,
+    ) -> (f64, f64) {
+        // The undamped drive's values read its factors (see `values`).
+        debug_assert!(self.undamped.is_none() || std::mem::size_of::<Q>() > 0);
+        let mut best = (y_start.abs(), 0.0);
         // Values offered as the peak come from the closed form itself.
         let exact = |t: f64, y: f64| if fast { self.eval(t).0 } else { y };
         // Candidates are offered in increasing time order, so accepting only
@@ -508,7 +532,7 @@ impl Response {
         };
         // Uninitialised: the search writes every entry before it reads it, and
         // filling ~10 KiB per call would cost as much as a few nodes.
-        let mut stack = [const { MaybeUninit::<PeakNode>::uninit() }; STACK_LEN];
+        let mut stack = [const { MaybeUninit::<PeakNode<Q>>::uninit() }; STACK_LEN];
         let mut shifts = SearchShifts::new(self, horizon, basis, drive);
         let (y_end, v_end) = self.eval_at_horizon(&mut shifts);
         let root = PeakNode {
@@ -518,7 +542,7 @@ impl Response {
             t1: horizon,
             y1: y_end,
             v1: v_end,
-            at0: self.start(),
+            at0: self.start_as(),
             depth: 0,
         };
         // The fast path starts on the left spine (see `Response::spine`).
@@ -704,12 +728,12 @@ impl Response {
     /// or when a value is not finite. Out of the search's loop, whose code it
     /// would otherwise slow.
     #[inline(never)]
-    fn spine(
+    fn spine<Q: Factors>(
         &self,
-        root: &PeakNode,
+        root: &PeakNode<Q>,
         depth: u32,
         horizon: f64,
-        stack: &mut [MaybeUninit<PeakNode>; STACK_LEN],
+        stack: &mut [MaybeUninit<PeakNode<Q>>; STACK_LEN],
         shifts: &mut SearchShifts<'_>,
     ) -> usize {
         if depth == 0 {
@@ -786,9 +810,9 @@ impl Response {
     /// given (the fast path), from the closed form otherwise. Out of the
     /// search's loop, which on the fast path rarely needs it.
     #[inline(never)]
-    fn midpoint_verdict(
+    fn midpoint_verdict<Q: Factors>(
         &self,
-        n: &PeakNode,
+        n: &PeakNode<Q>,
         shift: Option<Shift<'_>>,
         [m0, m1, m2, m3, m4]: [f64; 5],
         peak: f64,
@@ -862,13 +886,19 @@ impl Response {
     }
 
     /// The phase at `t = 0` (see [`Phase`]).
+    #[cfg(test)]
     pub(super) fn start(&self) -> Phase {
+        self.start_as()
+    }
+
+    /// [`Response::start`] as a `Phase<Q>`.
+    fn start_as<Q: Factors>(&self) -> Phase<Q> {
         if self.undamped.is_some() {
             return Phase {
                 b: [0.0, 1.0],
                 p: [0.0, 1.0],
                 d: [1.0; 2],
-                q: [0.0, 1.0, 1.0, 0.0],
+                q: Q::AT_ZERO,
             };
         }
         let (b, d) = self.h.modes.at_zero();
@@ -876,7 +906,7 @@ impl Response {
             b,
             p: [0.0, 1.0],
             d,
-            q: [0.0; 4],
+            q: Q::AT_ZERO,
         }
     }
 
@@ -891,14 +921,14 @@ impl Response {
     /// drive's `|p| + |q|` is at most `sqrt(2) |Y|`). The phase is that of the
     /// exact dyadic point, which differs from the float midpoint by at most
     /// [`time_drift`]: that times `M_(n+1)` more.
-    pub(super) fn shifted_values(
+    pub(super) fn shifted_values<Q: Factors>(
         &self,
-        at0: &Phase,
+        at0: &Phase<Q>,
         shift: Shift<'_>,
         depth: u32,
         t1: f64,
         m: [f64; 5],
-    ) -> ([f64; 4], [f64; 4], Phase) {
+    ) -> ([f64; 4], [f64; 4], Phase<Q>) {
         let at = at0.shifted(shift, self.undamped.is_some());
         let delta = shift_error(depth);
         let dt = time_drift(depth, t1);
@@ -939,12 +969,12 @@ impl Response {
     /// `[y, y', y'', y''']` from the phase (see [`Phase`]); for the undamped
     /// drive its cancellation-free form (see [`Response::eval`]) and the ODE.
     #[inline(always)]
-    fn values(&self, at: &Phase) -> [f64; 4] {
+    fn values<Q: Factors>(&self, at: &Phase<Q>) -> [f64; 4] {
         if let Some(u) = self.undamped {
             let Oscillator { y0, v0, wf, .. } = self.osc;
             let wn = self.wn;
             let [sn, cn] = at.b;
-            let [ss, cs, _, ts] = at.q;
+            let [ss, cs, _, ts] = at.q.get();
             let y = y0 * cn + v0 * sn / wn + u.fm * (sn / wn - cs * ts) / (2.0 * u.s);
             let v = v0 * cn - y0 * wn * sn + u.fm * wf * ss * ts / (2.0 * u.s);
             let wn2 = wn * wn;
@@ -1057,16 +1087,63 @@ pub(super) fn time_drift(depth: u32, t1: f64) -> f64 {
 /// evaluation: the basis `b`, the drive's `p = [sin wf t, cos wf t]` and the
 /// decay factors `d` at `t`. For the undamped drive `b` is
 /// `[sin wn t, cos wn t]`, `d` is 1 and `q` holds its other factors,
-/// `[sin s t, cos s t, cos d t, sin(d t)/d]` (see [`UndampedDrive`]).
+/// `[sin s t, cos s t, cos d t, sin(d t)/d]` (see [`UndampedDrive`]); the
+/// other searches' phases leave them out (`Q = ()`, see [`Factors`]).
 #[derive(Clone, Copy, Debug, Default)]
-pub(super) struct Phase {
+pub(super) struct Phase<Q = [f64; 4]> {
     b: [f64; 2],
     p: [f64; 2],
     d: [f64; 2],
-    q: [f64; 4],
+    q: Q,
 }
 
-impl Phase {
+/// The undamped drive's factors in a [`Phase`]: `[f64; 4]`, or `()` in the
+/// phases of the other searches, which do not use them and so do not carry
+/// them from node to node.
+pub(super) trait Factors: Copy + Default + std::fmt::Debug {
+    /// The factors at `t = 0`.
+    const AT_ZERO: Self;
+
+    /// The factors at `t + r` from those at `t` and the undamped drive's
+    /// shifts by `r` (see [`Shift`]).
+    fn shifted(&self, s: &[f64; 5]) -> Self;
+
+    /// `[sin s t, cos s t, cos d t, sin(d t)/d]` (zeros when left out).
+    fn get(&self) -> [f64; 4];
+}
+
+impl Factors for () {
+    const AT_ZERO: Self = ();
+
+    fn shifted(&self, _: &[f64; 5]) -> Self {}
+
+    fn get(&self) -> [f64; 4] {
+        [0.0; 4]
+    }
+}
+
+impl Factors for [f64; 4] {
+    const AT_ZERO: Self = [0.0, 1.0, 1.0, 0.0];
+
+    // cos(d (t + r)) = cos cos - d² (sin/d)(sin/d), and
+    // sin(d (t + r))/d = (sin/d) cos + cos (sin/d).
+    #[inline(always)]
+    fn shifted(&self, &[ssr, csr, cdr, sdr, d2sdr]: &[f64; 5]) -> Self {
+        let [ss, cs, cd, sd] = *self;
+        [
+            ss * csr + cs * ssr,
+            cs * csr - ss * ssr,
+            cd * cdr - sd * d2sdr,
+            sd * cdr + cd * sdr,
+        ]
+    }
+
+    fn get(&self) -> [f64; 4] {
+        *self
+    }
+}
+
+impl<Q: Factors> Phase<Q> {
     /// The decay factors at `t`.
     #[cfg(test)]
     pub(super) fn decay(&self) -> [f64; 2] {
@@ -1075,26 +1152,18 @@ impl Phase {
 
     /// The phase at `t + r` from the phase at `t` and the shifts by `r`;
     /// `q` is shifted only for the `undamped` drive, which alone uses it.
+    #[inline(always)]
     fn shifted(&self, s: Shift<'_>, undamped: bool) -> Self {
         let ([[m00, m01], [m10, m11]], decay) = *s.basis;
         let [b0, b1] = self.b;
         let [sn, cs] = self.p;
         let [sr, cr] = *s.drive;
-        let [ss, cs2, cd, sd] = self.q;
-        let [ssr, csr, cdr, sdr, d2sdr] = *s.undamped;
         Self {
             b: [m00 * b0 + m01 * b1, m10 * b0 + m11 * b1],
             p: [sn * cr + cs * sr, cs * cr - sn * sr],
             d: [self.d[0] * decay[0], self.d[1] * decay[1]],
-            // cos(d (t + r)) = cos cos - d² (sin/d)(sin/d), and
-            // sin(d (t + r))/d = (sin/d) cos + cos (sin/d).
             q: if undamped {
-                [
-                    ss * csr + cs2 * ssr,
-                    cs2 * csr - ss * ssr,
-                    cd * cdr - sd * d2sdr,
-                    sd * cdr + cd * sdr,
-                ]
+                self.q.shifted(s.undamped)
             } else {
                 self.q
             },
@@ -1207,14 +1276,14 @@ impl<'c> SearchShifts<'c> {
 /// An interval of the peak search, with `y` and `y'` at both ends and the
 /// phase at its left end.
 #[derive(Clone, Copy, Debug, Default)]
-struct PeakNode {
+struct PeakNode<Q> {
     t0: f64,
     y0: f64,
     v0: f64,
     t1: f64,
     y1: f64,
     v1: f64,
-    at0: Phase,
+    at0: Phase<Q>,
     depth: u32,
 }
 
