@@ -335,6 +335,8 @@ impl Response {
 
     /// `[y', y'', y''', y'''']` at `t`: Halley's data for the zeros of `y'`.
     pub(super) fn velocity_derivatives(&self, t: f64) -> [f64; 4] {
+        #[cfg(test)]
+        VELOCITY_EVALS.with(|n| n.set(n.get() + 1));
         let ([_, v, a, j, d4], ..) = self.derivatives(t);
         [v, a, j, d4]
     }
@@ -665,7 +667,8 @@ impl Response {
                                 n.t1,
                                 n.v0 < 0.0,
                                 guess,
-                                ROOT_NOISE * m1,
+                                // An infinite bound would stop it at once.
+                                if m1.is_finite() { ROOT_NOISE * m1 } else { 0.0 },
                             )
                         } else {
                             brent(|t| self.eval(t).1, n.t0, n.t1, n.v0, n.v1)
@@ -741,7 +744,7 @@ impl Response {
         }
         // The depths above the spine's start: 0..depth (depth <= 24).
         let depths = (1 << depth) - 1;
-        if shifts.known & depths != depths {
+        if (shifts.known & depths) != depths {
             self.make_new_shifts(shifts, depths);
         }
         let mut right = *root;
@@ -885,13 +888,14 @@ impl Response {
         }
     }
 
-    /// The phase at `t = 0` (see [`Phase`]).
+    /// [`Response::start_as`] with the undamped drive's factors, for the
+    /// tests.
     #[cfg(test)]
     pub(super) fn start(&self) -> Phase {
         self.start_as()
     }
 
-    /// [`Response::start`] as a `Phase<Q>`.
+    /// The phase at `t = 0` (see [`Phase`]), as a `Phase<Q>`.
     fn start_as<Q: Factors>(&self) -> Phase<Q> {
         if self.undamped.is_some() {
             return Phase {
@@ -1083,6 +1087,13 @@ pub(super) fn time_drift(depth: u32, t1: f64) -> f64 {
     f64::from(depth + 4) * f64::EPSILON * t1
 }
 
+#[cfg(test)]
+thread_local! {
+    /// How many times this thread has called [`Response::velocity_derivatives`]
+    /// (for the tests).
+    pub(super) static VELOCITY_EVALS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
 /// Where the peak search stands at an interval's left end, for the shifted
 /// evaluation: the basis `b`, the drive's `p = [sin wf t, cos wf t]` and the
 /// decay factors `d` at `t`. For the undamped drive `b` is
@@ -1118,7 +1129,7 @@ impl Factors for () {
     fn shifted(&self, _: &[f64; 5]) -> Self {}
 
     fn get(&self) -> [f64; 4] {
-        [0.0; 4]
+        unreachable!("only the undamped drive reads its factors")
     }
 }
 
@@ -1223,6 +1234,8 @@ pub(super) struct SearchShifts<'c> {
 
 // `SearchShifts::known` has a bit for every depth a search can reach.
 const _: () = assert!(STACK_LEN <= 64);
+// The spine's mask of depths `0..START_MAX_DEPTH` fits a `u64`.
+const _: () = assert!(START_MAX_DEPTH < 64);
 
 impl<'c> SearchShifts<'c> {
     /// The shifts of a search of `r` over `horizon`, none made yet, with the

@@ -1678,11 +1678,7 @@ fn halley_stops_where_the_sign_of_f_is_rounding() {
         evals.set(evals.get() + 1);
         let bits = t.to_bits().wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11;
         let rounding = 2e-17 * (2.0 * bits as f64 / (1u64 << 53) as f64 - 1.0);
-        let f = if t == 0.0 {
-            1e-18
-        } else {
-            1e-18 - 0.1 * t + rounding
-        };
+        let f = 1e-18 - 0.1 * t + rounding;
         [f, -0.1, 0.1, 0.1]
     };
     let noise = ROOT_NOISE * 0.1;
@@ -1746,4 +1742,59 @@ fn root_searches_at_a_start_at_rest_stop_at_the_rounding_of_v0() {
         bracketed > 100,
         "only {bracketed} starts bracket a rounded y'(0)"
     );
+}
+
+/// Near overflow the bound on |y'| is infinite, and a noise of ROOT_NOISE
+/// times it would stop the root search at its first guess: the fast search
+/// must still find the direct one's peak.
+#[test]
+fn an_infinite_velocity_bound_leaves_the_root_search_unstopped() {
+    let o = osc(
+        0.000581610342704305,
+        0.0002914344376768672,
+        1.0936010320150416e-7,
+        2.1188923429582357e303,
+        0.6888889859423699,
+        5.2432897587890915e299,
+        2.0036098874555033e293,
+    );
+    let r = Response::new(&o, TOL);
+    let horizon = 10.0 / (o.k / o.m).sqrt();
+    let (fast, t_fast) = r.peak_by(horizon, true, true);
+    let (direct, t_direct) = r.peak_by(horizon, true, false);
+    assert_close(fast, direct, 1e-12 * direct, "peak");
+    assert_close(t_fast, t_direct, 1e-9 * t_direct, "peak time");
+}
+
+/// The peak search itself stops its root searches at the rounding of y':
+/// the zeta >= 1 systems of the bench grid, forced from y0 = 0.1 at rest,
+/// of which about 1 in 17 bracket a rounded y'(0), take at most 4
+/// evaluations of y' a search; without the stop, one such root alone takes
+/// about 50.
+#[test]
+fn peak_searches_of_starts_at_rest_take_few_root_evaluations() {
+    let lin = |a: f64, b: f64, n: usize| -> Vec<f64> {
+        (0..n)
+            .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+            .collect()
+    };
+    let (mut searches, mut most) = (0, 0);
+    for &m in &lin(0.5, 2.0, 10) {
+        for &k in &lin(0.5, 2.0, 10) {
+            for &c in &lin(0.0, 3.0, 10) {
+                if c / (2.0 * (m * k).sqrt()) < 1.0 {
+                    continue;
+                }
+                for &wf in &lin(0.1, 3.0, 10) {
+                    let r = Response::new(&osc(m, k, c, 0.1, wf, 0.1, 0.0), TOL);
+                    VELOCITY_EVALS.with(|n| n.set(0));
+                    let _ = r.peak(30.0);
+                    most = most.max(VELOCITY_EVALS.with(std::cell::Cell::get));
+                    searches += 1;
+                }
+            }
+        }
+    }
+    assert!(searches > 500, "only {searches} searches");
+    assert!(most <= 24, "a search took {most} evaluations of y'");
 }
