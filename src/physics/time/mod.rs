@@ -146,5 +146,5 @@ pub use metrics::{
 pub use response::Response;
 #[allow(unused_imports)]
 use response::*;
-use shifts::BasisShift;
+use shifts::{BasisShift, depths_of};
 pub use shifts::{BasisShifts, DriveShifts};

@@ -794,12 +794,9 @@ impl Response {
     fn make_new_shifts(&self, shifts: &mut SearchShifts<'_>, depths: u64) {
         shifts.drive.ensure(depths);
         if let Some(u) = shifts.undamped {
-            let mut missing = depths & !shifts.known;
-            while missing != 0 {
-                let d = missing.trailing_zeros();
+            for d in depths_of(depths & !shifts.known) {
                 let r = half_width(shifts.horizon, d);
                 shifts.own[d as usize].write(self.undamped_shift(&u, r));
-                missing &= missing - 1;
             }
         } else {
             shifts.basis.ensure(depths);

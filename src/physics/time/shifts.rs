@@ -21,6 +21,17 @@ use super::*;
 const CACHED_DEPTHS: usize = 64;
 const _: () = assert!(MAX_DEPTH as usize <= CACHED_DEPTHS);
 
+/// The depths whose bits are set in `mask`, lowest first.
+pub(super) fn depths_of(mut mask: u64) -> impl Iterator<Item = u32> {
+    std::iter::from_fn(move || {
+        (mask != 0).then(|| {
+            let d = mask.trailing_zeros();
+            mask &= mask - 1;
+            d
+        })
+    })
+}
+
 /// One key's values at the depths `0..CACHED_DEPTHS` of the subdivision,
 /// each made by [`Keyed::ensure`] when a search first needs it, and its
 /// value at the horizon, made by [`Keyed::at_horizon`]; a new key (see
@@ -65,15 +76,13 @@ impl<K: Copy + PartialEq, T: Copy> Keyed<K, T> {
     /// Makes the value at each depth `d` whose bit is set in `depths` from
     /// `make(key, d)` unless it is known: one test when all are.
     fn ensure(&mut self, depths: u64, mut make: impl FnMut(&K, u32) -> T) {
-        let mut missing = depths & !self.known;
+        let missing = depths & !self.known;
         if missing == 0 {
             return;
         }
         let key = self.key.as_ref().expect("prepared before use");
-        while missing != 0 {
-            let d = missing.trailing_zeros();
+        for d in depths_of(missing) {
             self.values[d as usize].write(make(key, d));
-            missing &= missing - 1;
         }
         self.known |= depths;
     }
