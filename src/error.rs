@@ -43,20 +43,17 @@ pub enum Error {
         errors: GridErrors,
     },
     /// The output file exists and `--overwrite` was not given.
-    #[error(
-        "output {} already exists\n  help: pass --overwrite to replace it, or -o to write elsewhere",
-        .0.display()
-    )]
+    #[error("output {} already exists", .0.display())]
     OutputExists(PathBuf),
     /// The metrics and trajectory tables would be written to the same file.
     #[error(
-        "the metrics table and the trajectory table would both be written to {}\n  help: set [trajectory] output or --trajectory-output to another file, or leave both out for the default <name>-trajectory",
+        "the metrics table and the trajectory table would both be written to {}",
         .0.display()
     )]
     OutputClash(PathBuf),
     /// An output path names something other than a regular file (or
     /// nothing), or the grid file itself; refused before anything is written.
-    #[error("{role} {} {reason}\n  help: {}", .path.display(), target_help(.role, .path, .reason))]
+    #[error("{role} {} {reason}", .path.display())]
     Unwritable {
         /// `output` or `trajectory output`.
         role: &'static str,
@@ -67,12 +64,12 @@ pub enum Error {
     },
     /// `--trajectory-output` was given for a grid without a trajectory table.
     #[error(
-        "--trajectory-output {} was given, but the grid has no [trajectory] table, so there is no trajectory to write\n  help: add a [trajectory] table with its sample times `t`, or leave out --trajectory-output",
+        "a trajectory output {} was given, but the grid has no [trajectory] table, so there is no trajectory to write",
         .0.display()
     )]
     TrajectoryOutputWithoutTable(PathBuf),
     /// The output file cannot be created.
-    #[error("cannot create output in {}: {}", .path.display(), plain_io(.source))]
+    #[error("cannot create output {}: {}", .path.display(), cannot_create(.path, .source))]
     CannotCreate {
         /// The output path.
         path: PathBuf,
@@ -84,14 +81,11 @@ pub enum Error {
     #[error("{0}")]
     Shard(String),
     /// The dataset directory's path is something else than a directory.
-    #[error(
-        "dataset directory {} exists and is not a directory\n  help: give a directory (or a path that does not exist) with -o",
-        .0.display()
-    )]
+    #[error("dataset directory {} exists and is not a directory", .0.display())]
     DatasetNotDirectory(PathBuf),
     /// A part of another grid (or with other rows) is in the dataset.
     #[error(
-        "{} is a part of another sweep (grid hash {}, this grid's is {}), so it is not replaced\n  help: write this grid's shards to another directory with -o, or replace the part with --overwrite",
+        "{} is a part of another sweep (grid hash {}, this grid's is {}), so it is not replaced",
         .path.display(), .found.as_deref().unwrap_or("none"), .hash
     )]
     ForeignPart {
@@ -104,7 +98,7 @@ pub enum Error {
     },
     /// `msd-sweep status` found no readable part.
     #[error(
-        "{} holds no readable part of a sharded sweep (part-IIIII-of-NNNNN.parquet)\n  help: give the directory the shards were written to (-o DIR of --shard)",
+        "{} holds no readable part of a sharded sweep (part-IIIII-of-NNNNN.parquet)",
         .0.display()
     )]
     EmptyDataset(PathBuf),
@@ -138,29 +132,15 @@ impl From<LoadError> for Error {
     }
 }
 
-/// What to do instead of writing to a path that [`TargetError`] refused.
-fn target_help(role: &str, path: &std::path::Path, reason: &TargetError) -> String {
-    let flag = if role == "output" {
-        "-o"
-    } else {
-        "--trajectory-output"
-    };
-    match reason {
-        TargetError::NotRegular("directory") => {
-            format!(
-                "give a file name inside it, as {flag} {}",
-                path.join("NAME.parquet").display()
-            )
+/// Why `path` could not be created: a missing directory is named, as the
+/// file system's "no such file or directory" does not say which.
+fn cannot_create(path: &std::path::Path, source: &std::io::Error) -> String {
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
+    match parent {
+        Some(dir) if source.kind() == std::io::ErrorKind::NotFound && !dir.is_dir() => {
+            format!("the directory {} does not exist", dir.display())
         }
-        TargetError::NotRegular(_) => format!(
-            "msd-sweep writes only regular files: choose one with {flag} (or use --dry-run to check the grid without writing)"
-        ),
-        TargetError::GridFile(_) => {
-            format!("write the table to another file with {flag}")
-        }
-        TargetError::Symlink(_) => format!(
-            "msd-sweep does not replace a symbolic link: give the path of the file itself with {flag}, or remove the link"
-        ),
+        _ => plain_io(source),
     }
 }
 
@@ -234,7 +214,7 @@ mod tests {
         };
         assert_eq!(
             e.to_string(),
-            "cannot create output in out/sweep.parquet: read-only file system"
+            "cannot create output out/sweep.parquet: read-only file system"
         );
         assert!(io_source(&e).is_some());
     }

@@ -23,6 +23,10 @@
 
 #![deny(missing_docs)]
 
+mod batches;
+#[cfg(feature = "cli")]
+#[doc(hidden)]
+pub mod cli;
 pub mod columns;
 pub mod dataset;
 pub mod engine;
@@ -36,6 +40,7 @@ pub mod view;
 
 use std::path::{Path, PathBuf};
 
+pub use batches::{RecordBatches, record_batches};
 pub use dataset::DatasetStatus;
 pub use engine::cube::{Axis, Cube, CubeError, evaluate, evaluate_with_limit};
 pub use engine::estimate::SizeEstimate;
@@ -139,11 +144,7 @@ pub enum Phase {
 /// either absent or a regular file that is not the grid file (replaced only
 /// with `overwrite`). [`run`] calls it first.
 pub fn check_outputs(grid: &Grid, options: &RunOptions) -> Result<(), Error> {
-    if let Some(tp) = &options.trajectory_output
-        && grid.trajectory.is_none()
-    {
-        return Err(Error::TrajectoryOutputWithoutTable(tp.clone()));
-    }
+    check_trajectory_output(grid, options)?;
     let path = output_path(grid, options);
     let traj_path = trajectory_path(grid, options);
     if let Some(tp) = &traj_path
@@ -167,6 +168,16 @@ pub fn check_outputs(grid: &Grid, options: &RunOptions) -> Result<(), Error> {
         }
     }
     Ok(())
+}
+
+/// Refuses a trajectory output for a grid without a trajectory table.
+pub fn check_trajectory_output(grid: &Grid, options: &RunOptions) -> Result<(), Error> {
+    match &options.trajectory_output {
+        Some(tp) if grid.trajectory.is_none() => {
+            Err(Error::TrajectoryOutputWithoutTable(tp.clone()))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Runs the whole sweep of `grid` into its Parquet file, calling `progress`
@@ -240,11 +251,7 @@ fn run_shard(
     mut progress: impl FnMut(Phase, u64) + Send,
 ) -> Result<Summary, Error> {
     use output::dataset::{self, PartState};
-    if let Some(tp) = &options.trajectory_output
-        && grid.trajectory.is_none()
-    {
-        return Err(Error::TrajectoryOutputWithoutTable(tp.clone()));
-    }
+    check_trajectory_output(grid, options)?;
     let dir = dataset_dir(grid, options);
     let traj_dir = trajectory_dataset_dir(grid, options, &dir);
     if let Some(td) = &traj_dir

@@ -541,8 +541,9 @@ fn trajectory_output_without_a_trajectory_table_is_64() {
             cmd.arg("--dry-run");
         }
         cmd.assert().code(64).stderr(
-            predicate::str::contains("--trajectory-output t.parquet")
-                .and(predicate::str::contains("no [trajectory] table")),
+            predicate::str::contains("trajectory output t.parquet")
+                .and(predicate::str::contains("no [trajectory] table"))
+                .and(predicate::str::contains("leave out --trajectory-output")),
         );
     }
     assert_eq!(names(dir.path()), ["g.toml"]);
@@ -719,7 +720,7 @@ fn help_shows_the_exit_codes_and_where_the_grid_format_is() {
         ("0", "success"),
         ("64", "bad command line"),
         ("65", "invalid grid file"),
-        ("66", "grid file not found or unreadable"),
+        ("66", "input not found or unreadable (the grid file"),
         (
             "73",
             "output exists (without --overwrite) or cannot be created",
@@ -732,10 +733,7 @@ fn help_shows_the_exit_codes_and_where_the_grid_format_is() {
             "exit code {code} ({meaning}) missing from:\n{help}"
         );
     }
-    assert!(
-        help.contains("\"Grid files\" section of the README"),
-        "{help}"
-    );
+    assert!(help.contains("docs/grid.md"), "{help}");
     assert!(help.contains("sweeps/"), "{help}");
 }
 

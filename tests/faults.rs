@@ -6,10 +6,9 @@
 //! the output cannot be created, 74 on an I/O error while writing, with the
 //! temporary file removed.
 //!
-//! The disk-full and read-only tests mount tmpfs file systems and so need root.
-//! They run only when `MSD_FAULT_TESTS=1` (CI sets it); otherwise they print
-//! that they are skipped. With the variable set, a failure to mount fails the
-//! test: a silent skip would hide a CI machine that stopped testing faults.
+//! The disk-full and read-only tests mount tmpfs file systems and so need
+//! root: they are `#[ignore]`d, and `scripts/test` runs them as root with
+//! `--ignored`, where a failure to mount fails the test.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -278,15 +277,6 @@ fn clean_runs_leave_exactly_the_output_file() {
     assert_eq!(parquet_rows(std::fs::read(&out).unwrap()), SMALL_ROWS);
 }
 
-/// True when the root-only fault tests are to run; prints why not otherwise.
-fn fault_tests_enabled(test: &str) -> bool {
-    if std::env::var("MSD_FAULT_TESTS").as_deref() == Ok("1") {
-        return true;
-    }
-    println!("skipped {test}: set MSD_FAULT_TESTS=1 (needs root, to mount tmpfs)");
-    false
-}
-
 /// A tmpfs mounted on a fresh directory, unmounted on drop (also when the
 /// test panics, so a failure does not leave mounts behind).
 struct Tmpfs {
@@ -304,7 +294,7 @@ impl Tmpfs {
             .expect("mount can be run");
         assert!(
             status.success(),
-            "mount -t tmpfs -o {options} failed ({status}); MSD_FAULT_TESTS=1 needs root"
+            "mount -t tmpfs -o {options} failed ({status}); the fault tests need root"
         );
         Tmpfs { dir }
     }
@@ -364,16 +354,14 @@ fn no_space(path: &Path) -> String {
 /// A read-only file system's message, as plainly.
 fn read_only(path: &Path) -> String {
     format!(
-        "msd-sweep: error: cannot create output in {}: read-only file system\n",
+        "msd-sweep: error: cannot create output {}: read-only file system\n",
         path.display()
     )
 }
 
 #[test]
+#[ignore = "needs root: mounts tmpfs file systems (scripts/test runs it as root)"]
 fn full_disk_exits_74_and_removes_the_temp_file() {
-    if !fault_tests_enabled("full_disk_exits_74_and_removes_the_temp_file") {
-        return;
-    }
     let (_g, grid) = grid_file(MEDIUM);
     let disk = Tmpfs::mount("size=2m");
     let out = disk.path().join("out.parquet");
@@ -388,10 +376,8 @@ fn full_disk_exits_74_and_removes_the_temp_file() {
 }
 
 #[test]
+#[ignore = "needs root: mounts tmpfs file systems (scripts/test runs it as root)"]
 fn full_disk_during_overwrite_keeps_the_previous_result() {
-    if !fault_tests_enabled("full_disk_during_overwrite_keeps_the_previous_result") {
-        return;
-    }
     let (_s, small) = grid_file(SMALL);
     let (_m, medium) = grid_file(MEDIUM);
     let disk = Tmpfs::mount("size=2m");
@@ -410,10 +396,8 @@ fn full_disk_during_overwrite_keeps_the_previous_result() {
 }
 
 #[test]
+#[ignore = "needs root: mounts tmpfs file systems (scripts/test runs it as root)"]
 fn read_only_directory_exits_73_and_creates_nothing() {
-    if !fault_tests_enabled("read_only_directory_exits_73_and_creates_nothing") {
-        return;
-    }
     // Root ignores permission bits, so read-only is made by the file system.
     let (_g, grid) = grid_file(SMALL);
     let disk = Tmpfs::mount("ro");
@@ -425,10 +409,8 @@ fn read_only_directory_exits_73_and_creates_nothing() {
 }
 
 #[test]
+#[ignore = "needs root: mounts tmpfs file systems (scripts/test runs it as root)"]
 fn read_only_directory_with_overwrite_exits_73_and_keeps_the_file() {
-    if !fault_tests_enabled("read_only_directory_with_overwrite_exits_73_and_keeps_the_file") {
-        return;
-    }
     let (_g, grid) = grid_file(SMALL);
     let disk = Tmpfs::mount("size=2m");
     let out = disk.path().join("out.parquet");

@@ -3,22 +3,17 @@
 //! (a venv made by `scripts/interop-venv`, with the pinned readers of
 //! `tests/interop/requirements.txt`) against the real binary. The script
 //! writes its own grid, sweeps it and compares every reader's view with
-//! numpy's. Without the variable the test prints that it is skipped, since a
-//! plain `cargo test` cannot assume those packages are installed.
+//! numpy's. A plain `cargo test` cannot assume those packages are installed,
+//! so the test is `#[ignore]`d; `scripts/test` runs it with the venv.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
 
 #[test]
+#[ignore = "needs a venv with the pinned readers: MSD_INTEROP_PYTHON (scripts/test makes one)"]
 fn pandas_polars_pyarrow_and_duckdb_read_the_output() {
-    let Some(python) = std::env::var_os("MSD_INTEROP_PYTHON") else {
-        println!(
-            "skipped pandas_polars_pyarrow_and_duckdb_read_the_output: \
-             set MSD_INTEROP_PYTHON to a python with tests/interop/requirements.txt \
-             (scripts/interop-venv prints one)"
-        );
-        return;
-    };
+    let python = std::env::var_os("MSD_INTEROP_PYTHON")
+        .expect("MSD_INTEROP_PYTHON names a python with tests/interop/requirements.txt (scripts/interop-venv prints one)");
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/interop/check_outputs.py");
     let scratch = tempfile::tempdir().unwrap();
     let out = Command::new(&python)

@@ -9,9 +9,9 @@
 //!   temporary file; the resubmitted array recomputes only that shard, as the
 //!   skip messages in the job logs show.
 //!
-//! They run when `MSD_SLURM_TESTS=1` (`scripts/test` sets it as root, and
-//! `.ci/run` installs the packages); otherwise they print that they are
-//! skipped. With the variable set, a cluster that does not come up fails.
+//! They need root and Debian's Slurm packages, so they are `#[ignore]`d;
+//! `scripts/test` installs the packages and runs them as root with
+//! `--ignored`, where a cluster that does not come up fails.
 
 use std::collections::HashMap;
 
@@ -29,17 +29,6 @@ const TIMEOUT: Duration = Duration::from_secs(300);
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn enabled(test: &str) -> bool {
-    if std::env::var("MSD_SLURM_TESTS").as_deref() == Ok("1") {
-        return true;
-    }
-    println!(
-        "skipped {test}: set MSD_SLURM_TESTS=1 (needs root and Debian's munge, slurmctld, \
-         slurmd and slurm-client packages; scripts/test sets it as root)"
-    );
-    false
 }
 
 /// A running single-node cluster in a directory of its own, stopped (by the
@@ -171,10 +160,8 @@ fn single_run(grid: &Path, out: &Path) -> HashMap<String, Vec<String>> {
 /// An 8-task array of the deployment file, the status job it chains, and
 /// the dataset against the single run.
 #[test]
+#[ignore = "needs root and Slurm: a single-node cluster (scripts/test installs and runs it as root)"]
 fn an_array_job_writes_the_dataset_and_its_status_job_finds_it_complete() {
-    if !enabled("an_array_job_writes_the_dataset_and_its_status_job_finds_it_complete") {
-        return;
-    }
     let cluster = Cluster::up(16_817);
     let work = cluster.work();
     let grid = work.join("grid.toml");
@@ -222,10 +209,8 @@ fn an_array_job_writes_the_dataset_and_its_status_job_finds_it_complete() {
 /// removes its temporary file; the status job lists it missing with the
 /// `--array=` line; the whole array resubmitted computes only that shard.
 #[test]
+#[ignore = "needs root and Slurm: a single-node cluster (scripts/test installs and runs it as root)"]
 fn a_cancelled_task_is_the_only_one_recomputed_on_resubmit() {
-    if !enabled("a_cancelled_task_is_the_only_one_recomputed_on_resubmit") {
-        return;
-    }
     let cluster = Cluster::up(16_827);
     let work = cluster.work();
     let grid = work.join("grid.toml");

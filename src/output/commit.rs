@@ -150,6 +150,64 @@ pub fn commit_all(mut files: Vec<Sealed>) -> Result<Vec<PathBuf>, SinkError> {
     Ok(targets)
 }
 
+/// Why [`write_through`] failed: the file system refused the file (or the
+/// target exists), or the writer did.
+#[derive(Debug)]
+pub(crate) enum WriteThroughError<E> {
+    /// Creating, syncing or renaming the file failed; `AlreadyExists` when
+    /// the target exists and may not be replaced.
+    Io(std::io::Error),
+    /// The writer's own error.
+    Write(E),
+}
+
+/// Makes `target` with `write`, which writes a hidden temporary file beside
+/// it (`.name.pid.tmp.ext`, keeping the extension for writers that go by
+/// it): once `write` succeeds the file is fsynced and renamed into place, so
+/// `target` is never seen half written; on failure, or a signal, it is
+/// removed. An existing `target` is refused unless `overwrite`.
+pub(crate) fn write_through<E>(
+    target: &Path,
+    overwrite: bool,
+    write: impl FnOnce(&Path) -> Result<(), E>,
+) -> Result<(), WriteThroughError<E>> {
+    use WriteThroughError::{Io, Write};
+    if !overwrite && std::fs::symlink_metadata(target).is_ok() {
+        return Err(Io(std::io::ErrorKind::AlreadyExists.into()));
+    }
+    let mut path = temp_path(target).into_os_string();
+    if let Some(ext) = target.extension() {
+        path.push(".");
+        path.push(ext);
+    }
+    let path = PathBuf::from(path);
+    let mut registry = live();
+    // Created here, so that a directory that is missing or not writable is
+    // told by the file system in its own words before the writer runs.
+    File::create(&path).map_err(Io)?;
+    registry.push(path.clone());
+    drop(registry);
+    let temp = TempFile {
+        path: path.clone(),
+        target: target.to_owned(),
+        armed: true,
+        _lock: None,
+    };
+    write(&path).map_err(Write)?;
+    let file = File::open(&path).map_err(Io)?;
+    let sealed = temp.seal(file).map_err(|e| Io(plain(e)))?;
+    commit_all(vec![sealed]).map_err(|e| Io(plain(e)))?;
+    Ok(())
+}
+
+/// The I/O error inside `e` (the others as `Other`).
+fn plain(e: SinkError) -> std::io::Error {
+    match e {
+        SinkError::Create(e) | SinkError::Io(e) => e,
+        other => std::io::Error::other(other.to_string()),
+    }
+}
+
 /// The directory of `path` (`.` for a bare file name).
 fn parent_dir(path: &Path) -> PathBuf {
     match path.parent() {
