@@ -1,11 +1,11 @@
-//! The README's column tables are the registry's.
+//! The column tables of docs/models.md are the registry's.
 
 use msd_sweep::grid::Model;
 use msd_sweep::models::chain::{ChainSpec, Excitation};
 
 #[test]
-fn readme_column_tables_match_the_registry() {
-    let readme = std::fs::read_to_string("README.md").unwrap();
+fn docs_column_tables_match_the_registry() {
+    let docs = std::fs::read_to_string("docs/models.md").unwrap();
     for (model, arg) in [
         (Model::Mechanical, "mechanical"),
         (Model::Electrical, "electrical"),
@@ -21,8 +21,8 @@ fn readme_column_tables_match_the_registry() {
         (Model::QuarterCar, "quarter_car"),
     ] {
         assert!(
-            readme.contains(&model.def().markdown_table()),
-            "README.md's {arg} column table is stale: regenerate it with `cargo run --example column_table -- {arg}`"
+            docs.contains(&model.def().markdown_table()),
+            "docs/models.md's {arg} column table is stale: regenerate it with `cargo run --example column_table -- {arg}`"
         );
     }
 }
