@@ -114,11 +114,19 @@ fn broken(root: &Path, doc: &Path, text: &str) -> Vec<String> {
                 Some((f, a)) => (f, Some(a)),
                 None => (target.as_str(), None),
             };
-            let path = if file.is_empty() {
-                doc.to_path_buf()
-            } else {
-                dir.join(file)
-            };
+            if file.is_empty() {
+                // An anchor of this document itself.
+                if let Some(anchor) = anchor
+                    && !anchors(text).iter().any(|a| a == anchor)
+                {
+                    problems.push(format!(
+                        "{}:{n}: link to {target}: no heading #{anchor} here",
+                        doc.display()
+                    ));
+                }
+                continue;
+            }
+            let path = dir.join(file);
             if !root.join(&path).exists() {
                 problems.push(format!(
                     "{}:{n}: link to {target}: {} does not exist",
@@ -160,7 +168,8 @@ fn every_link_and_named_path_of_the_docs_exists() {
     let docs = documents();
     assert!(docs.len() >= 10, "the docs: {docs:?}");
     for doc in &docs {
-        let text = std::fs::read_to_string(doc).unwrap_or_else(|e| panic!("{}: {e}", doc.display()));
+        let text =
+            std::fs::read_to_string(doc).unwrap_or_else(|e| panic!("{}: {e}", doc.display()));
         problems.extend(broken(root, doc, &text));
     }
     assert!(problems.is_empty(), "broken:\n{}", problems.join("\n"));
@@ -174,7 +183,7 @@ fn the_check_finds_broken_links_anchors_and_paths() {
 # A title
 
 [fine](grid.md) [fine too](../README.md#quick-start) [here](#a-title) ![img](figures/resonance-curves.png)
-[gone](grid-keys.md) and [bad anchor](grid.md#no-such-heading), [web](https://example.com/x)
+[gone](grid-keys.md) [not here](#b-title) and [bad anchor](grid.md#no-such-heading), [web](https://example.com/x)
 `src/lib.rs` is there, `src/sink.rs` is not; neither is docs/nothing.md.
 
 ```sh
@@ -184,6 +193,7 @@ fn the_check_finds_broken_links_anchors_and_paths() {
     let problems = broken(root, doc, text);
     let expect = [
         "docs/example.md:4: link to grid-keys.md",
+        "docs/example.md:4: link to #b-title: no heading",
         "docs/example.md:4: link to grid.md#no-such-heading",
         "docs/example.md:5: src/sink.rs does not exist",
         "docs/example.md:5: docs/nothing.md does not exist",
