@@ -162,18 +162,19 @@ fn two_peaks(mu: f64, tuning: f64, zeta_a: f64) -> (f64, f64) {
     (maxima[0], maxima[1])
 }
 
-/// Den Hartog's optimum: tuning 1/(1+mu), zeta_a = sqrt(3 mu/(8 (1+mu)³)).
+/// Den Hartog's optimum: tuning 1/(1+mu), zeta_a = sqrt(3 mu/(8 (1+mu))).
+///
+/// With zeta_a = ca/(2·ma·ωa), the absorber's own critical damping, the
+/// optimum is sqrt(3 mu/(8 (1+mu))); sqrt(3 mu/(8 (1+mu)³)) is the same
+/// optimum written for c/(2·ma·ωn), and it is not the optimum here.
 fn optimum(mu: f64) -> (f64, f64) {
-    (
-        1.0 / (1.0 + mu),
-        (3.0 * mu / (8.0 * (1.0 + mu).powi(3))).sqrt(),
-    )
+    (1.0 / (1.0 + mu), (3.0 * mu / (8.0 * (1.0 + mu))).sqrt())
 }
 
 #[test]
-fn den_hartogs_optimum_damping_gives_nearly_equal_peaks_for_small_mass_ratios() {
+fn den_hartogs_optimum_damping_gives_equal_peaks() {
     let mut ws = ChainWorkspace::new();
-    for mu in [0.01, 0.02, 0.05, 0.1, 0.2, 0.5] {
+    for mu in [0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5] {
         let (tuning, zeta_a) = optimum(mu);
         let g = grid(&format!(
             "model = \"absorber\"\n[parameters]\nm = 1.0\nk = 1.0\nmu = {mu:?}\n\
@@ -187,15 +188,20 @@ fn den_hartogs_optimum_damping_gives_nearly_equal_peaks_for_small_mass_ratios() 
         // The exact peak is the larger of the two, and there are two.
         assert_eq!(count, 2.0, "mu {mu}");
         close(peak, lower.max(upper), 1e-9, &format!("mu {mu} peak"));
-        if mu <= 0.05 {
-            assert!(rel(lower, upper) <= 0.01, "mu {mu}: {lower} vs {upper}");
-            assert!(rel(peak, theory) <= 0.01, "mu {mu}: {peak} vs {theory}");
+        // The two peaks are equal, within 0.5 %, for every mass ratio, and
+        // at the fixed points' height sqrt(1 + 2/mu) within 1 %.
+        assert!(
+            rel(lower, upper) <= 0.005,
+            "mu {mu}: peaks {lower} and {upper}"
+        );
+        assert!(rel(peak, theory) <= 0.01, "mu {mu}: {peak} vs {theory}");
+        if mu == 0.05 {
+            assert!((lower - 6.4075).abs() < 1e-4, "{lower}");
+            assert!((upper - 6.4084).abs() < 1e-4, "{upper}");
         }
         if mu == 0.5 {
-            // They drift apart: about 2.35 and 2.78 against 2.24.
-            assert!((lower - 2.35).abs() < 0.02, "{lower}");
-            assert!((upper - 2.78).abs() < 0.02, "{upper}");
-            assert!((theory - 2.236).abs() < 1e-3);
+            assert!((lower - 2.245).abs() < 1e-3, "{lower}");
+            assert!((upper - 2.253).abs() < 1e-3, "{upper}");
         }
         // The peak search itself agrees, whatever the drive.
         let p = absorber::chain_parameters(1.0, 1.0, 0.0, mu, tuning, zeta_a, -4.0);
@@ -214,7 +220,7 @@ fn den_hartogs_optimum_damping_gives_nearly_equal_peaks_for_small_mass_ratios() 
             "drive",
         );
         eprintln!(
-            "mu {mu}: peaks {lower:.6} and {upper:.6}, exact maximum {peak:.6}, Den Hartog {theory:.6}"
+            "mu {mu}: zeta_a {zeta_a:.4}, peaks {lower:.4} and {upper:.4}, exact maximum {peak:.4}, Den Hartog {theory:.4}"
         );
     }
 }
