@@ -149,8 +149,5 @@ fn free_space(dir: &Path) -> Option<(PathBuf, u64)> {
     }
     // SAFETY: statvfs returned 0, so it initialised the struct.
     let st = unsafe { st.assume_init() };
-    Some((
-        existing.to_owned(),
-        st.f_bavail.saturating_mul(st.f_frsize),
-    ))
+    Some((existing.to_owned(), st.f_bavail.saturating_mul(st.f_frsize)))
 }

@@ -16,9 +16,7 @@ use msd_sweep::view::table::{Cond, Table};
 use msd_sweep::view::{Drawn, PlotRequest, plot as draw, select};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
-fn bin() -> Command {
-    Command::cargo_bin("msd-sweep").unwrap()
-}
+use crate::common::msd as bin;
 
 fn sweep(dir: &Path, name: &str) -> PathBuf {
     let grid = Path::new(env!("CARGO_MANIFEST_DIR"))

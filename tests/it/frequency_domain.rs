@@ -16,9 +16,7 @@ fn sweep(text: &str) -> Rows {
     Kernel::new(&g).rows(0, g.rows)
 }
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1e-300)
-}
+use crate::common::rel;
 
 #[test]
 fn seed_resonance_curves() {

@@ -16,17 +16,7 @@ fn rows(g: &Grid) -> Rows {
     Kernel::new(g).rows(0, g.rows)
 }
 
-fn rel(a: f64, b: f64) -> f64 {
-    if a == b {
-        0.0
-    } else {
-        (a - b).abs() / a.abs().max(b.abs())
-    }
-}
-
-fn close(a: f64, b: f64, tol: f64, what: &str) {
-    assert!(rel(a, b) <= tol, "{what}: {a} vs {b} (rel {:e})", rel(a, b));
-}
+use crate::common::{Rng, close, rel};
 
 /// A small complex number type for the closed forms written out here.
 #[derive(Clone, Copy, Debug)]
@@ -67,21 +57,6 @@ fn two_mass(m1: f64, m2: f64, k1: f64, k2: f64, c1: f64, c2: f64, w: f64, f: (C,
     let x1 = f.0.mul(z22).sub(z12.mul(f.1)).div(det);
     let x2 = z11.mul(f.1).sub(z12.mul(f.0)).div(det);
     (x1, x2)
-}
-
-/// A seeded generator for the random systems.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        (lo.ln() + (hi.ln() - lo.ln()) * self.next()).exp()
-    }
 }
 
 fn list(v: &[f64]) -> String {

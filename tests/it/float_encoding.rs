@@ -8,16 +8,12 @@
 use std::fs::File;
 use std::path::Path;
 
-use assert_cmd::Command;
 use parquet::basic::Encoding;
 use parquet::file::reader::{FileReader, SerializedFileReader};
 
-mod common;
-use common::columns;
+use crate::common::columns;
 
-fn bin() -> Command {
-    Command::cargo_bin("msd-sweep").unwrap()
-}
+use crate::common::msd as bin;
 
 fn read(path: &Path) -> Vec<arrow_array::RecordBatch> {
     let b = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(

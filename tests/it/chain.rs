@@ -17,9 +17,9 @@ fn grid(text: &str) -> Grid {
     parse(text, "g", Limits::default()).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// `a` and `b` to 1e-12, relative.
 fn close(a: f64, b: f64, what: &str) {
-    let ok = a == b || (a - b).abs() <= 1e-12 * a.abs().max(b.abs()) || (a.is_nan() && b.is_nan());
-    assert!(ok, "{what}: {a} vs {b}");
+    crate::common::close(a, b, 1e-12, what);
 }
 
 /// One mass on a spring and damper, swept over every damping class

@@ -43,9 +43,7 @@ const MEDIUM: &str = "[parameters]\nm = 1.0\nk = 1.0\n\
 /// binaries' builds at the same time.
 const TIMEOUT: Duration = Duration::from_secs(180);
 
-fn bin() -> PathBuf {
-    assert_cmd::cargo::cargo_bin("msd-sweep")
-}
+use crate::common::bin_path as bin;
 
 /// Writes `text` as `g.toml` in a directory of its own, so that the output
 /// directories under test hold only what the binary writes.

@@ -1,23 +1,15 @@
 //! The command's shell: subcommands, help, exit codes, closed pipes, paths
 //! and free space.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Stdio;
-
-use assert_cmd::Command;
 
 const GOOD: &str =
     "[parameters]\nm = 1.0\nk = 1.0\nc = [0.0, 0.5]\nwf = { start = 0.0, stop = 2.0, num = 21 }\n";
 
-fn msd() -> Command {
-    Command::cargo_bin("msd-sweep").unwrap()
-}
+use crate::common::msd;
 
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
+use crate::common::write;
 
 fn stdout(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()

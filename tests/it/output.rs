@@ -1,7 +1,7 @@
 //! The Parquet output: an in-memory write→read round trip, the streamed file
 //! (row groups, metadata, units, nulls), and identical bytes for any thread count.
 
-mod common;
+use crate::common;
 
 use arrow_array::RecordBatch;
 use arrow_array::cast::AsArray;

@@ -2,21 +2,14 @@
 
 use std::path::Path;
 
-use assert_cmd::Command;
 use predicates::prelude::*;
 
 const GOOD: &str =
     "[parameters]\nm = 1.0\nk = 1.0\nc = [0.0, 0.5]\nwf = { start = 0.0, stop = 2.0, num = 21 }\n";
 
-fn msd() -> Command {
-    Command::cargo_bin("msd-sweep").unwrap()
-}
+use crate::common::msd;
 
-fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
+use crate::common::write;
 
 #[test]
 fn good_grid_writes_the_default_output_in_the_working_directory() {

@@ -15,8 +15,7 @@
 
 use std::collections::HashMap;
 
-mod common;
-use common::columns;
+use crate::common::columns;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

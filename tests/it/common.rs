@@ -1,30 +1,63 @@
-//! Helpers shared by the integration tests.
+//! Helpers shared by the integration tests: the binary, grid files,
+//! relative closeness, a seeded generator and the stock
+//! writer's reference file.
 
-/// States (t, y, v) of `m y'' + c y' + k y = f0 sin(wf t)` from rest, by
-/// classic fourth-order Runge–Kutta with step `h`: `steps + 1` states from
-/// t = 0. An independent formulation to test the closed forms against.
-#[allow(dead_code)] // not every test uses every helper
-pub fn rk4(m: f64, k: f64, c: f64, f0: f64, wf: f64, h: f64, steps: usize) -> Vec<(f64, f64, f64)> {
-    let f = |t: f64, y: f64, v: f64| (v, (f0 * (wf * t).sin() - c * v - k * y) / m);
-    let (mut t, mut y, mut v) = (0.0, 0.0, 0.0);
-    let mut out = Vec::with_capacity(steps + 1);
-    out.push((t, y, v));
-    for i in 0..steps {
-        let (a1, b1) = f(t, y, v);
-        let (a2, b2) = f(t + h / 2.0, y + h / 2.0 * a1, v + h / 2.0 * b1);
-        let (a3, b3) = f(t + h / 2.0, y + h / 2.0 * a2, v + h / 2.0 * b2);
-        let (a4, b4) = f(t + h, y + h * a3, v + h * b3);
-        y += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-        v += h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
-        t = (i + 1) as f64 * h;
-        out.push((t, y, v));
+use std::path::{Path, PathBuf};
+
+/// The `msd-sweep` binary of this build, as a command to run.
+pub fn msd() -> assert_cmd::Command {
+    assert_cmd::Command::cargo_bin("msd-sweep").unwrap()
+}
+
+/// The path of the `msd-sweep` binary of this build.
+pub fn bin_path() -> PathBuf {
+    assert_cmd::cargo::cargo_bin("msd-sweep")
+}
+
+/// Writes `text` into `dir/name` and returns its path.
+pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// |a − b| relative to the larger of |a| and |b| (0 when equal, also for
+/// infinities of one sign).
+pub fn rel(a: f64, b: f64) -> f64 {
+    if a == b {
+        0.0
+    } else {
+        (a - b).abs() / a.abs().max(b.abs())
     }
-    out
+}
+
+/// Asserts that `a` and `b` agree to `tol` relative (two NaNs agree).
+pub fn close(a: f64, b: f64, tol: f64, what: &str) {
+    let ok = rel(a, b) <= tol || (a.is_nan() && b.is_nan());
+    assert!(ok, "{what}: {a} vs {b} (rel {:e})", rel(a, b));
+}
+
+/// A seeded xorshift generator for random systems: the same seed gives the
+/// same systems on every machine.
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// Uniform in [0, 1).
+    #[allow(clippy::should_implement_trait)]
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Log-uniform in [lo, hi).
+    pub fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        (lo.ln() + (hi.ln() - lo.ln()) * self.next()).exp()
+    }
 }
 
 /// Asserts that two files' column chunks carry equal statistics, row group by
 /// row group (the streamed file's against the stock writer's).
-#[allow(dead_code)] // not every test uses every helper
 pub fn assert_same_statistics(
     meta: &parquet::file::metadata::ParquetMetaData,
     reference: &parquet::file::metadata::ParquetMetaData,
@@ -46,7 +79,6 @@ pub fn assert_same_statistics(
 /// The whole sweep of `g`, written in memory by the stock Arrow writer alone
 /// from the kernel's rows, with the schema and properties of the streamed
 /// file: the reference its direct encodings are tested against.
-#[allow(dead_code)] // not every test uses every helper
 pub fn stock_file(g: &msd_sweep::Grid) -> Vec<u8> {
     use parquet::arrow::ArrowWriter;
     use parquet::arrow::arrow_writer::ArrowWriterOptions;
@@ -120,7 +152,6 @@ pub fn record_batch(
 
 /// Every column of the batches as bits per row (u64 for `point`, f64 bits
 /// for floats, the category's string for the damping class), by name.
-#[allow(dead_code)] // not every test uses every helper
 pub fn columns(
     batches: &[arrow_array::RecordBatch],
 ) -> std::collections::HashMap<String, Vec<String>> {

@@ -5,22 +5,18 @@
 
 use std::collections::HashMap;
 
-mod common;
-use common::columns;
+use crate::common::columns;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use arrow_array::RecordBatch;
-use assert_cmd::Command;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::file::reader::{FileReader, SerializedFileReader};
 
 const GRID: &str = "[parameters]\nm = [1.0, 2.0, 3.0]\nk = [1.0, 4.0]\nc = [0.0, 0.3, 2.5]\n\
                     wf = { start = 0.0, stop = 3.0, num = 37 }\n[output]\nrow_group_rows = 50\n";
 
-fn bin() -> Command {
-    Command::cargo_bin("msd-sweep").unwrap()
-}
+use crate::common::msd as bin;
 
 fn read(path: &Path) -> Vec<RecordBatch> {
     let b = ParquetRecordBatchReaderBuilder::try_new(File::open(path).unwrap()).unwrap();
