@@ -101,19 +101,35 @@ struct PlotCli {
     /// One curve per value of this column, with a legend.
     #[arg(long, value_name = "COL")]
     by: Option<String>,
-    /// Keep only these rows: "c=0.5,k=1" (a number picks the column's
-    /// nearest value; a category its name).
+    /// Keep only these rows: "c=0.1,0.3,k=1" is c = 0.1 or 0.3, and k = 1
+    /// (a bare value after a comma is one more value of the column before
+    /// it; repeat --where to add more). A number matches the column's values
+    /// within 1e-9, relative; one that matches none is refused, with the
+    /// nearest. A category is given by its name.
     #[arg(long = "where", value_name = "COL=V,...")]
-    where_: Option<String>,
+    where_: Vec<String>,
     /// A heat map of this column over (--x, --y).
     #[arg(long, value_name = "COL")]
     heat: Option<String>,
     /// Logarithmic x axis.
-    #[arg(long)]
-    logx: bool,
+    #[arg(long = "log-x", alias = "logx")]
+    log_x: bool,
     /// Logarithmic y axis.
-    #[arg(long)]
-    logy: bool,
+    #[arg(long = "log-y", alias = "logy")]
+    log_y: bool,
+    /// Logarithmic colour scale of a heat map (values at or below 0 are
+    /// left blank).
+    #[arg(long = "log-z")]
+    log_z: bool,
+    /// The x axis's range, as LO,HI.
+    #[arg(long, value_name = "LO,HI", allow_hyphen_values = true,
+          value_parser = msd_sweep::view::plot::parse_limits)]
+    xlim: Option<(f64, f64)>,
+    /// The y axis's range, as LO,HI (as 0,0.5): what lies beyond is cut at
+    /// the frame.
+    #[arg(long, value_name = "LO,HI", allow_hyphen_values = true,
+          value_parser = msd_sweep::view::plot::parse_limits)]
+    ylim: Option<(f64, f64)>,
     /// The figure's title.
     #[arg(long)]
     title: Option<String>,
@@ -146,17 +162,19 @@ struct InspectCli {
 const PLOT_HELP: &str = "\
 Examples:
   msd-sweep plot seed-resonance.parquet --x wf --y amplitude --by c -o resonance.png
-  msd-sweep plot bench16m.parquet --x wf --y amplitude --where m=1,k=1,c=0.5 -o one.svg
-  msd-sweep plot out.parquet --heat peak_amplitude --x c --y k -o map.png
+  msd-sweep plot seed-resonance.parquet --x wf --y amplitude --by c --ylim 0,0.5 -o r.svg
+  msd-sweep plot seed-resonance.parquet --x wf --y phase --where c=0.3,0.7 --by c -o p.png
+  msd-sweep plot out.parquet --heat peak_amplitude --x c --y k --log-z -o map.png
   msd-sweep plot seed-damping-cases-trajectory.parquet --x t --y y --by c -o cases.png
 
 Exit codes: 0 drawn; 64 bad command line (an unknown column lists the
 columns; a --where that matches nothing lists the values there are);
-66 input not found or unreadable; 73 figure exists (without --overwrite);
-74 the figure could not be written.";
+66 input not found or unreadable; 73 figure exists (without --overwrite),
+or its directory does not exist or is not writable; 74 the figure could
+not be written.";
 
 enum View {
-    Plot(PlotCli),
+    Plot(Box<PlotCli>),
     Inspect(InspectCli),
 }
 
@@ -179,6 +197,7 @@ fn view_exit(e: &msd_sweep::view::table::ViewError) -> u8 {
         V::UnknownColumn { .. } | V::NoMatch { .. } | V::Usage(_) => exit::USAGE,
         V::Open { .. } | V::Read { .. } => exit::NO_INPUT,
         V::Draw(_) => exit::IO_ERR,
+        V::Write { .. } => exit::CANT_CREATE,
     }) as u8
 }
 
@@ -257,13 +276,21 @@ fn view_command(cli: Result<View, clap::Error>) -> ExitCode {
         View::Plot(c) => {
             let conds = match c
                 .where_
-                .as_deref()
-                .map(view::table::parse_where)
-                .transpose()
+                .iter()
+                .map(|w| view::table::parse_where(w))
+                .collect::<Result<Vec<_>, _>>()
             {
-                Ok(w) => w.unwrap_or_default(),
+                Ok(w) => w.concat(),
                 Err(e) => return fail(view_exit(&e), e.to_string()),
             };
+            let checked = view::plot::check_output(&c.output).and_then(|_| {
+                c.points
+                    .as_deref()
+                    .map_or(Ok(()), view::plot::check_directory)
+            });
+            if let Err(e) = checked {
+                return fail(view_exit(&e), e.to_string());
+            }
             let (ys, heat_y) = if c.heat.is_some() {
                 if c.y.len() != 1 {
                     return fail(
@@ -286,8 +313,11 @@ fn view_command(cli: Result<View, clap::Error>) -> ExitCode {
                     title: c.title.clone(),
                     x_label: String::new(),
                     y_label: String::new(),
-                    logx: c.logx,
-                    logy: c.logy,
+                    log_x: c.log_x,
+                    log_y: c.log_y,
+                    log_z: c.log_z,
+                    x_lim: c.xlim,
+                    y_lim: c.ylim,
                     width: c.size.0,
                     height: c.size.1,
                 },
@@ -307,11 +337,7 @@ fn view_command(cli: Result<View, clap::Error>) -> ExitCode {
             }
             let (drawn, resolved) = drawn.expect("drawn when written");
             if !resolved.is_empty() {
-                let r: Vec<String> = resolved
-                    .iter()
-                    .map(|c| format!("{}={}", c.column, c.value))
-                    .collect();
-                eprintln!("msd-sweep: where {}", r.join(","));
+                eprintln!("msd-sweep: where {}", view::select::describe(&resolved));
             }
             if let Some(p) = &c.points {
                 let csv = view::points_csv(&drawn);
@@ -341,7 +367,7 @@ fn main() -> ExitCode {
     }
     // `msd-sweep plot` and `msd-sweep inspect`: a look at a result.
     if args.get(1).is_some_and(|a| a == "plot") {
-        return view_command(PlotCli::try_parse_from(&args[1..]).map(View::Plot));
+        return view_command(PlotCli::try_parse_from(&args[1..]).map(|c| View::Plot(Box::new(c))));
     }
     if args.get(1).is_some_and(|a| a == "inspect") {
         return view_command(InspectCli::try_parse_from(&args[1..]).map(View::Inspect));

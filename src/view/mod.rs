@@ -3,9 +3,12 @@
 //! The reading side, beside the pipeline: [`table`] opens a file or a
 //! dataset directory and reads only the columns and row groups asked for,
 //! [`select`] turns a `--where` and a `--by` into the points a figure draws
-//! (its data layer, tested against the Parquet values), [`mod@plot`] draws them
-//! with plotters, and [`inspect`] reports a file from its footers.
+//! (its data layer, tested against the Parquet values), [`mod@plot`] lays them
+//! out (ranges, limits, ticks) and draws them with plotters and resvg (with
+//! the `plot` feature), and [`inspect`] reports a file from its footers.
 
+#[cfg(feature = "plot")]
+mod draw;
 pub mod inspect;
 pub mod plot;
 pub mod select;
@@ -31,7 +34,7 @@ pub struct PlotRequest {
     pub heat_y: Option<String>,
     /// The `--where` conditions.
     pub conds: Vec<Cond>,
-    /// Logarithmic axes, title, size.
+    /// Logarithmic axes, limits, title, size.
     pub frame: plot::Frame,
 }
 
@@ -126,6 +129,20 @@ pub fn heat_cells(
 /// Reads what `req` asks of the table at `input` and draws it into `out`;
 /// returns what was drawn and the resolved conditions.
 pub fn plot(input: &Path, req: &PlotRequest, out: &Path) -> Result<(Drawn, Vec<Cond>), ViewError> {
+    plot::kind(out)?;
+    let f = &req.frame;
+    if req.heat.is_some() {
+        if f.log_x || f.log_y || f.x_lim.is_some() || f.y_lim.is_some() {
+            return Err(ViewError::Usage(
+                "--log-x, --log-y, --xlim and --ylim are for line plots; a heat map takes --log-z"
+                    .into(),
+            ));
+        }
+    } else if f.log_z {
+        return Err(ViewError::Usage(
+            "--log-z is for heat maps (--heat COL); a line plot takes --log-y".into(),
+        ));
+    }
     let table = Table::open(input)?;
     let mut frame = req.frame.clone();
     if frame.x_label.is_empty() {

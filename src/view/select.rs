@@ -1,6 +1,6 @@
-//! What a plot draws: the rows a `--where` keeps, resolved to the nearest
-//! value each column has, grouped into curves by `--by`, decimated to the
-//! plot's width.
+//! What a plot draws: the rows a `--where` keeps (numbers matched within a
+//! relative tolerance), grouped into curves by `--by` with short legend
+//! labels, decimated to the plot's width.
 
 use super::table::{Cond, Table, Values, ViewError, format_number};
 use crate::grid;
@@ -73,10 +73,49 @@ fn list(v: &Values) -> String {
     }
 }
 
-/// The rows of columns `wanted` that the conditions keep: a number is
-/// resolved to the column's nearest value first (said in the returned
-/// conditions), a category must be one of the names. Only the row groups
-/// whose statistics hold the resolved values are read.
+/// How close a `--where` number must be to a column's value to match it:
+/// relative to the larger magnitude of the two, so `zeta=0.05` matches the
+/// 0.049999999999999996 that a computed column holds, and 0 matches only 0.
+pub const WHERE_TOLERANCE: f64 = 1e-9;
+
+/// Whether `x` matches the `--where` number `want` (see [`WHERE_TOLERANCE`]).
+pub fn matches(x: f64, want: f64) -> bool {
+    x == want || (x - want).abs() <= WHERE_TOLERANCE * x.abs().max(want.abs())
+}
+
+/// The values nearest `want` on either side, for the message of a number
+/// that matches none of `values` (sorted, finite).
+fn nearest(values: &[f64], want: f64) -> String {
+    let below = values.iter().rev().find(|&&v| v < want);
+    let above = values.iter().find(|&&v| v > want);
+    match (below, above) {
+        (Some(b), Some(a)) => format!(
+            "the nearest are {} and {}",
+            format_number(*b),
+            format_number(*a)
+        ),
+        (Some(b), None) => format!("the largest is {}", format_number(*b)),
+        (None, Some(a)) => format!("the smallest is {}", format_number(*a)),
+        (None, None) => "it has no value".into(),
+    }
+}
+
+/// One column's `--where`: the numbers (or category indices) a row may
+/// hold, any of them.
+enum Test {
+    /// Numbers, matched within [`WHERE_TOLERANCE`].
+    Num(Vec<f64>),
+    /// Category indices, matched exactly.
+    Cat(Vec<f64>),
+}
+
+/// The rows of columns `wanted` that the conditions keep. Conditions on
+/// one column are alternatives (`c=0.1,0.3`: c is 0.1 or 0.3), conditions
+/// on different columns all hold. A number matches the column's values
+/// within [`WHERE_TOLERANCE`]; one that matches none of them is an error
+/// that names the nearest ones, as is a category that is not one of the
+/// names. The returned conditions say which values matched. Only the row
+/// groups whose statistics can hold a matched value are read.
 pub fn select(
     table: &Table,
     wanted: &[String],
@@ -86,70 +125,117 @@ pub fn select(
         table.index(w)?;
     }
     let grid = table_grid(table);
+    // The columns in the order of their first condition, each with its values.
+    let mut columns_asked: Vec<(&str, Vec<&str>)> = Vec::new();
+    for c in conds {
+        table.index(&c.column)?;
+        match columns_asked.iter_mut().find(|(n, _)| *n == c.column) {
+            Some((_, v)) if !v.contains(&c.value.as_str()) => v.push(&c.value),
+            Some(_) => {}
+            None => columns_asked.push((&c.column, vec![&c.value])),
+        }
+    }
+    let spec = |name: &str, values: &[&str]| format!("{name}={}", values.join(","));
     let mut resolved = Vec::new();
     let mut bounds = Vec::new();
     let mut available = Vec::new();
-    for c in conds {
-        table.index(&c.column)?;
-        let values = column_values(table, grid.as_ref(), &c.column)?;
+    let mut tests = Vec::new();
+    for (name, asked) in &columns_asked {
+        let values = column_values(table, grid.as_ref(), name)?;
         match &values {
             Values::Num(v) => {
-                let want: f64 = c.value.parse().map_err(|_| {
-                    ViewError::Usage(format!(
-                        "--where {}={}: not a number (the column is numeric)",
-                        c.column, c.value
-                    ))
-                })?;
-                let nearest = v
-                    .iter()
-                    .copied()
-                    .filter(|x| x.is_finite())
-                    .min_by(|a, b| (a - want).abs().total_cmp(&(b - want).abs()));
-                let value = nearest.unwrap_or(want);
-                bounds.push((c.column.clone(), value, value));
-                resolved.push(Cond {
-                    column: c.column.clone(),
-                    value: format_number(value),
-                });
+                let finite: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+                let mut wants = Vec::new();
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for text in asked {
+                    let want: f64 = text.parse().map_err(|_| {
+                        ViewError::Usage(format!(
+                            "--where {name}={text}: not a number (the column is numeric)"
+                        ))
+                    })?;
+                    let hits: Vec<f64> = finite
+                        .iter()
+                        .copied()
+                        .filter(|&x| matches(x, want))
+                        .collect();
+                    if hits.is_empty() {
+                        return Err(ViewError::NoMatch {
+                            spec: format!("{name}={text}"),
+                            values: format!(
+                                "{name} has no value within {WHERE_TOLERANCE:e} (relative) of \
+                                 {text}: {} ({name} has {})",
+                                nearest(&finite, want),
+                                list(&values)
+                            ),
+                        });
+                    }
+                    for &h in &hits {
+                        lo = lo.min(h);
+                        hi = hi.max(h);
+                    }
+                    let shown = if hits.len() == 1 { hits[0] } else { want };
+                    resolved.push(Cond {
+                        column: (*name).to_owned(),
+                        value: format_number(shown),
+                    });
+                    wants.push(want);
+                }
+                bounds.push(((*name).to_owned(), lo, hi));
+                tests.push(Test::Num(wants));
             }
-            Values::Cat(..) => resolved.push(c.clone()),
+            Values::Cat(_, names) => {
+                let mut idx = Vec::new();
+                for text in asked {
+                    match names.iter().position(|n| n == text) {
+                        Some(i) => idx.push(i as f64),
+                        None => {
+                            return Err(ViewError::NoMatch {
+                                spec: format!("{name}={text}"),
+                                values: format!("{name} has {}", list(&values)),
+                            });
+                        }
+                    }
+                    resolved.push(Cond {
+                        column: (*name).to_owned(),
+                        value: (*text).to_owned(),
+                    });
+                }
+                tests.push(Test::Cat(idx));
+            }
         }
-        available.push((c.column.clone(), values));
+        available.push((*name, values));
     }
     let mut names: Vec<String> = wanted.to_vec();
-    for c in conds {
-        if !names.contains(&c.column) {
-            names.push(c.column.clone());
+    for (c, _) in &columns_asked {
+        if !names.iter().any(|n| n == c) {
+            names.push((*c).to_owned());
         }
     }
     let columns = table.read(&names, &bounds)?;
     let n = columns.first().map_or(0, Values::len);
-    // Each condition as its column and the number (a category's index) a
-    // row must hold: the resolved value is one the column has, written in
-    // its shortest form, so it parses back to the same bits.
-    let tests: Vec<(&Values, Option<f64>)> = resolved
+    let tested: Vec<(&Values, &Test)> = columns_asked
         .iter()
-        .map(|c| {
-            let col = &columns[names.iter().position(|x| *x == c.column).expect("read")];
-            let want = match col {
-                Values::Num(_) => c.value.parse::<f64>().ok(),
-                Values::Cat(_, cats) => cats.iter().position(|n| *n == c.value).map(|i| i as f64),
-            };
-            (col, want)
+        .zip(&tests)
+        .map(|((c, _), t)| {
+            (
+                &columns[names.iter().position(|x| x == c).expect("read")],
+                t,
+            )
         })
         .collect();
     let keep: Vec<usize> = (0..n)
         .filter(|&r| {
-            tests
-                .iter()
-                .all(|(col, want)| want.is_some_and(|w| col.num(r) == w))
+            tested.iter().all(|(col, test)| {
+                let x = col.num(r);
+                match test {
+                    Test::Num(w) => w.iter().any(|&w| matches(x, w)),
+                    Test::Cat(w) => w.contains(&x),
+                }
+            })
         })
         .collect();
     if keep.is_empty() && !conds.is_empty() {
-        let spec: Vec<String> = conds
-            .iter()
-            .map(|c| format!("{}={}", c.column, c.value))
-            .collect();
+        let spec: Vec<String> = columns_asked.iter().map(|(n, v)| spec(n, v)).collect();
         let values: Vec<String> = available
             .iter()
             .map(|(name, v)| format!("{name} has {}", list(v)))
@@ -169,6 +255,70 @@ pub fn select(
         })
         .collect();
     Ok((picked, resolved))
+}
+
+/// The resolved conditions as one `--where`: `c=0.1,0.3,k=1`.
+pub fn describe(conds: &[Cond]) -> String {
+    let mut out = String::new();
+    let mut last: Option<&str> = None;
+    for c in conds {
+        if !out.is_empty() {
+            out.push(',');
+        }
+        if last != Some(c.column.as_str()) {
+            out.push_str(&c.column);
+            out.push('=');
+        }
+        out.push_str(&c.value);
+        last = Some(&c.column);
+    }
+    out
+}
+
+/// `v` rounded to `digits` significant digits, as short text (`0.02`,
+/// `1.5e-5`).
+fn round_sig(v: f64, digits: usize) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format_number(v);
+    }
+    let e = format!("{:.*e}", digits.saturating_sub(1), v);
+    // Through f64 and back, so trailing zeros go and the form is the shortest.
+    format_number(e.parse().expect("a formatted number parses"))
+}
+
+/// Legend labels of the numbers `values`: each in the fewest significant
+/// digits (at most 6) that keep float noise out (`0.019999999999993932`
+/// reads `0.02`: it is within 1e-9, relative, of that), with more digits
+/// where two values would otherwise read the same.
+pub fn legend_labels(values: &[f64]) -> Vec<String> {
+    let noise_free = |v: f64| -> usize {
+        (1..=6)
+            .find(|&d| {
+                let r: f64 = round_sig(v, d).parse().unwrap_or(f64::NAN);
+                matches(r, v)
+            })
+            .unwrap_or(6)
+    };
+    let mut digits: Vec<usize> = values.iter().map(|&v| noise_free(v)).collect();
+    loop {
+        let labels: Vec<String> = values
+            .iter()
+            .zip(&digits)
+            .map(|(&v, &d)| round_sig(v, d))
+            .collect();
+        let mut grew = false;
+        for i in 0..values.len() {
+            let clash = (0..values.len())
+                .any(|j| j != i && labels[j] == labels[i] && values[j] != values[i]);
+            if clash && digits[i] < 17 {
+                digits[i] += 1;
+                grew = true;
+            }
+        }
+        if !grew {
+            return labels;
+        }
+    }
 }
 
 /// The curves of `ys` against `x`, one per y column and `by` value (in
@@ -204,6 +354,12 @@ pub fn curves(
                 }
             }
             groups.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if let Values::Num(_) = b {
+                let keys: Vec<f64> = groups.iter().map(|g| g.0).collect();
+                for (g, l) in groups.iter_mut().zip(legend_labels(&keys)) {
+                    g.1 = l;
+                }
+            }
         }
     }
     let mut out = Vec::new();
@@ -298,5 +454,29 @@ mod tests {
         assert!(d.windows(2).all(|w| w[0].0 < w[1].0), "x order kept");
         // Short curves are left alone.
         assert_eq!(decimate(&pts[..300], 100), pts[..300].to_vec());
+    }
+}
+
+#[cfg(test)]
+mod label_tests {
+    use super::*;
+
+    /// Float noise goes, distinct values stay distinct, a value that needs
+    /// its digits keeps up to 6 of them.
+    #[test]
+    fn legend_labels_are_short_and_distinct() {
+        assert_eq!(
+            legend_labels(&[0.0, 0.019999999999993932, 0.04, 0.06000000000000001]),
+            ["0", "0.02", "0.04", "0.06"]
+        );
+        assert_eq!(legend_labels(&[1.0, 1.0000001]), ["1", "1.0000001"]);
+        assert_eq!(legend_labels(&[1.23456789, 2.0]), ["1.23457", "2"]);
+        assert_eq!(
+            legend_labels(&[1e-5, 2.5e-5, 1e6]),
+            ["1e-5", "2.5e-5", "1e6"]
+        );
+        assert!(matches(0.049999999999999996, 0.05));
+        assert!(!matches(0.0500001, 0.05));
+        assert!(matches(0.0, 0.0) && !matches(1e-300, 0.0));
     }
 }

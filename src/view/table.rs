@@ -50,9 +50,18 @@ pub enum ViewError {
     /// with several rows, ...).
     #[error("{0}")]
     Usage(String),
-    /// The figure could not be drawn or written.
+    /// The figure could not be drawn.
     #[error("cannot draw the figure: {0}")]
     Draw(String),
+    /// A figure that cannot be written where asked: a missing or read-only
+    /// directory, a failed write.
+    #[error("cannot write {}: {reason}", .path.display())]
+    Write {
+        /// The file asked for.
+        path: PathBuf,
+        /// What is wrong (`the directory out does not exist`).
+        reason: String,
+    },
     /// Reading failed part-way.
     #[error("{}: {source}", .path.display())]
     Read {
@@ -142,22 +151,36 @@ pub struct Cond {
     pub value: String,
 }
 
-/// Parses `"c=0.5,k=1"` into conditions.
+/// Parses a `--where` into conditions: `COLUMN=VALUE` pairs separated by
+/// commas, where a bare value after a comma is one more value of the column
+/// before it. `"c=0.1,0.3,k=1"` is c in {0.1, 0.3} and k = 1; the
+/// conditions of one column are alternatives, those of different columns
+/// all hold (see [`crate::view::select::select`]).
 pub fn parse_where(spec: &str) -> Result<Vec<Cond>, ViewError> {
-    spec.split(',')
-        .filter(|s| !s.trim().is_empty())
-        .map(|part| {
-            let (c, v) = part.split_once('=').ok_or_else(|| {
-                ViewError::Usage(format!(
-                    "--where {spec}: {part:?} is not COLUMN=VALUE (as in --where \"c=0.5,k=1\")"
-                ))
-            })?;
-            Ok(Cond {
-                column: c.trim().to_owned(),
-                value: v.trim().to_owned(),
-            })
-        })
-        .collect()
+    let mut out: Vec<Cond> = Vec::new();
+    for part in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let bad = |why: &str| {
+            ViewError::Usage(format!(
+                "--where {spec}: {part:?} {why} (as in --where \"c=0.1,0.3,k=1\": \
+                 c is 0.1 or 0.3, and k is 1)"
+            ))
+        };
+        let (column, value) = match part.split_once('=') {
+            Some((c, v)) => (c.trim().to_owned(), v.trim().to_owned()),
+            None => match out.last() {
+                Some(prev) => (prev.column.clone(), part.to_owned()),
+                None => return Err(bad("is not COLUMN=VALUE")),
+            },
+        };
+        if column.is_empty() {
+            return Err(bad("has no column before its ="));
+        }
+        if value.is_empty() || value.contains('=') {
+            return Err(bad("is not COLUMN=VALUE"));
+        }
+        out.push(Cond { column, value });
+    }
+    Ok(out)
 }
 
 impl Table {
@@ -395,4 +418,32 @@ fn arrow_cast_f64(col: &dyn Array) -> Vec<f64> {
         UInt32Type
     );
     vec![f64::NAN; col.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn conds(spec: &str) -> Vec<(String, String)> {
+        parse_where(spec)
+            .unwrap()
+            .into_iter()
+            .map(|c| (c.column, c.value))
+            .collect()
+    }
+
+    /// A bare value after a comma is one more value of the column before it.
+    #[test]
+    fn where_takes_several_values_of_a_column() {
+        let p = |c: &str, v: &str| (c.to_owned(), v.to_owned());
+        assert_eq!(
+            conds("c=0.1,0.3,k=1"),
+            vec![p("c", "0.1"), p("c", "0.3"), p("k", "1")]
+        );
+        assert_eq!(conds(" m = 2 , ,k=1e6"), vec![p("m", "2"), p("k", "1e6")]);
+        for bad in ["0.1,c=1", "=1", "c=", "c=1=2"] {
+            let e = parse_where(bad).unwrap_err().to_string();
+            assert!(e.starts_with(&format!("--where {bad}:")), "{e}");
+        }
+    }
 }
