@@ -84,13 +84,17 @@ wf = { start = 0.0, stop = 8.0, num = 161 }
 
 def floats(col):
     """A float column as (values with nulls as nan, null mask)."""
-    col = col.combine_chunks() if isinstance(col, pa.ChunkedArray) else col
+    col = (col.combine_chunks() if isinstance(col, pa.ChunkedArray) else col).cast(pa.float64())
     return pc.fill_null(col, np.nan).to_numpy(zero_copy_only=False).astype(float), \
         col.is_null().to_numpy(zero_copy_only=False)
 
 
-def compare(name, a, b, problems):
-    """Column `name` of msd-sweep (a) against a peer's (b); returns the largest relative difference."""
+def compare(name, a, b, problems, skip=None):
+    """Column `name` of msd-sweep (a) against a peer's (b), but for the rows `skip`;
+    returns the largest relative difference."""
+    if skip is not None:
+        keep = pa.array(~skip)
+        a, b = a.filter(keep), b.filter(keep)
     if pa.types.is_dictionary(a.type) or pa.types.is_string(a.type):
         sa, sb = a.cast(pa.string()).to_pylist(), b.cast(pa.string()).to_pylist()
         bad = [i for i, (x, y) in enumerate(zip(sa, sb)) if x != y]
@@ -117,6 +121,14 @@ def compare(name, a, b, problems):
     return float(rel.max()) if len(rel) else 0.0
 
 
+def vanishing(amplitude, nw):
+    """Rows where a mass's amplitude is rounding noise (below 1e-12 of its system's
+    largest): an antiresonance, where the phase is not defined."""
+    amp = floats(amplitude)[0].reshape(-1, nw)
+    top = np.nanmax(np.where(np.isinf(amp), np.nan, amp), axis=1, keepdims=True)
+    return (amp <= 1e-12 * top).ravel()
+
+
 def sampled_peaks(msd, peer, nw, problems):
     """The chain peer's sampled peaks against msd-sweep's amplitudes and exact peaks."""
     j = 1
@@ -141,6 +153,13 @@ def sampled_peaks(msd, peer, nw, problems):
     return {f"peak_amplitude_{i}" for i in range(1, j)} | {f"resonance_frequency_{i}" for i in range(1, j)}
 
 
+def run(args, cwd=None):
+    """Run a command; on failure print its stderr and stop."""
+    done = subprocess.run(args, cwd=cwd, capture_output=True, text=True)
+    if done.returncode:
+        sys.exit(f"check: {' '.join(args)} exited {done.returncode}:\n{done.stderr}")
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     binary = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "..", "target", "release", "msd-sweep")
@@ -151,12 +170,12 @@ def main():
             with open(grid, "w") as f:
                 f.write(text)
             ref = os.path.join(tmp, f"{label}-msd.parquet")
-            subprocess.run([binary, grid, "-o", ref], check=True, stdout=subprocess.DEVNULL)
+            run([binary, grid, "-o", ref])
             msd = pq.read_table(ref)
             chain = 'model = "chain"' in text
             for peer in (["chain_numpy.py"] if chain else ["polars_sweep.py", "numba_sweep.py"]):
                 out = os.path.join(tmp, f"{label}-{peer}.parquet")
-                subprocess.run([sys.executable, peer, grid, out], check=True, cwd=PEERS, stdout=subprocess.DEVNULL)
+                run([sys.executable, peer, grid, out], cwd=PEERS)
                 got = pq.read_table(out)
                 problems = []
                 if got.num_rows != msd.num_rows:
@@ -165,18 +184,26 @@ def main():
                 only_msd = [c for c in msd.column_names if c not in got.column_names]
                 only_peer = [c for c in got.column_names if c not in msd.column_names]
                 sampled = set()
+                nw = len(set(msd["wf"].to_pylist()))
                 if chain and not problems:
-                    sampled = sampled_peaks(msd, got, int(len(set(msd["wf"].to_pylist()))), problems)
-                worst = {}
+                    sampled = sampled_peaks(msd, got, nw, problems)
+                worst, undefined = {}, 0
                 if not problems:
                     for c in shared:
-                        if c not in sampled:
-                            worst[c] = compare(c, msd[c], got[c], problems)
+                        if c in sampled:
+                            continue
+                        skip = None
+                        if chain and c.startswith("phase_"):
+                            skip = vanishing(msd[c.replace("phase", "amplitude")], nw)
+                            undefined += int(skip.sum())
+                        worst[c] = compare(c, msd[c], got[c], problems, skip)
                 print(f"{label} ({msd.num_rows} rows), {peer}: {len(shared)} shared columns"
                       + (f", msd-sweep only: {', '.join(only_msd)}" if only_msd else "")
                       + (f", peer only: {', '.join(only_peer)}" if only_peer else ""))
                 if sampled:
                     print(f"  sampled by the peer, checked against msd-sweep's amplitudes: {', '.join(sorted(sampled))}")
+                if undefined:
+                    print(f"  phases left out where the amplitude vanishes (an antiresonance): {undefined} values")
                 if worst:
                     top = sorted(worst.items(), key=lambda kv: -kv[1])[:3]
                     print("  largest relative differences: " + ", ".join(f"{c} {d:.1e}" for c, d in top))

@@ -74,6 +74,9 @@ def modes(m, K, C):
     lam = np.linalg.eigvals(A)
     zeta = np.empty((b, n)); wd = np.full((b, n), np.nan); cls = np.empty((b, n), dtype=object)
     for s in range(b):
+        if not C[s].any():  # no damper: every mode undamped, its poles on the axis
+            zeta[s] = 0.0; wd[s] = wn[s]; cls[s] = "undamped"
+            continue
         l = lam[s]
         cpx = l[l.imag > 1e-12 * np.abs(l).max()]
         real = np.sort(l[np.abs(l.imag) <= 1e-12 * np.abs(l).max()].real)
@@ -122,9 +125,10 @@ for start in range(0, systems, block):
         cols[f"peak_amplitude_{j + 1}"] = np.repeat(a.max(1), nw)
         cols[f"resonance_frequency_{j + 1}"] = pa.array(np.repeat(np.where(top > 0, wf[top], np.nan), nw), from_pandas=True)
         cols[f"amplitude_{j + 1}"] = a.ravel()
-        cols[f"phase_{j + 1}"] = (-np.angle(X[:, :, j] / (F[:, :, 0, 0] if base else amp_in))).ravel()
+        lag = -np.angle(X[:, :, j] / amp_in)  # behind the force, or the ground's motion
+        cols[f"phase_{j + 1}"] = np.where(lag <= -np.pi, np.pi, lag).ravel()  # in (-pi, pi]
         if base:
-            cols[f"transmissibility_{j + 1}"] = (a / amp_in).ravel()
+            cols[f"transmissibility_{j + 1}"] = (a / np.abs(amp_in)).ravel()
     table = pa.table(cols)
     if writer is None:
         writer = pq.ParquetWriter(sys.argv[2], table.schema, compression="zstd", compression_level=1)

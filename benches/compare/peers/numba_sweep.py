@@ -30,22 +30,22 @@ def kernel(ax, sizes, strides, params, out, cls):
             params[a, i] = ax[a, (s * nw // strides[a]) % sizes[a]]
         params[6, i] = ax[6, j]
         m, k, c, f0, wf = params[0, i], params[1, i], params[2, i], params[3, i], params[6, i]
-        wn = math.sqrt(k / m); z = c / (2 * math.sqrt(k * m)); r = wf / wn
+        wn = math.sqrt(k / m); z = c / (2 * math.sqrt(k * m))
         out[0, i] = wn; out[1, i] = wn / (2 * math.pi); out[2, i] = 2 * math.pi / wn
         out[3, i] = m * 9.80665 / k; out[4, i] = z
         cls[i] = 0 if c == 0 else (2 if abs(z - 1) <= 1e-9 else (1 if z < 1 else 3))
         out[5, i] = wn * math.sqrt(1 - z * z) if z < 1 else np.nan
         out[6, i] = wn * math.sqrt(1 - 2 * z * z) if z * z < 0.5 else np.nan
-        out[7, i] = np.inf if c == 0 else (abs(f0) / (k * 2 * z * math.sqrt(1 - z * z)) if z * z < 0.5 else abs(f0) / k)
+        out[7, i] = 0.0 if f0 == 0 else (np.inf if c == 0 else (
+            abs(f0) / (k * 2 * z * math.sqrt(1 - z * z)) if z * z < 0.5 else abs(f0) / k))
         out[8, i] = np.inf if c == 0 else 1 / (2 * z)
         out[9, i] = c / m
         den = math.sqrt((k - m * wf * wf) ** 2 + (c * wf) ** 2)
         amp = 0.0 if f0 == 0 else (abs(f0) / den if den > 0 else np.inf)
-        out[10, i] = amp; out[11, i] = math.atan2(c * wf, k - m * wf * wf)
+        out[10, i] = amp; out[11, i] = math.pi / 2 if den == 0 else math.atan2(c * wf, k - m * wf * wf)
         out[12, i] = wf * amp; out[13, i] = wf * wf * amp
-        g = (1 - r * r) ** 2 + (2 * z * r) ** 2
-        amplification = 1 / math.sqrt(g) if g > 0 else np.inf
-        out[14, i] = amplification; out[15, i] = math.sqrt(1 + (2 * z * r) ** 2) * amplification
+        out[14, i] = k / den if den > 0 else np.inf
+        out[15, i] = math.sqrt(k * k + (c * wf) ** 2) / den if den > 0 else np.inf
 
 
 axes = load(sys.argv[1])

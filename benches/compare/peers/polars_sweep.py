@@ -25,10 +25,8 @@ lf = pl.LazyFrame().select(pl.int_range(n, dtype=pl.UInt64).alias("point")).with
 m, k, c, f0, wf = (pl.col(x) for x in ["m", "k", "c", "f0", "wf"])
 wn = (k / m).sqrt()
 z = c / (2 * (k * m).sqrt())
-r = wf / wn
 den = ((k - m * wf**2) ** 2 + (c * wf) ** 2).sqrt()
 amp = pl.when(f0 == 0).then(0.0).otherwise(f0.abs() / den)
-amplification = 1 / ((1 - r**2) ** 2 + (2 * z * r) ** 2).sqrt()
 cls = (pl.when(c == 0).then(pl.lit("undamped"))
        .when((z - 1).abs() <= 1e-9).then(pl.lit("critically_damped"))
        .when(z < 1).then(pl.lit("underdamped")).otherwise(pl.lit("overdamped")))
@@ -38,13 +36,13 @@ lf = lf.with_columns(
     damping_class=cls.cast(pl.Categorical),
     wd=pl.when(z < 1).then(wn * (1 - z**2).sqrt()),
     resonance_frequency=pl.when(z**2 < 0.5).then(wn * (1 - 2 * z**2).sqrt()),
-    peak_amplitude=pl.when(c == 0).then(float("inf"))
+    peak_amplitude=pl.when(f0 == 0).then(0.0).when(c == 0).then(float("inf"))
         .when(z**2 < 0.5).then(f0.abs() / (k * 2 * z * (1 - z**2).sqrt())).otherwise(f0.abs() / k),
     q_factor=1 / (2 * z), bandwidth=c / m,
-    amplitude=amp, phase=pl.arctan2(c * wf, k - m * wf**2),
+    amplitude=amp, phase=pl.when(den == 0).then(math.pi / 2).otherwise(pl.arctan2(c * wf, k - m * wf**2)),
     velocity_amplitude=wf * amp, acceleration_amplitude=wf**2 * amp,
-    amplification=amplification,
-    transmissibility=(1 + (2 * z * r) ** 2).sqrt() * amplification,
+    amplification=k / den,
+    transmissibility=(k**2 + (c * wf) ** 2).sqrt() / den,
 )
 lf.sink_parquet(sys.argv[2], compression="zstd", compression_level=1, row_group_size=1 << 20)
 print(f"polars wall {time.perf_counter() - t0:.3f}s")
