@@ -31,6 +31,9 @@ drive = "u0" if base else "f0"
 order = [f"m{i}" for i in range(1, n + 1)] + [f"k{i}" for i in range(1, n + 1)] \
     + [f"c{i}" for i in range(1, n + 1)] + [drive, "wf"]
 defaults = {drive: 1.0, "wf": 0.0, **{f"c{i}": 0.0 for i in range(1, n + 1)}}
+unknown = sorted(set(p) - set(order))
+if unknown:
+    sys.exit(f"{sys.argv[1]}: parameter(s) {', '.join(unknown)}: this peer knows {', '.join(order)}")
 axes = [axis(p.get(a, defaults.get(a))) for a in order]
 sizes = [len(a) for a in axes]
 nw = sizes[-1]
