@@ -9,12 +9,13 @@ the same infinities, the same strings, and floats within a relative tolerance
 (RTOL, or ATOL near zero). The chain peer's peaks are sampled among the grid's wf
 values, so for those two columns it checks that the peer's peak is the largest of
 msd-sweep's own amplitudes of that system, at the peer's resonance frequency, and
-is not above msd-sweep's exact peak. It prints the largest relative difference per
-column and exits 1 on any mismatch.
+is not above msd-sweep's exact peak; a chain's phase is left out where the mass's
+amplitude is rounding noise (an antiresonance, where no phase is defined). It
+prints the columns with the largest relative differences for each peer and grid,
+and exits 1 on any mismatch.
 
-Usage (from the repository, with the peers' venv):
-    PYTHON=/tmp/peers/bin/python benches/compare/check.sh
-or  /tmp/peers/bin/python benches/compare/check.py path/to/msd-sweep
+Usage: benches/compare/check.sh    (builds msd-sweep, the venv PEERS_VENV)
+   or: /tmp/peers/bin/python benches/compare/check.py [path/to/msd-sweep]
 """
 import os, subprocess, sys, tempfile
 import numpy as np
