@@ -62,6 +62,39 @@ c2 = [0.0, 0.01, 0.05, 1.0]
 f0 = [1.0, -0.5]
 wf = { start = 0.0, stop = 2.0, num = 201 }
 """,
+    "chain8-force": """
+model = "chain"
+dofs = 8
+excitation = "force"
+forced_mass = 8
+
+[parameters]
+m1 = [1.0, 1.5]
+m2 = 1.1
+m3 = 1.15
+m4 = 1.2
+m5 = 1.25
+m6 = 1.3
+m7 = 1.35
+m8 = 1.4
+k1 = 1.03
+k2 = [1.0, 1.5]
+k3 = 1.09
+k4 = 1.12
+k5 = 1.15
+k6 = 1.18
+k7 = 1.21
+k8 = 1.24
+c1 = 0.014
+c2 = 0.018
+c3 = [0.01, 0.05]
+c4 = 0.026
+c5 = 0.03
+c6 = 0.034
+c7 = 0.038
+c8 = 0.042
+wf = { start = 0.0, stop = 3.0, num = 301 }
+""",
     "chain-base": """
 model = "chain"
 dofs = 3
@@ -118,7 +151,8 @@ def compare(name, a, b, problems, skip=None):
     if len(bad):
         i = np.flatnonzero(fin)[bad[0]]
         problems.append(f"{name}: {len(bad)} rows beyond the tolerance, first row {i}: {x[i]!r} vs {y[i]!r}")
-    rel = diff / np.where(scale > 0, scale, 1)
+    big = scale > ATOL / RTOL  # below, ATOL decides
+    rel = diff[big] / scale[big]
     return float(rel.max()) if len(rel) else 0.0
 
 
@@ -207,7 +241,8 @@ def main():
                     print(f"  phases left out where the amplitude vanishes (an antiresonance): {undefined} values")
                 if worst:
                     top = sorted(worst.items(), key=lambda kv: -kv[1])[:3]
-                    print("  largest relative differences: " + ", ".join(f"{c} {d:.1e}" for c, d in top))
+                    print(f"  largest relative differences (of values above {ATOL / RTOL:g}): "
+                          + ", ".join(f"{c} {d:.1e}" for c, d in top))
                 for p in problems:
                     print(f"  MISMATCH {p}")
                 if only_peer:
