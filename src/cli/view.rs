@@ -33,19 +33,35 @@ pub(super) struct PlotArgs {
     /// One curve per value of this column, with a legend.
     #[arg(long, value_name = "COL")]
     by: Option<String>,
-    /// Keep only these rows: "c=0.5,k=1" (a number picks the column's
-    /// nearest value; a category its name).
+    /// Keep only these rows: "c=0.1,0.3,k=1" is c = 0.1 or 0.3, and k = 1
+    /// (a bare value after a comma is one more value of the column before
+    /// it; repeat --where to add more). A number matches the column's values
+    /// within 1e-9, relative; one that matches none is refused, with the
+    /// nearest. A category is given by its name.
     #[arg(long = "where", value_name = "COL=V,...")]
-    where_: Option<String>,
+    where_: Vec<String>,
     /// A heat map of this column over (--x, --y).
     #[arg(long, value_name = "COL")]
     heat: Option<String>,
     /// Logarithmic x axis.
-    #[arg(long)]
-    logx: bool,
+    #[arg(long = "log-x", alias = "logx")]
+    log_x: bool,
     /// Logarithmic y axis.
-    #[arg(long)]
-    logy: bool,
+    #[arg(long = "log-y", alias = "logy")]
+    log_y: bool,
+    /// Logarithmic colour scale of a heat map (values at or below 0 are
+    /// left blank).
+    #[arg(long = "log-z")]
+    log_z: bool,
+    /// The x axis's range, as LO,HI.
+    #[arg(long, value_name = "LO,HI", allow_hyphen_values = true,
+          value_parser = view::plot::parse_limits)]
+    xlim: Option<(f64, f64)>,
+    /// The y axis's range, as LO,HI (as 0,0.5): what lies beyond is cut at
+    /// the frame.
+    #[arg(long, value_name = "LO,HI", allow_hyphen_values = true,
+          value_parser = view::plot::parse_limits)]
+    ylim: Option<(f64, f64)>,
     /// The figure's title.
     #[arg(long)]
     title: Option<String>,
@@ -77,20 +93,6 @@ fn size(s: &str) -> Result<(u32, u32), String> {
     Ok((px(w)?, px(h)?))
 }
 
-/// What is wrong with the figure's name, if anything: its extension says
-/// the format.
-#[cfg(feature = "plot")]
-fn figure_problem(c: &PlotArgs) -> Option<String> {
-    let ext = c.output.extension().and_then(|e| e.to_str());
-    if matches!(ext, Some("svg" | "png")) {
-        return None;
-    }
-    Some(format!(
-        "{}: a figure is written as .svg or .png, so give -o a name ending in one of them",
-        c.output.display()
-    ))
-}
-
 /// The exit code of a view's error.
 fn view_exit(e: &ViewError) -> i32 {
     match e {
@@ -99,6 +101,7 @@ fn view_exit(e: &ViewError) -> i32 {
         }
         ViewError::Open { .. } | ViewError::Read { .. } => exit::NO_INPUT,
         ViewError::Draw(_) => exit::IO_ERR,
+        ViewError::Write { .. } => exit::CANT_CREATE,
     }
 }
 
@@ -120,9 +123,6 @@ pub(super) fn inspect(args: InspectArgs) -> i32 {
 /// Draws a figure (and its points); returns the exit code.
 #[cfg(feature = "plot")]
 pub(super) fn plot(c: PlotArgs) -> i32 {
-    if let Some(msg) = figure_problem(&c) {
-        return fail(exit::USAGE, msg);
-    }
     for p in std::iter::once(&c.output).chain(&c.points) {
         if !c.overwrite && std::fs::symlink_metadata(p).is_ok() {
             let (code, msg) = out::file_error(p, &std::io::ErrorKind::AlreadyExists.into());
@@ -131,13 +131,21 @@ pub(super) fn plot(c: PlotArgs) -> i32 {
     }
     let conds = match c
         .where_
-        .as_deref()
-        .map(view::table::parse_where)
-        .transpose()
+        .iter()
+        .map(|w| view::table::parse_where(w))
+        .collect::<Result<Vec<_>, _>>()
     {
-        Ok(w) => w.unwrap_or_default(),
+        Ok(w) => w.concat(),
         Err(e) => return fail(view_exit(&e), &e),
     };
+    let checked = view::plot::check_output(&c.output).and_then(|_| {
+        c.points
+            .as_deref()
+            .map_or(Ok(()), view::plot::check_directory)
+    });
+    if let Err(e) = checked {
+        return fail(view_exit(&e), &e);
+    }
     let (ys, heat_y) = if c.heat.is_some() {
         if c.y.len() != 1 {
             return fail(exit::USAGE, "--heat COL needs --x COL and one --y COL");
@@ -157,8 +165,11 @@ pub(super) fn plot(c: PlotArgs) -> i32 {
             title: c.title.clone(),
             x_label: String::new(),
             y_label: String::new(),
-            logx: c.logx,
-            logy: c.logy,
+            log_x: c.log_x,
+            log_y: c.log_y,
+            log_z: c.log_z,
+            x_lim: c.xlim,
+            y_lim: c.ylim,
             width: c.size.0,
             height: c.size.1,
         },
@@ -178,11 +189,7 @@ pub(super) fn plot(c: PlotArgs) -> i32 {
     }
     let (drawn, resolved) = drawn.expect("drawn when written");
     if !resolved.is_empty() {
-        let r: Vec<String> = resolved
-            .iter()
-            .map(|c| format!("{}={}", c.column, c.value))
-            .collect();
-        eprintln!("msd-sweep: where {}", r.join(","));
+        eprintln!("msd-sweep: where {}", view::select::describe(&resolved));
     }
     if let Some(p) = &c.points {
         let csv = view::points_csv(&drawn);
