@@ -169,6 +169,11 @@ pub struct MetricSpec {
     pub kind: Kind,
     /// One-line meaning.
     pub doc: &'static str,
+    /// For the Hz twin of a circular frequency (see
+    /// [`ModelDef::metric_columns`]): the buffer of the rad/s column whose
+    /// values it holds divided by 2π. `None` for the columns the kernel
+    /// computes.
+    pub hz_of: Option<usize>,
 }
 
 impl MetricSpec {
@@ -465,6 +470,15 @@ pub const METRICS: &[MetricDef] = &[
     },
 ];
 
+/// The unit of circular frequencies. In a grid that gives its forcing
+/// frequency in Hz (`f_hz`), every metric column in this unit has an Hz
+/// twin (see [`ModelDef::metric_columns`]).
+pub const RAD_PER_S: &str = "rad/s";
+
+/// The suffix of an Hz twin's name: `resonance_frequency_hz` is
+/// `resonance_frequency` in Hz.
+pub const HZ_SUFFIX: &str = "_hz";
+
 /// The registry entry of `metric`.
 pub fn metric_def(metric: Metric) -> &'static MetricDef {
     &METRICS[metric as usize]
@@ -484,6 +498,14 @@ pub struct MetricView {
     pub index: usize,
     /// Its column in this model.
     pub view: View,
+}
+
+impl MetricView {
+    /// Whether the column is a circular frequency (rad/s), which has an Hz
+    /// twin in a grid given in Hz.
+    pub fn is_circular_frequency(&self) -> bool {
+        self.view.unit == RAD_PER_S
+    }
 }
 
 /// A [`MetricView`], for the models' tables.
@@ -705,24 +727,68 @@ impl ModelDef {
         self.metrics.iter().any(|v| v.metric == metric)
     }
 
-    /// The metric columns selected by `groups`, in output order.
+    /// The metric columns selected by `groups`, in output order, in the
+    /// units the kernel computes them in (see [`ModelDef::metric_columns`]).
     pub fn selected_metrics(&self, groups: &[Group]) -> Vec<MetricSpec> {
+        self.metric_columns(groups, false)
+    }
+
+    /// The metric columns selected by `groups`, in output order; with `hz`
+    /// (the grid gives its forcing frequency in Hz), each circular
+    /// frequency (rad/s) followed by its Hz twin: `<name>_hz`, unit `Hz`,
+    /// the same value divided by the fast parameter's alias factor (2π, as
+    /// `wf = f_hz · 2π`), in buffer [`ModelDef::slots`] + its rank among
+    /// the model's circular frequencies.
+    ///
+    /// The twin is the correctly rounded quotient `fl(x / 2π)` of the f64
+    /// `x` the rad/s column holds, as `wf` is `fl(f_hz · 2π)`: multiplying
+    /// it back by 2π gives `x` or a neighbour one ulp away, never further.
+    /// A null stays null, and +inf stays +inf.
+    pub fn metric_columns(&self, groups: &[Group], hz: bool) -> Vec<MetricSpec> {
+        let mut out = Vec::new();
+        let mut twins = 0;
+        for v in self.metrics {
+            let d = metric_def(v.metric);
+            let twin = v.is_circular_frequency().then(|| {
+                twins += 1;
+                self.slots + twins - 1
+            });
+            if !groups.contains(&d.group) {
+                continue;
+            }
+            let spec = MetricSpec {
+                metric: d.metric,
+                slot: v.slot,
+                name: v.view.name,
+                unit: v.view.unit,
+                group: d.group,
+                nullable: d.nullable,
+                kind: d.kind,
+                doc: v.view.doc,
+                hz_of: None,
+            };
+            out.push(spec);
+            if let Some(slot) = twin.filter(|_| hz) {
+                out.push(MetricSpec {
+                    slot,
+                    name: intern(format!("{}{HZ_SUFFIX}", v.view.name)),
+                    unit: "Hz",
+                    doc: intern(format!("{} in Hz, {}/(2π)", v.view.name, v.view.name)),
+                    hz_of: Some(v.slot),
+                    ..spec
+                });
+            }
+        }
+        out
+    }
+
+    /// Number of the model's circular-frequency columns (rad/s): the Hz
+    /// twins' buffers that follow the model's own [`ModelDef::slots`].
+    pub fn hz_twins(&self) -> usize {
         self.metrics
             .iter()
-            .filter_map(|v| {
-                let d = metric_def(v.metric);
-                groups.contains(&d.group).then_some(MetricSpec {
-                    metric: d.metric,
-                    slot: v.slot,
-                    name: v.view.name,
-                    unit: v.view.unit,
-                    group: d.group,
-                    nullable: d.nullable,
-                    kind: d.kind,
-                    doc: v.view.doc,
-                })
-            })
-            .collect()
+            .filter(|v| v.is_circular_frequency())
+            .count()
     }
 
     /// The parameter columns, in file order: each parameter, followed by its
@@ -748,16 +814,19 @@ impl ModelDef {
         cols
     }
 
-    /// Every output column of a sweep with `groups`, in file order.
+    /// Every output column of a sweep with `groups`, in file order; when the
+    /// fast parameter is `aliased` (given in Hz), the circular frequencies'
+    /// Hz twins too (see [`ModelDef::metric_columns`]).
     pub fn output_columns(
         &self,
         groups: &[Group],
         aliased: impl Fn(usize) -> bool,
     ) -> Vec<ColumnInfo> {
         let mut cols = vec![POINT];
+        let hz = aliased(self.slow_len());
         cols.extend(self.parameter_columns(aliased));
         cols.extend(
-            self.selected_metrics(groups)
+            self.metric_columns(groups, hz)
                 .into_iter()
                 .map(|s| ColumnInfo {
                     name: s.name,
@@ -818,6 +887,24 @@ impl Kind {
             Kind::UInt64 => "uint64",
             Kind::Float64 => "float64",
             Kind::Category => "dictionary<int8, utf8>",
+        }
+    }
+}
+
+/// `name` as a string that lives as long as the program. Only the
+/// registry's own names and meanings come here, so the set is bounded: each
+/// distinct string is kept once.
+fn intern(name: String) -> &'static str {
+    use std::collections::BTreeSet;
+    use std::sync::Mutex;
+    static NAMES: Mutex<BTreeSet<&'static str>> = Mutex::new(BTreeSet::new());
+    let mut names = NAMES.lock().unwrap_or_else(|e| e.into_inner());
+    match names.get(name.as_str()) {
+        Some(&kept) => kept,
+        None => {
+            let kept: &'static str = Box::leak(name.into_boxed_str());
+            names.insert(kept);
+            kept
         }
     }
 }

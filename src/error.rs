@@ -23,6 +23,28 @@ pub mod exit {
     pub const IO_ERR: i32 = 74;
 }
 
+/// A size in bytes as messages show it: three significant digits and an
+/// SI prefix (powers of 1000), `950 B`, `7.41 kB`, `138 MB`, `1.29 TB`.
+/// Machine-readable output (`--json`) keeps the exact count instead.
+pub fn si_bytes(n: u64) -> String {
+    const PREFIXES: [&str; 7] = ["", "k", "M", "G", "T", "P", "E"];
+    if n < 1000 {
+        return format!("{n} B");
+    }
+    let (mut v, mut prefix) = (n as f64, 0);
+    // 999.5 would round up to 1000 at three digits: it is 1.00 of the next.
+    while v >= 999.5 && prefix < PREFIXES.len() - 1 {
+        v /= 1000.0;
+        prefix += 1;
+    }
+    let digits = match v {
+        v if v >= 99.95 => 0,
+        v if v >= 9.995 => 1,
+        _ => 2,
+    };
+    format!("{v:.digits$} {}B", PREFIXES[prefix])
+}
+
 /// Every failure of a sweep, each mapping to one exit code.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -237,5 +259,27 @@ mod tests {
             "cannot create output in out/sweep.parquet: read-only file system"
         );
         assert!(io_source(&e).is_some());
+    }
+
+    #[test]
+    fn sizes_read_in_three_digits_with_si_prefixes() {
+        let cases = [
+            (0, "0 B"),
+            (950, "950 B"),
+            (999, "999 B"),
+            (1000, "1.00 kB"),
+            (7_405, "7.41 kB"),
+            (99_949, "99.9 kB"),
+            (99_950, "100 kB"),
+            (999_499, "999 kB"),
+            (999_500, "1.00 MB"),
+            (478_525_307, "479 MB"),
+            (1 << 30, "1.07 GB"),
+            (1_290_000_000_000, "1.29 TB"),
+            (u64::MAX, "18.4 EB"),
+        ];
+        for (n, text) in cases {
+            assert_eq!(si_bytes(n), text, "{n}");
+        }
     }
 }

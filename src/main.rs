@@ -626,10 +626,9 @@ fn rate(per_sec: f64) -> String {
     format!("{} rows/s", si(per_sec))
 }
 
-/// A size in bytes with SI prefixes: `950 B`, `7.4 kB`, `138 MB`.
+/// A size in bytes with SI prefixes: `950 B`, `7.41 kB`, `138 MB`.
 fn bytes(n: u64) -> String {
-    let (number, prefix) = si_parts(n as f64);
-    format!("{number} {prefix}B")
+    msd_sweep::error::si_bytes(n)
 }
 
 /// `x` scaled to below 1000 with its SI prefix: whole below 1000 and from
@@ -696,10 +695,9 @@ fn print_dry_run(grid: &Grid, options: &RunOptions) {
     println!("grid: valid ({} model)", grid.model.name());
     println!("rows: {}", grid.rows);
     let sizes: Vec<String> = grid
-        .parameters()
+        .given_axes()
         .iter()
-        .zip(&grid.axes)
-        .map(|(p, a)| format!("{}={}", p.name, a.len()))
+        .map(|a| format!("{}={}", a.name, a.values.len()))
         .collect();
     println!("axes: {}", sizes.join(" "));
     println!("output: {}", path.display());
@@ -779,7 +777,7 @@ fn threads(s: &str) -> Result<usize, String> {
 /// `--max-rows`: a limit of 0 would refuse every grid, so it is a usage
 /// error (64), not an invalid grid.
 fn max_rows(s: &str) -> Result<u64, String> {
-    match s.parse::<u64>() {
+    match grid::parse_count(s) {
         Ok(0) => Err(format!(
             "must be 1 or more (the default is {})",
             grid::DEFAULT_MAX_ROWS
@@ -811,7 +809,7 @@ mod tests {
         assert_eq!(rate(f64::NAN), "0 rows/s");
         assert_eq!(rate(f64::INFINITY), "0 rows/s");
         assert_eq!(si(3_707_600.0), "3.7 M");
-        assert_eq!(bytes(7405), "7.4 kB");
+        assert_eq!(bytes(7405), "7.41 kB");
         assert_eq!(bytes(478_525_307), "479 MB");
         assert_eq!(bytes(950), "950 B");
     }

@@ -1,6 +1,8 @@
 //! The forcing frequency given in Hz (`f_hz`) instead of rad/s (`wf`): the
 //! grid converts it, the output carries both columns, and the rows are those
-//! of the same sweep given in rad/s.
+//! of the same sweep given in rad/s. Every circular-frequency column then has
+//! an Hz twin (`resonance_frequency_hz`), and the command shows the axis as
+//! given.
 
 use std::f64::consts::TAU;
 
@@ -9,7 +11,7 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
 use assert_cmd::Command;
 use bytes::Bytes;
-use msd_sweep::columns::Metric;
+use msd_sweep::columns::{ColumnInfo, Metric};
 use msd_sweep::engine::kernel::Kernel;
 use msd_sweep::engine::{layout, trajectory};
 use msd_sweep::grid::{Grid, Limits, parse};
@@ -196,4 +198,264 @@ fn the_command_exits_65_on_both_keys() {
         .stderr(predicates::str::contains("parameters.f_hz"))
         .stderr(predicates::str::contains("line 6"));
     assert!(!dir.path().join("g.parquet").exists());
+}
+
+/// Model grids, each given in rad/s and in Hz.
+const MODELS: [&str; 6] = [
+    "[parameters]\nm = 2.0\nk = 50.0\nc = [0.0, 1.5, 30.0]\n",
+    "model = \"electrical\"\n[parameters]\nL = 1e-3\nC = 1e-6\nR = [0.0, 10.0, 100.0]\n",
+    "model = \"chain\"\ndofs = 2\n[parameters]\nm1 = 1.0\nm2 = 0.5\nk1 = 100.0\nk2 = 40.0\nc1 = [0.0, 0.8]\nc2 = 0.3\n",
+    "model = \"chain\"\ndofs = 3\nexcitation = \"base\"\n[parameters]\nm1 = 1.0\nm2 = 0.5\nm3 = 0.2\nk1 = 100.0\nk2 = 40.0\nk3 = 10.0\nc1 = 0.5\nc2 = 0.3\nc3 = 0.1\n",
+    "model = \"absorber\"\n[parameters]\nm = 1.0\nk = 1.0\nmu = 0.05\ntuning = [0.95, 1.0]\nzeta_a = [0.0, 0.13]\n",
+    "model = \"quarter_car\"\n[parameters]\nms = 300.0\nmu_s = 40.0\nks = 20000.0\ncs = [0.0, 1500.0]\nkt = 200000.0\n",
+];
+
+fn in_hz(model: &str) -> Grid {
+    grid(&format!(
+        "{model}f_hz = {{ start = 0.0, stop = 30.0, num = 31 }}\n"
+    ))
+}
+
+fn in_rad(model: &str) -> Grid {
+    grid(&format!(
+        "{model}wf = {{ start = 0.0, stop = 30.0, num = 31 }}\n"
+    ))
+}
+
+/// The metric columns after the parameters.
+fn metric_columns(g: &Grid) -> Vec<ColumnInfo> {
+    let params = g.parameters().len() + usize::from(g.fast_alias.is_some());
+    g.output_columns()[1 + params..].to_vec()
+}
+
+#[test]
+fn every_circular_frequency_has_an_hz_twin_beside_it_when_the_grid_is_in_hz() {
+    for model in MODELS {
+        let (hz, rad) = (in_hz(model), in_rad(model));
+        let (with, without) = (metric_columns(&hz), metric_columns(&rad));
+        // In rad/s: no twin, and every rad/s column is one the model shows.
+        assert!(
+            !without
+                .iter()
+                .any(|c| without.iter().any(|d| d.name == format!("{}_hz", c.name)))
+        );
+        let circular: Vec<&str> = without
+            .iter()
+            .filter(|c| c.unit == "rad/s")
+            .map(|c| c.name)
+            .collect();
+        assert!(!circular.is_empty(), "{model}");
+        // In Hz: the same columns, each rad/s one followed by its twin.
+        let mut expected = Vec::new();
+        for c in &without {
+            expected.push((c.name.to_owned(), c.unit));
+            if c.unit == "rad/s" {
+                expected.push((format!("{}_hz", c.name), "Hz"));
+            }
+        }
+        let got: Vec<(String, &str)> = with.iter().map(|c| (c.name.to_owned(), c.unit)).collect();
+        assert_eq!(got, expected, "{model}");
+        for c in with
+            .iter()
+            .filter(|c| with.iter().any(|d| format!("{}_hz", d.name) == c.name))
+        {
+            assert!(
+                c.doc.contains("in Hz") && c.doc.contains("(2π)"),
+                "{}",
+                c.doc
+            );
+        }
+    }
+    let names = |g: &Grid| -> Vec<&str> { g.output_columns().iter().map(|c| c.name).collect() };
+    let mech = names(&in_hz(MODELS[0]));
+    for twin in ["wn_hz", "wd_hz", "resonance_frequency_hz", "bandwidth_hz"] {
+        assert!(mech.contains(&twin), "{twin}: {mech:?}");
+    }
+    let rlc = names(&in_hz(MODELS[1]));
+    assert!(rlc.contains(&"current_resonance_frequency_hz"), "{rlc:?}");
+    let chain = names(&in_hz(MODELS[2]));
+    for twin in [
+        "wn_1_hz",
+        "wn_2_hz",
+        "wd_1_hz",
+        "wd_2_hz",
+        "resonance_frequency_2_hz",
+    ] {
+        assert!(chain.contains(&twin), "{twin}: {chain:?}");
+    }
+    let car = names(&in_hz(MODELS[5]));
+    for twin in [
+        "body_bounce_frequency_hz",
+        "peak_body_acceleration_frequency_hz",
+    ] {
+        assert!(car.contains(&twin), "{twin}: {car:?}");
+    }
+}
+
+/// The bits of `x`, NaN (a null) as one value.
+fn bits(x: f64) -> u64 {
+    if x.is_nan() { u64::MAX } else { x.to_bits() }
+}
+
+#[test]
+fn each_twin_is_its_rad_per_second_value_over_two_pi_in_every_row() {
+    let dir = tempfile::tempdir().unwrap();
+    for (i, model) in MODELS.iter().enumerate() {
+        let g = in_hz(model);
+        let options = RunOptions {
+            output: Some(dir.path().join(format!("{i}.parquet"))),
+            ..RunOptions::default()
+        };
+        let summary = run(&g, &options, |_, _| {}).unwrap();
+        let batches = read(&summary.path);
+        let schema = batches[0].schema();
+        let mut twins = 0;
+        for c in g
+            .output_columns()
+            .iter()
+            .filter(|c| c.unit == "rad/s" && c.name != "wf")
+        {
+            let twin = format!("{}_hz", c.name);
+            assert_eq!(
+                schema.field_with_name(&twin).unwrap().metadata()["unit"],
+                "Hz"
+            );
+            let nullable = schema.field_with_name(c.name).unwrap().is_nullable();
+            assert_eq!(
+                schema.field_with_name(&twin).unwrap().is_nullable(),
+                nullable
+            );
+            let nulls = |name: &str| -> Vec<bool> {
+                batches
+                    .iter()
+                    .flat_map(|b| {
+                        let a = b.column_by_name(name).unwrap();
+                        (0..a.len()).map(|r| a.is_null(r)).collect::<Vec<_>>()
+                    })
+                    .collect()
+            };
+            assert_eq!(nulls(&twin), nulls(c.name), "{twin}");
+            let (rad, hz) = (col(&batches, c.name), col(&batches, &twin));
+            assert_eq!(hz.len(), g.rows as usize);
+            for (r, (&w, &f)) in rad.iter().zip(&hz).enumerate() {
+                assert_eq!(bits(f), bits(w / TAU), "{twin} row {r}");
+                // Back to rad/s: the value or one of its neighbours.
+                let back = f * TAU;
+                if w.is_finite() && !nulls(c.name)[r] {
+                    let ulps = back.to_bits().abs_diff(w.to_bits());
+                    assert!(ulps <= 1, "{twin} row {r}: {w} vs {back}");
+                }
+            }
+            twins += 1;
+        }
+        assert!(twins >= 3, "{model}");
+        // The rows are those of the same grid in rad/s, twins aside.
+        let wf: Vec<String> = g.fast_axis().iter().map(|w| format!("{w:?}")).collect();
+        let rad = grid(&format!("{model}wf = [{}]\n", wf.join(", ")));
+        let other = run(
+            &rad,
+            &RunOptions {
+                output: Some(dir.path().join(format!("{i}-rad.parquet"))),
+                ..RunOptions::default()
+            },
+            |_, _| {},
+        )
+        .unwrap();
+        let rb = read(&other.path);
+        for f in rb[0].schema().fields() {
+            let name = f.name();
+            if f.data_type() == &arrow_schema::DataType::Float64 {
+                let same = col(&rb, name).iter().map(|&x| bits(x)).collect::<Vec<_>>();
+                let ours = col(&batches, name)
+                    .iter()
+                    .map(|&x| bits(x))
+                    .collect::<Vec<_>>();
+                assert_eq!(ours, same, "{model} {name}");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_cube_has_the_twins_too() {
+    let g = in_hz(MODELS[0]);
+    let cube = msd_sweep::evaluate(&g).unwrap();
+    let (w, f) = (
+        cube.column("resonance_frequency").unwrap(),
+        cube.column("resonance_frequency_hz").unwrap(),
+    );
+    assert_eq!(w.shape(), f.shape());
+    for (w, f) in w.iter().zip(f) {
+        assert_eq!(bits(*f), bits(w / TAU));
+    }
+    assert!(
+        msd_sweep::evaluate(&in_rad(MODELS[0]))
+            .unwrap()
+            .column("resonance_frequency_hz")
+            .is_err()
+    );
+}
+
+#[test]
+fn dry_run_and_inspect_show_the_axis_in_hz_as_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("g.toml");
+    std::fs::write(&p, HZ).unwrap();
+    let out = Command::cargo_bin("msd-sweep")
+        .unwrap()
+        .arg(&p)
+        .arg("--dry-run")
+        .assert()
+        .success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(
+        stdout.contains("axes: m=1 k=1 c=2 f0=1 y0=1 v0=1 f_hz=40\n"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("resonance_frequency_hz"), "{stdout}");
+    Command::cargo_bin("msd-sweep")
+        .unwrap()
+        .current_dir(dir.path())
+        .arg(&p)
+        .assert()
+        .success();
+    let out = Command::cargo_bin("msd-sweep")
+        .unwrap()
+        .arg("inspect")
+        .arg(dir.path().join("g.parquet"))
+        .assert()
+        .success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let line = stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with("f_hz ") && l.contains(" values"))
+        .unwrap_or_else(|| panic!("no f_hz axis: {stdout}"));
+    assert!(
+        line.contains("40 values") && line.ends_with(" Hz"),
+        "{line}"
+    );
+    assert!(line.contains("0.1") && line.contains("… 2 "), "{line}");
+    assert!(
+        !stdout
+            .lines()
+            .any(|l| l.trim_start().starts_with("wf ") && l.contains("values")),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn the_unknown_parameter_hint_lists_f_hz() {
+    let e = parse(
+        "[parameters]\nm = 1\nk = 1\nc = 0\nfrequency = 2.0\n",
+        "g",
+        Limits::default(),
+    )
+    .unwrap_err();
+    let e = e.first();
+    assert_eq!(e.key, "parameters.frequency");
+    assert!(
+        e.hint.contains("m, k, c, f0, y0, v0, wf (or f_hz in Hz)"),
+        "{}",
+        e.hint
+    );
 }

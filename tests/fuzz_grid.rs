@@ -71,6 +71,17 @@ const TOKENS: &[&str] = &[
     "tuning",
     "zeta_a",
     "mu_s",
+    "f_hz",
+    "120 kg",
+    "\"5 Hz\"",
+    "kg",
+    "np.float64(1.0)",
+    "np.",
+    "(",
+    ")",
+    "1_000",
+    "1.5e3",
+    "1e7",
 ];
 
 /// Checks one parse: no panic, errors located within the text.

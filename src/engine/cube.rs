@@ -58,9 +58,11 @@ pub struct Axis {
 pub enum CubeError {
     /// The arrays would not fit the memory limit.
     #[error(
-        "the grid's {rows} rows × {columns} columns need {need} bytes in memory, above the \
-         limit of {limit} bytes: write them to Parquet instead ({path}, with `msd-sweep GRID`) \
-         and read the columns you need, or raise the limit (evaluate_with_limit)"
+        "the grid's {rows} rows × {columns} columns need {} in memory, above the \
+         limit of {}: write them to Parquet instead ({path}, with `msd-sweep GRID`) \
+         and read the columns you need, or raise the limit (evaluate_with_limit)",
+        crate::error::si_bytes(*.need),
+        crate::error::si_bytes(*.limit)
     )]
     TooLarge {
         /// Rows of the grid.

@@ -124,6 +124,9 @@ pub struct Kernel<'g> {
     /// computed (per run when constant along wf), whether or not the model
     /// shows it.
     buffers: Vec<Buffer>,
+    /// The Hz twins of a grid given in Hz: (twin's buffer, its rad/s
+    /// column's buffer), and the factor between them (2π).
+    hz: (Vec<(usize, usize)>, f64),
 }
 
 impl<'g> Kernel<'g> {
@@ -133,7 +136,7 @@ impl<'g> Kernel<'g> {
             .model
             .solved_chain()
             .map(|spec| ChainKernel::new(grid, spec));
-        let buffers = match &chain {
+        let mut buffers = match &chain {
             Some(c) => c.buffers.clone(),
             None => METRICS
                 .iter()
@@ -146,6 +149,18 @@ impl<'g> Kernel<'g> {
                 )
                 .collect(),
         };
+        // The Hz twins' buffers follow the model's own.
+        let def = grid.def();
+        buffers.resize(def.slots + def.hz_twins(), Buffer::Unused);
+        let twins: Vec<(usize, usize)> = grid
+            .selected_metrics()
+            .iter()
+            .filter_map(|s| s.hz_of.map(|of| (s.slot, of)))
+            .collect();
+        for &(twin, of) in &twins {
+            buffers[twin] = buffers[of];
+        }
+        let factor = def.fast().alias.map_or(1.0, |a| a.factor);
         let (band, pool) = (grid.settling_threshold, &ThreadPool);
         let step = grid
             .groups
@@ -169,6 +184,7 @@ impl<'g> Kernel<'g> {
             twin: grid.def().twin,
             chain,
             buffers,
+            hz: (twins, factor),
         }
     }
 
@@ -218,6 +234,16 @@ impl<'g> Kernel<'g> {
             runs.advance();
             (run, j0) = (run + 1, 0);
             point += len as u64;
+        }
+        let (twins, factor) = &self.hz;
+        for &(twin, of) in twins {
+            let [twin, of] = out
+                .metrics
+                .get_disjoint_mut([twin, of])
+                .expect("a twin has its own buffer");
+            twin.clear();
+            // The inverse of `wf = f_hz · 2π` (see `ModelDef::metric_columns`).
+            twin.extend(of.iter().map(|&x| x / factor));
         }
     }
 

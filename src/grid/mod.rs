@@ -164,9 +164,12 @@ impl Grid {
         self.fast_axis().len()
     }
 
-    /// The selected metric columns, in output order.
+    /// The selected metric columns, in output order: with the Hz twins of
+    /// the circular frequencies when the grid gives its forcing frequency
+    /// in Hz (see [`ModelDef::metric_columns`]).
     pub fn selected_metrics(&self) -> Vec<MetricSpec> {
-        self.def().selected_metrics(&self.groups)
+        self.def()
+            .metric_columns(&self.groups, self.fast_alias.is_some())
     }
 
     /// How many columns of the metrics table change every row: the metrics
@@ -192,10 +195,44 @@ impl Grid {
         self.def().trajectory_columns(|i| self.has_alias_column(i))
     }
 
+    /// The axes as the grid file gave them, slowest first: each under its
+    /// parameter's name and unit, the fastest under its alias's (`f_hz`, in
+    /// Hz) when the grid gave it so, with the values as written.
+    pub fn given_axes(&self) -> Vec<GivenAxis<'_>> {
+        self.parameters()
+            .iter()
+            .zip(&self.axes)
+            .enumerate()
+            .map(|(i, (p, values))| match (p.alias, &self.fast_alias) {
+                (Some(a), Some(given)) if self.has_alias_column(i) => GivenAxis {
+                    name: a.name,
+                    unit: a.unit,
+                    values: given,
+                },
+                _ => GivenAxis {
+                    name: p.name,
+                    unit: p.unit,
+                    values,
+                },
+            })
+            .collect()
+    }
+
     /// Whether parameter `i` has its alias's column beside it.
     pub fn has_alias_column(&self, i: usize) -> bool {
         i == self.slow_len() && self.fast_alias.is_some()
     }
+}
+
+/// One axis as the grid file gave it (see [`Grid::given_axes`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GivenAxis<'g> {
+    /// The key it was given under: the parameter's, or its alias's.
+    pub name: &'static str,
+    /// The unit of `values`.
+    pub unit: &'static str,
+    /// The values, in that unit.
+    pub values: &'g [f64],
 }
 
 /// Options of validation that come from the command line, not the file.
@@ -311,13 +348,16 @@ fn digits(axes: &[Vec<f64>], n: u64, mut put: impl FnMut(usize, usize)) {
 }
 
 mod axes;
+mod count;
 mod diagnostics;
 mod raw;
+mod slips;
 #[cfg(test)]
 mod tests;
 mod validate;
 
 pub use axes::{MAX_AXIS_VALUES, linspace};
+pub use count::{CountError, parse_count};
 use diagnostics::{Errors, Source};
 pub use diagnostics::{key_at, line_col};
 use validate::validate;

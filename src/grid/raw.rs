@@ -14,6 +14,7 @@ use toml::Spanned;
 use toml::de::{DeInteger, DeTable, DeValue};
 
 use super::GridError;
+use super::count::CountError;
 use super::diagnostics::{Errors, Source, closest, did_you_mean, key_at, line_col};
 
 /// A key that validation must see in one of three states. `Invalid` is a key
@@ -169,6 +170,9 @@ fn syntax_error(src: &Source, e: &toml::de::Error) -> GridError {
     if let Some(clash) = output_clash(src, span.start) {
         return clash;
     }
+    if let Some(slip) = super::slips::in_syntax_error(src, span.start) {
+        return slip;
+    }
     src.error(
         &key_at(src.text, span.start),
         span,
@@ -304,6 +308,21 @@ impl<'s> Reader<'s, '_> {
         }
     }
 
+    /// Whether `v` is a string holding a number with its unit or a numpy
+    /// repr (`"120 kg"`), reported then in those words.
+    fn slipped(&mut self, key: &str, v: &Spanned<DeValue>) -> bool {
+        let DeValue::String(s) = v.get_ref() else {
+            return false;
+        };
+        let Some(slip) = super::slips::slip(s) else {
+            return false;
+        };
+        let written = self.src.snippet(v.span());
+        let e = super::slips::error(self.src, key, v.span(), &written, &slip);
+        self.errors.push(e);
+        true
+    }
+
     /// The known keys of `table`; each unknown key is reported, with the
     /// known key it is closest to.
     fn entries<'t, 'i>(
@@ -399,7 +418,7 @@ impl<'s> Reader<'s, '_> {
             },
             _ => None,
         };
-        if x.is_none() {
+        if x.is_none() && !self.slipped(key, v) {
             let found = self.found(v);
             let hint = self.type_hint(key, v, example);
             self.error(
@@ -434,10 +453,20 @@ impl<'s> Reader<'s, '_> {
                 },
                 |n| n.clamp(i64::MIN.into(), i64::MAX.into()) as i64,
             )),
-            DeValue::Float(f) => match f.as_str().parse::<f64>() {
-                Ok(x) if x.is_finite() && x.fract() == 0.0 => Some(x as i64),
-                _ => None,
-            },
+            // Read exactly, as `--max-rows` reads its count; the sign is
+            // for the range checks that follow to refuse.
+            DeValue::Float(f) => {
+                let text = f.as_str();
+                let (sign, unsigned) = match text.strip_prefix('-') {
+                    Some(rest) => (-1, rest),
+                    None => (1, text),
+                };
+                match super::parse_count(unsigned) {
+                    Ok(n) => Some(sign * n.min(i64::MAX as u64) as i64),
+                    Err(CountError::TooLarge) => Some(sign * i64::MAX),
+                    Err(_) => None,
+                }
+            }
             _ => None,
         };
         if n.is_none() {
@@ -492,6 +521,7 @@ impl<'s> Reader<'s, '_> {
     ) -> Option<Spanned<f64>> {
         match v.get_ref() {
             DeValue::Integer(_) | DeValue::Float(_) => self.number(key, v, example),
+            _ if self.slipped(key, v) => None,
             _ => {
                 let found = self.found(v);
                 let hint = match v.get_ref() {
@@ -526,6 +556,7 @@ impl<'s> Reader<'s, '_> {
                 .map(|l| RawAxis::List(l.into_inner()))
             }
             DeValue::Table(t) => self.range(key, v.span(), t).map(RawAxis::Range),
+            _ if self.slipped(key, v) => None,
             _ => {
                 let found = self.found(v);
                 let hint = self.type_hint(

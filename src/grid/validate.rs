@@ -266,7 +266,14 @@ fn validate_parameters(
         }
         let guess = closest(key, known.iter().copied());
         guessed.extend(guess);
-        let names: Vec<_> = specs.iter().map(|p| p.name).collect();
+        // Each parameter, and the key it may be given under instead.
+        let names: Vec<_> = specs
+            .iter()
+            .map(|p| match p.alias {
+                Some(a) => format!("{} (or {} in {})", p.name, a.name, a.unit),
+                None => p.name.to_owned(),
+            })
+            .collect();
         errors.push(src.error(
             &format!("parameters.{key}"),
             p.key.span(),

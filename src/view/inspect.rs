@@ -169,15 +169,15 @@ pub fn inspect(table: &Table) -> Result<Report, ViewError> {
         });
     let axes = table_grid(table)
         .map(|g| {
-            g.parameters()
+            // As the grid gave them: a frequency given in Hz as `f_hz`.
+            g.given_axes()
                 .iter()
-                .zip(&g.axes)
-                .map(|(p, a)| AxisInfo {
-                    name: p.name.to_owned(),
-                    unit: p.unit.to_owned(),
-                    len: a.len(),
-                    min: a.iter().copied().fold(f64::INFINITY, f64::min),
-                    max: a.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                .map(|a| AxisInfo {
+                    name: a.name.to_owned(),
+                    unit: a.unit.to_owned(),
+                    len: a.values.len(),
+                    min: a.values.iter().copied().fold(f64::INFINITY, f64::min),
+                    max: a.values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
                 })
                 .collect()
         })
