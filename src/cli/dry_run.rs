@@ -65,10 +65,9 @@ pub(super) fn report(grid: &Grid, options: &RunOptions, space: &Space) -> String
     line(format!("grid: valid ({} model)", grid.model.name()));
     line(format!("rows: {}", grid.rows));
     let sizes: Vec<String> = grid
-        .parameters()
+        .given_axes()
         .iter()
-        .zip(&grid.axes)
-        .map(|(p, a)| format!("{}={}", p.name, a.len()))
+        .map(|a| format!("{}={}", a.name, a.values.len()))
         .collect();
     line(format!("axes: {}", sizes.join(" ")));
     line(format!("output: {}", path.display()));

@@ -96,10 +96,9 @@ fn rate(per_sec: f64) -> String {
     format!("{} rows/s", si(per_sec))
 }
 
-/// A size in bytes with SI prefixes: `950 B`, `7.4 kB`, `138 MB`.
+/// A size in bytes with SI prefixes: `950 B`, `7.41 kB`, `138 MB`.
 pub(super) fn bytes(n: u64) -> String {
-    let (number, prefix) = si_parts(n as f64);
-    format!("{number} {prefix}B")
+    crate::error::si_bytes(n)
 }
 
 /// `x` scaled to below 1000 with its SI prefix: whole below 1000 and from
@@ -144,7 +143,7 @@ mod tests {
         assert_eq!(rate(f64::NAN), "0 rows/s");
         assert_eq!(rate(f64::INFINITY), "0 rows/s");
         assert_eq!(si(3_707_600.0), "3.7 M");
-        assert_eq!(bytes(7405), "7.4 kB");
+        assert_eq!(bytes(7405), "7.41 kB");
         assert_eq!(bytes(478_525_307), "479 MB");
         assert_eq!(bytes(950), "950 B");
     }

@@ -204,7 +204,7 @@ fn threads(s: &str) -> Result<usize, String> {
 /// `--max-rows`: a limit of 0 would refuse every grid, so it is a usage
 /// error (64), not an invalid grid.
 fn max_rows(s: &str) -> Result<u64, String> {
-    match s.parse::<u64>() {
+    match grid::parse_count(s) {
         Ok(0) => Err(format!(
             "must be 1 or more (the default is {})",
             grid::DEFAULT_MAX_ROWS

@@ -23,4 +23,6 @@ mod record_batches;
 mod shard;
 mod slurm;
 mod step_info;
+mod time_domain;
+mod units;
 mod views;

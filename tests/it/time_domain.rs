@@ -2,7 +2,7 @@
 //! whole pipeline: the seed's worked closed forms, an independent RK4
 //! integration, dense scans of the exact response, and the files written.
 
-mod common;
+use crate::common;
 
 use arrow_array::RecordBatch;
 use arrow_array::cast::AsArray;
