@@ -875,5 +875,6 @@ fn dry_run_aligns_columns_whatever_the_length_of_the_names() {
     for l in &lines {
         assert_eq!(starts(l), first, "{l:?} is out of line in\n{stdout}");
     }
-    assert_eq!(first[1], 2 + "current_resonance_frequency".len() + 2);
+    // The longest name: the Hz twin of a grid given in f_hz.
+    assert_eq!(first[1], 2 + "current_resonance_frequency_hz".len() + 2);
 }

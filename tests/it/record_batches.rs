@@ -77,6 +77,10 @@ fn batches_equal_the_parquet_file_on_every_sweep() {
             .with_extension("parquet");
         let options = msd_sweep::RunOptions {
             output: Some(out.clone()),
+            trajectory_output: grid
+                .trajectory
+                .as_ref()
+                .map(|_| out.with_extension("trajectory.parquet")),
             shard,
             ..Default::default()
         };
