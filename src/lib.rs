@@ -32,17 +32,19 @@ pub mod models;
 pub mod output;
 pub mod physics;
 pub mod shard;
+pub mod table;
 pub mod view;
+pub mod write;
 
 use std::path::{Path, PathBuf};
 
 pub use dataset::DatasetStatus;
 pub use engine::cube::{Axis, Cube, CubeError, evaluate, evaluate_with_limit};
-pub use engine::estimate::SizeEstimate;
 pub use error::{Error, GridError, GridErrors};
 pub use grid::Grid;
 pub use output::commit::remove_temp_files_on_signals;
 pub use physics::sdof::DampingClass;
+pub use write::estimate::SizeEstimate;
 
 /// How to run a sweep, beyond what the grid file says.
 #[derive(Clone, Debug, Default)]
@@ -268,8 +270,8 @@ fn run_shard(
     // The float encoding can come from the command line: a part of the
     // other encoding (other bytes, the same values) is another sweep's.
     let version = match grid.float_encoding {
-        output::FloatEncoding::ByteStreamSplit => env!("CARGO_PKG_VERSION").to_owned(),
-        output::FloatEncoding::Plain => format!("{}+plain", env!("CARGO_PKG_VERSION")),
+        table::FloatEncoding::ByteStreamSplit => env!("CARGO_PKG_VERSION").to_owned(),
+        table::FloatEncoding::Plain => format!("{}+plain", env!("CARGO_PKG_VERSION")),
     };
     let hash = shard::grid_hash(&grid.source, &version);
     let mut complete = true;
@@ -395,7 +397,7 @@ pub fn trajectory_dataset_dir(grid: &Grid, options: &RunOptions, dir: &Path) -> 
 fn write_trajectory(
     grid: &Grid,
     traj: &grid::Trajectory,
-    layout: &output::layout::Layout,
+    layout: &table::Layout,
     points: std::ops::Range<u64>,
     path: &Path,
     mut progress: impl FnMut(u64),
@@ -442,7 +444,7 @@ fn sink_error(path: &Path, e: output::SinkError) -> Error {
 
 /// The estimated sizes of `grid`'s output files: exact for small tables,
 /// otherwise scaled from a sample of rows written by the real writers in
-/// memory (see [`engine::estimate`]). Nothing is written to disk.
+/// memory (see [`write::estimate`]). Nothing is written to disk.
 pub fn estimated_size(grid: &Grid) -> SizeEstimate {
-    engine::estimate::estimate(grid)
+    write::estimate::estimate(grid)
 }

@@ -475,8 +475,8 @@ fn run(cli: Cli) -> Result<(), msd_sweep::Error> {
     };
     let mut grid = grid::load(&cli.grid, limits)?;
     match cli.float_encoding.as_deref() {
-        Some("plain") => grid.float_encoding = msd_sweep::output::FloatEncoding::Plain,
-        Some(_) => grid.float_encoding = msd_sweep::output::FloatEncoding::ByteStreamSplit,
+        Some("plain") => grid.float_encoding = msd_sweep::table::FloatEncoding::Plain,
+        Some(_) => grid.float_encoding = msd_sweep::table::FloatEncoding::ByteStreamSplit,
         None => {}
     }
     if let Some(s) = shard {

@@ -2,12 +2,16 @@
 //! comments aside) is checked against the table of what each layer may use:
 //!
 //! ```text
-//! grid ──► engine ──► models ──► physics
-//!   │        │          └──────► columns (the registry: a leaf)
-//!   │        └──► output ──► output/parquet
-//!   └──► output::Compression
+//!          write (the pipeline: engine → output → commit, and the estimate)
+//!         ╱     ╲
+//! grid ◄─ engine   output ──► output/parquet
+//!   │      │   ╲   ╱
+//!   │      │   table (Chunk, Layout, TableBatch: the contract between them)
+//!   │      └──► models ──► physics
+//!   └───────────────┴────► columns (the registry: a leaf)
 //! ```
 //!
+//! The engine and the writer never import each other: both import `table`.
 //! `shard` (shard specs, a leaf) and `dataset` (a dataset directory as a
 //! whole: grid, output and shard) sit beside the pipeline, for sharded runs.
 //!
@@ -21,21 +25,25 @@ use std::path::{Path, PathBuf};
 fn allowed(layer: &str) -> &'static [&'static str] {
     match layer {
         "columns" | "physics" | "shard" => &[],
+        "table" => &["columns"],
         "models" => &["columns", "physics"],
-        "output/parquet" => &["columns"],
-        "output" => &["columns", "output/parquet"],
-        "grid" => &["columns", "models", "output"],
-        "engine" => &[
+        "output/parquet" => &["columns", "table"],
+        "output" => &["columns", "output/parquet", "table"],
+        "grid" => &["columns", "models", "table"],
+        "engine" => &["columns", "models", "physics", "grid", "table"],
+        "error" => &["grid", "output", "output/parquet"],
+        "dataset" => &["grid", "output", "shard", "table"],
+        "view" => &["grid", "table"],
+        "write" => &[
             "columns",
-            "models",
-            "physics",
+            "engine",
+            "error",
             "grid",
             "output",
             "output/parquet",
+            "shard",
+            "table",
         ],
-        "error" => &["grid", "output", "output/parquet"],
-        "dataset" => &["grid", "output", "shard"],
-        "view" => &["grid", "output"],
         other => panic!("{other} is not a layer: add it to this table"),
     }
 }
@@ -115,6 +123,7 @@ fn every_import_goes_down_a_layer() {
     rust_files(&src, &mut files);
     let modules: BTreeSet<&str> = [
         "columns", "dataset", "engine", "error", "grid", "models", "output", "physics", "shard",
+        "table", "view", "write",
     ]
     .into();
     let mut problems = Vec::new();
@@ -174,6 +183,17 @@ fn the_scan_sees_what_it_must_refuse() {
     let flat: Vec<String> = paths.iter().map(|p| p.join("::")).collect();
     assert_eq!(flat, ["Error", "grid::Grid", "engine::kernel::Kernel::new"]);
     assert!(!allowed("output").contains(&"grid"));
+    // The engine and the writer meet only in `table`, which imports neither.
+    for layer in ["engine", "grid", "physics", "models", "table"] {
+        for writer in ["output", "output/parquet", "write"] {
+            assert!(!allowed(layer).contains(&writer), "{layer} → {writer}");
+        }
+    }
+    for layer in ["output", "output/parquet", "table"] {
+        for engine in ["engine", "grid", "physics", "models", "write"] {
+            assert!(!allowed(layer).contains(&engine), "{layer} → {engine}");
+        }
+    }
     assert!(!allowed("output/parquet").contains(&"output"));
     assert!(!allowed("physics").contains(&"columns"));
     assert_eq!(

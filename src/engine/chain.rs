@@ -18,7 +18,7 @@ use std::f64::consts::TAU;
 use crate::columns::{Group, METRICS, Metric, MetricView, ToChain};
 use crate::grid::Grid;
 use crate::models::chain::{ChainSpec, Excitation};
-use crate::output::{Buffer, Chunk};
+use crate::table::{Buffer, Chunk};
 use faer::c64;
 
 use crate::physics::chain::{self, Chain, ChainWorkspace, MAX_DOFS, ResponseRows};

@@ -12,9 +12,9 @@ use std::ops::Range;
 use super::chain::ChainKernel;
 use crate::columns::{Group, METRICS, Metric, Twin};
 use crate::grid::Grid;
-pub use crate::output::{Buffer, Chunk};
 use crate::physics::sdof::System;
 use crate::physics::time;
+pub use crate::table::{Buffer, Chunk};
 use rayon::prelude::*;
 
 /// A chunk with every column at one value per row (see [`Rows::of`]).

@@ -5,7 +5,6 @@
 
 mod chain;
 pub mod cube;
-pub mod estimate;
 pub mod kernel;
 pub mod layout;
 pub mod sweep;

@@ -10,8 +10,8 @@ use std::ops::Range;
 use rayon::prelude::*;
 
 use crate::grid::{Grid, Trajectory};
-use crate::output::trajectory::TableBatch;
 use crate::physics::time::{Oscillator, Response};
+use crate::table::TableBatch;
 
 /// Rows per batch (whole points only).
 pub const BATCH_ROWS: usize = 1 << 16;

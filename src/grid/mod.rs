@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 
 use crate::columns::{ColumnInfo, Group, MAX_PARAMETERS, MetricSpec, ModelDef, ParameterSpec};
 pub use crate::models::Model;
-pub use crate::output::Compression;
+pub use crate::table::Compression;
 pub use diagnostics::{GridError, GridErrors, LoadError, MAX_SHOWN_ERRORS};
 
 /// Default row limit: refuse sweeps beyond ten billion rows unless overridden.
@@ -73,7 +73,7 @@ pub struct Grid {
     /// Output compression.
     pub compression: Compression,
     /// The per-row float columns' encoding (`[output] float_encoding`).
-    pub float_encoding: crate::output::FloatEncoding,
+    pub float_encoding: crate::table::FloatEncoding,
     /// Rows per Parquet row group.
     pub row_group_rows: usize,
     /// Number of combinations (rows).

@@ -712,7 +712,7 @@ pub(super) fn validate_output(
     PathBuf,
     Compression,
     Option<usize>,
-    crate::output::FloatEncoding,
+    crate::table::FloatEncoding,
 )> {
     let raw = raw.unwrap_or_default();
     let path = match raw.path {
@@ -769,10 +769,10 @@ pub(super) fn validate_output(
         }
     };
     let float_encoding = match raw.float_encoding {
-        None => Some(crate::output::FloatEncoding::default()),
+        None => Some(crate::table::FloatEncoding::default()),
         Some(e) => match e.get_ref().as_str() {
-            "byte_stream_split" => Some(crate::output::FloatEncoding::ByteStreamSplit),
-            "plain" => Some(crate::output::FloatEncoding::Plain),
+            "byte_stream_split" => Some(crate::table::FloatEncoding::ByteStreamSplit),
+            "plain" => Some(crate::table::FloatEncoding::Plain),
             other => {
                 let guess = closest(other, ["byte_stream_split", "plain"]);
                 errors.push(src.error(

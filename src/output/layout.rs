@@ -1,132 +1,18 @@
-//! What a table looks like to the writer: its columns in file order, where
-//! each column's values come from in a [`Chunk`](super::Chunk), and
-//! the file's settings. The engine builds a [`Layout`] from a grid; the
-//! writer derives the Arrow schema and the Parquet writer properties from it
-//! and knows nothing of grids or models.
+//! The Parquet writer properties of a [`Layout`]: how each column of the
+//! table is encoded, derived from its source and the table's settings.
 
-use std::collections::HashMap;
-use std::sync::Arc;
-
-use arrow_schema::{DataType, Field, Metadata, Schema, SchemaRef};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::{WriterProperties, WriterVersion};
 use parquet::schema::types::ColumnPath;
 
-use super::Compression;
 use super::parquet::encode;
-
-/// Key of the grid file's text in the file's key-value metadata and in the
-/// embedded Arrow schema's metadata.
-pub const META_GRID: &str = "msd-sweep.grid";
-/// Key of the msd-sweep version, in the same two places.
-pub const META_VERSION: &str = "msd-sweep.version";
-
-/// Where a column's values come from.
-#[derive(Clone, Debug)]
-pub enum Source {
-    /// `point` (uint64): the row's index, consecutive from the row group's first.
-    Point,
-    /// Slow parameter `i` (float64): one value per run, `Chunk::run_params[i]`.
-    RunParam(usize),
-    /// A float64 cyclic in the point: `values[point % values.len()]` (the
-    /// fastest axis, and its alias).
-    Cyclic(Arc<[f64]>),
-    /// A float64 metric constant along a run: `Chunk::metrics[i]`, one value per run.
-    RunMetric(usize),
-    /// A category (`dictionary<int8, utf8>`) per run: `Chunk::class` codes
-    /// into these names.
-    Category(&'static [&'static str]),
-    /// A category per run whose codes (indices into the names) are held as
-    /// floats in `Chunk::metrics[i]`: a model with several category columns
-    /// (a damping class per mode).
-    CategoryRun(usize, &'static [&'static str]),
-    /// A float64 metric per row: `Chunk::metrics[i]`, encoded into pages on
-    /// the workers.
-    RowMetric(usize),
-    /// A float64 per row handed over whole, with repeats (dictionary
-    /// encoded: the trajectory table's parameters).
-    Repeated,
-    /// A float64 per row handed over whole, unique (the trajectory table's
-    /// time-domain columns).
-    RowValues,
-}
-
-/// One column of a table.
-#[derive(Clone, Debug)]
-pub struct Column {
-    /// Column name.
-    pub name: &'static str,
-    /// Unit, stored in the field's metadata (`""` for dimensionless).
-    pub unit: &'static str,
-    /// Whether the column may hold nulls (NaN in the buffers becomes null).
-    pub nullable: bool,
-    /// Where the values come from.
-    pub source: Source,
-}
-
-impl Column {
-    /// The column's Arrow type.
-    pub fn data_type(&self) -> DataType {
-        match self.source {
-            Source::Point => DataType::UInt64,
-            Source::Category(_) | Source::CategoryRun(..) => {
-                DataType::Dictionary(Box::new(DataType::Int8), Box::new(DataType::Utf8))
-            }
-            _ => DataType::Float64,
-        }
-    }
-
-    /// Whether the column holds unique per-row floats, written without a
-    /// dictionary as `BYTE_STREAM_SPLIT`.
-    fn unique_floats(&self) -> bool {
-        matches!(self.source, Source::RowMetric(_) | Source::RowValues)
-    }
-}
-
-/// A table: its columns and the file's settings.
-#[derive(Clone, Debug)]
-pub struct Layout {
-    /// Columns in file order.
-    pub columns: Vec<Column>,
-    /// The codec of every page.
-    pub compression: Compression,
-    /// The per-row float columns' encoding.
-    pub float_encoding: super::FloatEncoding,
-    /// Rows per row group.
-    pub row_group_rows: usize,
-    /// The file's metadata (grid text, version): in its key-value metadata and
-    /// in the embedded Arrow schema's.
-    pub metadata: Vec<(String, String)>,
-}
+use crate::table::{Column, Layout, Source};
 
 impl Layout {
-    /// The Arrow schema: each field with its `unit`, and the table's
-    /// [`metadata`](Layout::metadata) (grid text, version) as the schema's.
-    ///
-    /// The writers embed the schema in the file (the `ARROW:schema` key), so
-    /// the metadata is there for readers that take it from the embedded
-    /// schema (pyarrow, and pandas through it, return only that one); it is
-    /// in the file's key-value metadata too ([`Layout::writer_properties`])
-    /// for those that read that (polars, DuckDB). arrow-rs's reader merges
-    /// the two. The parquet crate's writers copy neither into the other, so
-    /// each key is once in each place.
-    pub fn schema(&self) -> SchemaRef {
-        let fields: Vec<Field> = self
-            .columns
-            .iter()
-            .map(|c| {
-                let unit = HashMap::from([("unit".to_owned(), c.unit.to_owned())]);
-                Field::new(c.name, c.data_type(), c.nullable).with_metadata(unit)
-            })
-            .collect();
-        let metadata: Metadata = self.metadata.iter().cloned().collect();
-        Arc::new(Schema::new(fields).with_metadata(metadata))
-    }
-
     /// Writer properties: the codec (zstd level 1 by default), the key-value
     /// metadata, and for unique per-row floats no dictionary and
     /// `BYTE_STREAM_SPLIT`, which lets zstd find the shared exponent bytes
-    /// (or `PLAIN`, with [`super::FloatEncoding::Plain`]).
+    /// (or `PLAIN`, with [`FloatEncoding::Plain`](crate::table::FloatEncoding::Plain)).
     /// Repeating columns get dictionaries; `point` is delta-encoded.
     pub fn writer_properties(&self) -> WriterProperties {
         let metadata = self
@@ -151,26 +37,12 @@ impl Layout {
         }
         b.build()
     }
+}
 
-    /// The metric buffers held per run, in file order.
-    pub(crate) fn run_slots(&self) -> Vec<usize> {
-        self.columns
-            .iter()
-            .filter_map(|c| match c.source {
-                Source::RunMetric(i) | Source::CategoryRun(i, _) => Some(i),
-                _ => None,
-            })
-            .collect()
-    }
-
-    /// The per-row metric columns, in file order: (buffer index, nullable).
-    pub(crate) fn row_metrics(&self) -> Vec<(usize, bool)> {
-        self.columns
-            .iter()
-            .filter_map(|c| match c.source {
-                Source::RowMetric(i) => Some((i, c.nullable)),
-                _ => None,
-            })
-            .collect()
+impl Column {
+    /// Whether the column holds unique per-row floats, written without a
+    /// dictionary as `BYTE_STREAM_SPLIT`.
+    fn unique_floats(&self) -> bool {
+        matches!(self.source, Source::RowMetric(_) | Source::RowValues)
     }
 }

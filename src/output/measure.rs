@@ -8,10 +8,10 @@ use std::io::{self, Write};
 use arrow_schema::SchemaRef;
 use parquet::arrow::ArrowWriter;
 
-use super::layout::Layout;
 use super::parquet::encode::EncodedChunk;
 use super::parquet::file::ChunkFileWriter;
-use super::trajectory::{self, TableBatch};
+use super::trajectory;
+use crate::table::{Layout, TableBatch};
 
 /// What a table written in memory took.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -1,14 +1,15 @@
 //! The output layer: writes what the engine hands it and computes nothing.
 //!
-//! A table is described by a [`layout::Layout`] (columns, where each one's
-//! values come from, codec, metadata), which the engine builds from a grid;
-//! nothing here knows grids, models or physics. The writer itself is internal
-//! to the crate; its modules are:
+//! A table is described by a [`Layout`](crate::table::Layout) (columns,
+//! where each one's values come from, codec, metadata), which the engine
+//! builds from a grid, and its rows come as [`crate::table`]'s chunks and
+//! batches; nothing here knows grids, models or physics. The writer itself is
+//! internal to the crate; its modules are:
 //!
-//! - `chunk`: the column buffers of a range of rows, in run form ([`Chunk`]);
+//! - `layout`: a layout's Parquet writer properties;
 //! - `row_groups`: chunks → encoded column chunks of a row group;
 //! - `sink`: the metrics table, streamed through a file thread;
-//! - `trajectory`: the trajectory table ([`TableBatch`]es), through the stock
+//! - `trajectory`: the trajectory table (`TableBatch`es), through the stock
 //!   Arrow writer;
 //! - `commit`: temporary file → fsync → rename, and the cleanup of temporary
 //!   files on signals and after a crash;
@@ -19,11 +20,10 @@
 //! - `parquet`: the Parquet encoders, float pages and file writer, with the
 //!   parquet-crate items each of its workarounds stands in for.
 
-pub(crate) mod chunk;
 pub(crate) mod commit;
 pub mod dataset;
 pub(crate) mod direct;
-pub mod layout;
+mod layout;
 pub(crate) mod measure;
 pub(crate) mod parquet;
 pub(crate) mod row_groups;
@@ -31,14 +31,9 @@ pub(crate) mod sink;
 pub mod target;
 pub(crate) mod trajectory;
 
-pub use chunk::{Buffer, Chunk};
-pub use trajectory::TableBatch;
-
 use std::io;
 
 use ::parquet::errors::ParquetError;
-
-pub use parquet::{Compression, FloatEncoding};
 
 /// Why writing a table failed. Each variant keeps the error it comes from as
 /// its [`source`](std::error::Error::source); the message says a full disk,

@@ -11,11 +11,9 @@
 use parquet::schema::types::{ColumnDescPtr, SchemaDescPtr};
 use rayon::prelude::*;
 
-use super::Compression;
-use super::chunk::Chunk;
-use super::layout::{Layout, Source};
 use super::parquet::encode::{self, EncodedChunk};
 use super::parquet::pages::{FloatColumn, FloatPage, encode_float_page};
+use crate::table::{Chunk, Column, Compression, FloatEncoding, Layout, Source};
 
 /// The runs of the open row group, for the directly encoded columns.
 #[derive(Default)]
@@ -76,7 +74,7 @@ fn encode(
     codec: Compression,
     runs: &GroupRuns,
     descr: ColumnDescPtr,
-    column: &super::layout::Column,
+    column: &Column,
     pages: &mut Option<&mut FloatColumn>,
 ) -> EncodedChunk {
     let floats = |values: &[f64], nullable| {
@@ -111,7 +109,7 @@ fn encode(
 #[derive(Clone, Debug)]
 pub struct PageEncoder {
     codec: Compression,
-    float_encoding: super::FloatEncoding,
+    float_encoding: FloatEncoding,
     /// (buffer index, nullable) of each per-row column, in file order.
     columns: Vec<(usize, bool)>,
 }

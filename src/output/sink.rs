@@ -12,14 +12,13 @@ use arrow_schema::SchemaRef;
 use parquet::file::properties::WriterProperties;
 
 use super::SinkError;
-use super::chunk::Chunk;
 use super::commit::{Sealed, TempFile};
 use super::direct::OutputFile;
-use super::layout::Layout;
 use super::parquet::encode::EncodedChunk;
 use super::parquet::file::{self, ChunkFileWriter};
 use super::parquet::pages::FloatPage;
 pub use super::row_groups::{PageEncoder, RowGroups};
+use crate::table::{Chunk, Layout};
 
 /// What the consumer sends the file thread.
 enum ToFile {

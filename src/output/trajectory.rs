@@ -5,17 +5,14 @@
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
-use arrow_array::{ArrayRef, Float64Array, RecordBatch, UInt64Array};
-use arrow_buffer::ScalarBuffer;
 use arrow_schema::SchemaRef;
 use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_writer::ArrowWriterOptions;
 
 use super::SinkError;
 use super::commit::{Sealed, TempFile};
-use super::layout::Layout;
+use crate::table::{Layout, TableBatch};
 
 /// The default trajectory path for a metrics table at `metrics`: its name
 /// followed by `-trajectory`, before its extension, as `sweep.parquet` →
@@ -30,31 +27,6 @@ pub fn default_path(metrics: &Path) -> PathBuf {
         .map_or_else(|| "parquet".into(), |e| e.to_string_lossy().into_owned());
     let name = format!("{stem}-trajectory.{ext}");
     metrics.with_file_name(name)
-}
-
-/// Rows of a table handed over whole: `point`, then every other column of
-/// the layout, in order, one value per row.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct TableBatch {
-    /// The `point` column.
-    pub point: Vec<u64>,
-    /// The float columns after `point`, in layout order.
-    pub floats: Vec<Vec<f64>>,
-}
-
-impl TableBatch {
-    /// The record batch of `schema` holding these rows (zero-copy).
-    pub fn into_record_batch(self, schema: &SchemaRef) -> RecordBatch {
-        let mut arrays: Vec<ArrayRef> = Vec::with_capacity(1 + self.floats.len());
-        arrays.push(Arc::new(UInt64Array::new(
-            ScalarBuffer::from(self.point),
-            None,
-        )));
-        for f in self.floats {
-            arrays.push(Arc::new(Float64Array::new(ScalarBuffer::from(f), None)));
-        }
-        RecordBatch::try_new(schema.clone(), arrays).expect("columns match the schema")
-    }
 }
 
 /// The stock Arrow writer of a table of `layout` into `out`: the trajectory

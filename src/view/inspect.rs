@@ -164,7 +164,7 @@ pub fn inspect(table: &Table) -> Result<Report, ViewError> {
         .key_value_metadata()
         .and_then(|kv| {
             kv.iter()
-                .find(|k| k.key == crate::output::layout::META_VERSION)
+                .find(|k| k.key == crate::table::META_VERSION)
                 .and_then(|k| k.value.clone())
         });
     let axes = table_grid(table)

@@ -15,7 +15,7 @@ use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::file::metadata::ParquetMetaData;
 use parquet::file::statistics::Statistics;
 
-use crate::output::layout::META_GRID;
+use crate::table::META_GRID;
 
 /// Why a table could not be read as asked.
 #[derive(Debug, thiserror::Error)]

@@ -32,7 +32,7 @@ use parquet::file::statistics::{Statistics, ValueStatistics};
 use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
 use parquet::schema::types::ColumnDescPtr;
 
-use super::Compression;
+use crate::table::Compression;
 
 /// The zstd level of every compressed page (the peers' level too).
 pub const ZSTD_LEVEL: i32 = 1;

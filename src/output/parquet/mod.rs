@@ -60,47 +60,15 @@ pub mod pages;
 #[cfg(test)]
 mod tests;
 
-/// Parquet compression codec of the output.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Compression {
-    /// zstd level 1 (the default): fast, and small on repetitive columns.
-    Zstd,
-    /// Snappy.
-    Snappy,
-    /// LZ4 (raw).
-    Lz4,
-    /// No compression.
-    None,
-}
+use crate::table::FloatEncoding;
 
-/// How the per-row float columns are encoded.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum FloatEncoding {
-    /// `BYTE_STREAM_SPLIT` (the default): each value's eight bytes in eight
-    /// streams, so the codec finds the shared sign and exponent bytes.
-    /// Smaller files; pyarrow, polars and DuckDB read it, older readers
-    /// (fastparquet, older Spark, Hive and Trino) do not.
-    #[default]
-    ByteStreamSplit,
-    /// `PLAIN`: the values' little-endian bytes, which every Parquet reader
-    /// reads.
-    Plain,
-}
-
+/// The Parquet side of the table settings of [`crate::table`].
 impl FloatEncoding {
     /// The Parquet encoding of the data pages.
     pub fn encoding(self) -> parquet::basic::Encoding {
         match self {
             FloatEncoding::ByteStreamSplit => parquet::basic::Encoding::BYTE_STREAM_SPLIT,
             FloatEncoding::Plain => parquet::basic::Encoding::PLAIN,
-        }
-    }
-
-    /// The name in grid files and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            FloatEncoding::ByteStreamSplit => "byte_stream_split",
-            FloatEncoding::Plain => "plain",
         }
     }
 }

@@ -21,8 +21,8 @@ use parquet::file::metadata::{ColumnIndexBuilder, OffsetIndexBuilder};
 use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
 use parquet::schema::types::ColumnDescPtr;
 
-use super::{Compression, FloatEncoding};
 use crate::output::parquet::encode::{self, ChunkSummary, EncodedChunk, Hybrid, Pieces};
+use crate::table::{Compression, FloatEncoding};
 
 /// One encoded data page of a per-row float column.
 #[derive(Clone, Debug)]

@@ -22,7 +22,7 @@ use parquet::schema::types::{ColumnDescPtr, ColumnPath};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
-use super::{Compression, FloatEncoding};
+use crate::table::{Compression, FloatEncoding};
 
 thread_local! {
     /// The float encoding of the pages the helpers below write and of the
