@@ -17,7 +17,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use msd_sweep::RunOptions;
+use msd_sweep::WriteOptions;
 use msd_sweep::engine::sweep;
 use msd_sweep::grid::{Grid, Limits, parse};
 use msd_sweep::physics::chain;
@@ -34,7 +34,7 @@ fn bench_grid(nw: usize) -> Grid {
 
 fn kernel_rows(grid: &Grid) -> u64 {
     let mut rows = 0u64;
-    sweep::run(grid, |cols| {
+    sweep::for_each_chunk(grid, |cols| {
         rows += black_box(cols).len() as u64;
         Ok::<_, ()>(())
     })
@@ -43,12 +43,12 @@ fn kernel_rows(grid: &Grid) -> u64 {
 }
 
 fn end_to_end(grid: &Grid, dir: &std::path::Path) {
-    let options = RunOptions {
+    let options = WriteOptions {
         output: Some(dir.join("bench.parquet")),
         overwrite: true,
         ..Default::default()
     };
-    msd_sweep::run(grid, &options, |_, _| {}).unwrap();
+    msd_sweep::write(grid, &options, |_, _| {}).unwrap();
 }
 
 fn kernel(c: &mut Criterion) {

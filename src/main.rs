@@ -13,7 +13,7 @@ use msd_sweep::columns::ColumnInfo;
 use msd_sweep::error::exit;
 use msd_sweep::grid::{self, Compression, Limits};
 use msd_sweep::shard::Shard;
-use msd_sweep::{Grid, Phase, RunOptions};
+use msd_sweep::{Grid, Phase, WriteOptions};
 
 /// What `--help` shows after the options: the exit codes (as in the
 /// README's table) and where the grid format is described.
@@ -420,7 +420,7 @@ fn status(args: &[std::ffi::OsString]) -> ExitCode {
             for p in &t.stale {
                 println!("stale: {}", p.display());
             }
-            use msd_sweep::dataset::Success;
+            use msd_sweep::shard::status::Success;
             match &t.success {
                 Success::Absent => {}
                 Success::Written => println!("wrote {}", t.dir.join("_SUCCESS").display()),
@@ -491,7 +491,7 @@ fn run(cli: Cli) -> Result<(), msd_sweep::Error> {
             )));
         }
     }
-    let options = RunOptions {
+    let options = WriteOptions {
         output: cli.output.clone(),
         trajectory_output: cli.trajectory_output.clone(),
         grid_path: Some(cli.grid.clone()),
@@ -499,11 +499,7 @@ fn run(cli: Cli) -> Result<(), msd_sweep::Error> {
         buffered_io: cli.buffered_io,
         shard,
     };
-    if let Some(tp) = &options.trajectory_output
-        && grid.trajectory.is_none()
-    {
-        return Err(msd_sweep::Error::TrajectoryOutputWithoutTable(tp.clone()));
-    }
+    msd_sweep::write::check_options(&grid, &options)?;
     if cli.dry_run {
         print_dry_run(&grid, &options);
         return Ok(());
@@ -515,7 +511,7 @@ fn run(cli: Cli) -> Result<(), msd_sweep::Error> {
         .build_global()
         .expect("the thread pool is built once");
     let mut progress = progress_bar(&grid, shard);
-    let summary = msd_sweep::run(&grid, &options, |phase, done| progress.update(phase, done))?;
+    let summary = msd_sweep::write(&grid, &options, |phase, done| progress.update(phase, done))?;
     progress.bar.finish_and_clear();
     if summary.skipped {
         eprintln!(
@@ -691,7 +687,7 @@ fn print_columns(title: &str, columns: &[ColumnInfo], name_width: usize, type_wi
     }
 }
 
-fn print_dry_run(grid: &Grid, options: &RunOptions) {
+fn print_dry_run(grid: &Grid, options: &WriteOptions) {
     let path = msd_sweep::output_path(grid, options);
     println!("grid: valid ({} model)", grid.model.name());
     println!("rows: {}", grid.rows);

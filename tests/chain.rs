@@ -10,7 +10,7 @@ use bytes::Bytes;
 use msd_sweep::columns::Metric;
 use msd_sweep::engine::kernel::Kernel;
 use msd_sweep::grid::{Grid, Limits, parse};
-use msd_sweep::{RunOptions, run};
+use msd_sweep::{WriteOptions, write};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
 fn grid(text: &str) -> Grid {
@@ -108,11 +108,11 @@ fn a_base_excited_chain_writes_every_column_with_its_unit() {
          c1 = 0.5\nc2 = 0.5\nc3 = 0.5\nu0 = 0.01\nf_hz = { start = 0.0, stop = 5.0, num = 501 }\n\
          [output]\nrow_group_rows = 300\n",
     );
-    let options = RunOptions {
+    let options = WriteOptions {
         output: Some(dir.path().join("c.parquet")),
-        ..RunOptions::default()
+        ..WriteOptions::default()
     };
-    let summary = run(&g, &options, |_, _| {}).unwrap();
+    let summary = write(&g, &options, |_, _| {}).unwrap();
     assert_eq!(summary.rows, 1002);
     let batches = read(&summary.path);
     let schema = batches[0].schema();

@@ -10,7 +10,9 @@ use arrow_array::{Array, RecordBatch};
 use msd_sweep::grid::{Limits, parse};
 use msd_sweep::models::{absorber, chain as chain_model, quarter_car};
 use msd_sweep::physics::chain::{Chain, Excitation};
-use msd_sweep::{CubeError, DampingClass, Grid, RunOptions, evaluate, evaluate_with_limit, run};
+use msd_sweep::{
+    CubeError, DampingClass, Grid, WriteOptions, evaluate, evaluate_with_limit, write,
+};
 use ndarray::s;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
@@ -45,11 +47,11 @@ fn evaluate_holds_what_the_file_holds_for_every_model() {
         let g = grid(text);
         let cube = evaluate(&g).unwrap();
         let path = dir.path().join(format!("{case}.parquet"));
-        let options = RunOptions {
+        let options = WriteOptions {
             output: Some(path.clone()),
-            ..RunOptions::default()
+            ..WriteOptions::default()
         };
-        run(&g, &options, |_, _| {}).unwrap();
+        write(&g, &options, |_, _| {}).unwrap();
         let batches = read(&path);
         let schema = batches[0].schema();
         let rows = g.rows as usize;

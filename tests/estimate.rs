@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use msd_sweep::grid::{Compression, Limits, load};
-use msd_sweep::{Phase, RunOptions};
+use msd_sweep::{Phase, WriteOptions};
 
 const CODECS: [(&str, Compression); 4] = [
     ("zstd", Compression::Zstd),
@@ -42,12 +42,12 @@ fn compare(path: &Path, codec_name: &str, codec: Compression, dir: &Path) -> (St
         t.output = None;
     }
     let estimate = msd_sweep::estimated_size(&grid);
-    let options = RunOptions {
+    let options = WriteOptions {
         output: Some(dir.join(format!("{name}-{codec_name}.parquet"))),
         buffered_io: true,
         ..Default::default()
     };
-    let summary = msd_sweep::run(&grid, &options, |_, _| {}).unwrap();
+    let summary = msd_sweep::write(&grid, &options, |_, _| {}).unwrap();
     let metrics = size(&summary.path);
     let trajectory = summary.trajectory.as_ref().map(|(p, _)| size(p));
     std::fs::remove_file(&summary.path).unwrap();
@@ -147,12 +147,12 @@ fn run_reports_the_metrics_phase_then_the_trajectory_phase() {
     )
     .unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let options = RunOptions {
+    let options = WriteOptions {
         output: Some(dir.path().join("p.parquet")),
         ..Default::default()
     };
     let mut reports = Vec::new();
-    msd_sweep::run(&grid, &options, |phase, done| reports.push((phase, done))).unwrap();
+    msd_sweep::write(&grid, &options, |phase, done| reports.push((phase, done))).unwrap();
     use Phase::{Metrics, Trajectory};
     assert_eq!(
         reports,

@@ -13,7 +13,7 @@ use msd_sweep::columns::Metric;
 use msd_sweep::engine::kernel::Kernel;
 use msd_sweep::engine::{layout, trajectory};
 use msd_sweep::grid::{Grid, Limits, parse};
-use msd_sweep::{RunOptions, run};
+use msd_sweep::{WriteOptions, write};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
 fn grid(text: &str) -> Grid {
@@ -89,11 +89,11 @@ fn the_file_has_f_hz_beside_wf_with_its_unit() {
     let g = grid(&format!(
         "{HZ}[trajectory]\nt = [0.0, 0.5]\n[output]\nrow_group_rows = 30\n"
     ));
-    let options = RunOptions {
+    let options = WriteOptions {
         output: Some(dir.path().join("hz.parquet")),
-        ..RunOptions::default()
+        ..WriteOptions::default()
     };
-    let summary = run(&g, &options, |_, _| {}).unwrap();
+    let summary = write(&g, &options, |_, _| {}).unwrap();
     let batches = read(&summary.path);
     let schema = batches[0].schema();
     let names: Vec<_> = schema.fields().iter().map(|f| f.name().as_str()).collect();

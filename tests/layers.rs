@@ -12,8 +12,9 @@
 //! ```
 //!
 //! The engine and the writer never import each other: both import `table`.
-//! `shard` (shard specs, a leaf) and `dataset` (a dataset directory as a
-//! whole: grid, output and shard) sit beside the pipeline, for sharded runs.
+//! `shard` (shard specs, a part's footer, a dataset directory as a whole)
+//! sits beside the pipeline, for sharded runs: it reads parts with the
+//! parquet crate and knows the grid, not the writer.
 //!
 //! No module names the crate root (`crate::Error`, `crate::run`, …): only
 //! `lib.rs` and `main.rs` sit above the layers.
@@ -24,7 +25,8 @@ use std::path::{Path, PathBuf};
 /// What each layer may import from the crate, besides itself.
 fn allowed(layer: &str) -> &'static [&'static str] {
     match layer {
-        "columns" | "physics" | "shard" => &[],
+        "columns" | "physics" => &[],
+        "shard" => &["error", "grid", "table"],
         "table" => &["columns"],
         "models" => &["columns", "physics"],
         "output/parquet" => &["columns", "table"],
@@ -32,7 +34,6 @@ fn allowed(layer: &str) -> &'static [&'static str] {
         "grid" => &["columns", "models", "table"],
         "engine" => &["columns", "models", "physics", "grid", "table"],
         "error" => &["grid", "output", "output/parquet"],
-        "dataset" => &["grid", "output", "shard", "table"],
         "view" => &["grid", "table"],
         "write" => &[
             "columns",
@@ -122,8 +123,8 @@ fn every_import_goes_down_a_layer() {
     let mut files = Vec::new();
     rust_files(&src, &mut files);
     let modules: BTreeSet<&str> = [
-        "columns", "dataset", "engine", "error", "grid", "models", "output", "physics", "shard",
-        "table", "view", "write",
+        "columns", "engine", "error", "grid", "models", "output", "physics", "shard", "table",
+        "view", "write",
     ]
     .into();
     let mut problems = Vec::new();

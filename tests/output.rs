@@ -12,7 +12,7 @@ use msd_sweep::columns::Metric;
 use msd_sweep::engine::kernel::Kernel;
 use msd_sweep::grid::{Limits, parse};
 use msd_sweep::output::layout::{META_GRID, META_VERSION};
-use msd_sweep::{Grid, RunOptions};
+use msd_sweep::{Grid, WriteOptions};
 use parquet::arrow::arrow_reader::{
     ArrowReaderOptions, ParquetRecordBatchReaderBuilder, RowSelection, RowSelector,
 };
@@ -160,14 +160,14 @@ fn run_to_file_with(
         .num_threads(threads)
         .build()
         .unwrap();
-    let options = RunOptions {
+    let options = WriteOptions {
         output: Some(path.clone()),
         overwrite: false,
         buffered_io,
         ..Default::default()
     };
     let summary = pool
-        .install(|| msd_sweep::run(g, &options, |_, _| {}))
+        .install(|| msd_sweep::write(g, &options, |_, _| {}))
         .unwrap();
     assert_eq!(summary.rows, g.rows);
     std::fs::read(path).unwrap()

@@ -7,7 +7,7 @@ mod common;
 use arrow_array::RecordBatch;
 use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
-use msd_sweep::RunOptions;
+use msd_sweep::WriteOptions;
 use msd_sweep::columns::Metric;
 use msd_sweep::columns::Metric::{PeakDisplacement, PeakTime, SettlingTime};
 use msd_sweep::engine::kernel::{Kernel, Rows};
@@ -246,12 +246,12 @@ fn trajectory_file_is_written_beside_the_metrics_table() {
     let dir = tempfile::tempdir().unwrap();
     let g = load("sweeps/seed-damping-cases.toml");
     let out = dir.path().join("cases.parquet");
-    let options = RunOptions {
+    let options = WriteOptions {
         output: Some(out.clone()),
         overwrite: false,
         ..Default::default()
     };
-    let summary = msd_sweep::run(&g, &options, |_, _| {}).unwrap();
+    let summary = msd_sweep::write(&g, &options, |_, _| {}).unwrap();
     let (path, rows) = summary.trajectory.unwrap();
     assert_eq!(path, dir.path().join("cases-trajectory.parquet"));
     assert_eq!(rows, 3 * 1001);
@@ -274,11 +274,11 @@ fn trajectory_file_is_written_beside_the_metrics_table() {
     assert_eq!(read, 3003);
     // A second run refuses to replace either table without --overwrite.
     assert!(matches!(
-        msd_sweep::run(&g, &options, |_, _| {}),
+        msd_sweep::write(&g, &options, |_, _| {}),
         Err(msd_sweep::Error::OutputExists(_))
     ));
     std::fs::remove_file(&out).unwrap();
-    let err = msd_sweep::run(&g, &options, |_, _| {}).unwrap_err();
+    let err = msd_sweep::write(&g, &options, |_, _| {}).unwrap_err();
     assert!(
         matches!(&err, msd_sweep::Error::OutputExists(p) if *p == path),
         "{err}"

@@ -114,11 +114,20 @@ pub const WINDOW_PER_THREAD: usize = 2;
 /// order, computing the chunks ahead in parallel while `consume` runs. Chunk
 /// buffers are reused, so memory stays at a fixed window of chunks whatever
 /// the number of rows.
-pub fn run<E>(grid: &Grid, mut consume: impl FnMut(&mut Chunk) -> Result<(), E>) -> Result<(), E> {
-    run_staged(grid, |_, _: &mut ()| {}, |chunk, _| consume(chunk))
+pub fn for_each_chunk<E>(
+    grid: &Grid,
+    mut consume: impl FnMut(&mut Chunk) -> Result<(), E>,
+) -> Result<(), E> {
+    for_each_chunk_staged(
+        grid,
+        0..grid.rows,
+        |_, _: &mut ()| {},
+        |chunk, _| consume(chunk),
+    )
 }
 
-/// [`run`] with a `stage` that runs on the worker right after each chunk is
+/// [`for_each_chunk`] over the points `points` (all of them, or a shard's),
+/// with a `stage` that runs on the worker right after each chunk is
 /// computed, in parallel like the kernel, while the chunk is still in cache:
 /// its output `S` (a buffer reused like the chunk) is handed to `consume` with
 /// the chunk. The sink encodes its per-row pages there.
@@ -128,18 +137,10 @@ pub fn run<E>(grid: &Grid, mut consume: impl FnMut(&mut Chunk) -> Result<(), E>)
 /// waits for the disk, the workers go on filling the window of
 /// [`WINDOW_PER_THREAD`] chunks per thread. Called from a worker (inside
 /// `ThreadPool::install`), the waits run pending chunks on that worker.
-pub fn run_staged<S: Default + Send, E>(
-    grid: &Grid,
-    stage: impl Fn(&Chunk, &mut S) + Sync,
-    consume: impl FnMut(&mut Chunk, &mut S) -> Result<(), E>,
-) -> Result<(), E> {
-    run_staged_range(grid, 0..grid.rows, stage, consume)
-}
-
-/// [`run_staged`] over the points `points` only (a shard): chunks and row
-/// groups are cut from `points.start`, so they depend only on the grid and
-/// the range; `point` stays the global row index.
-pub fn run_staged_range<S: Default + Send, E>(
+///
+/// Chunks and row groups are cut from `points.start`, so they depend only
+/// on the grid and the range; `point` stays the global row index.
+pub fn for_each_chunk_staged<S: Default + Send, E>(
     grid: &Grid,
     points: Range<u64>,
     stage: impl Fn(&Chunk, &mut S) + Sync,
@@ -219,9 +220,9 @@ fn receive<T>(rx: &mpsc::Receiver<T>) -> T {
     }
 }
 
-/// The same chunks as [`run`], one after another on the calling thread: the
+/// The same chunks as [`for_each_chunk`], one after another on the calling thread: the
 /// reference the parallel path is tested against.
-pub fn run_sequential<E>(
+pub fn for_each_chunk_sequential<E>(
     grid: &Grid,
     mut consume: impl FnMut(&mut Chunk) -> Result<(), E>,
 ) -> Result<(), E> {
@@ -295,10 +296,10 @@ mod tests {
         (c.start, c.len, per_row.cloned().unwrap_or_default())
     }
 
-    /// The fingerprints of every chunk [`run`] delivers, in delivery order.
+    /// The fingerprints of every chunk [`for_each_chunk`] delivers, in delivery order.
     fn delivered(g: &Grid) -> Vec<Fingerprint> {
         let mut out = Vec::new();
-        run(g, |c| -> Result<(), ()> {
+        for_each_chunk(g, |c| -> Result<(), ()> {
             out.push(fingerprint(c));
             Ok(())
         })
@@ -310,7 +311,7 @@ mod tests {
     fn chunks_arrive_in_order_from_any_thread() {
         let g = test_grid();
         let mut reference = Vec::new();
-        run_sequential(&g, |c| -> Result<(), ()> {
+        for_each_chunk_sequential(&g, |c| -> Result<(), ()> {
             reference.push(fingerprint(c));
             Ok(())
         })
@@ -340,7 +341,7 @@ mod tests {
     fn consumer_error_stops_the_sweep() {
         let g = test_grid();
         let mut seen = 0;
-        let result = run(&g, |_| {
+        let result = for_each_chunk(&g, |_| {
             seen += 1;
             if seen == 3 { Err("stop") } else { Ok(()) }
         });
@@ -353,8 +354,9 @@ mod tests {
         let g = test_grid();
         let third = 2 * chunk_rows(&g) as u64;
         let caught = panic::catch_unwind(AssertUnwindSafe(|| {
-            run_staged(
+            for_each_chunk_staged(
                 &g,
+                0..g.rows,
                 |c, _: &mut ()| assert!(c.start < third || g.rows <= third, "stage failed"),
                 |_, _| Ok::<(), ()>(()),
             )

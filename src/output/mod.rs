@@ -14,14 +14,12 @@
 //! - `commit`: temporary file → fsync → rename, and the cleanup of temporary
 //!   files on signals and after a crash;
 //! - [`target`]: what an output path may be (nothing, or a regular file);
-//! - [`dataset`]: the parts of a sharded sweep's directory, read from their footers;
 //! - `measure`: tables written to a byte counter, for the dry run's estimate;
 //! - `direct`: the output file (direct I/O with a writer thread);
 //! - `parquet`: the Parquet encoders, float pages and file writer, with the
 //!   parquet-crate items each of its workarounds stands in for.
 
 pub(crate) mod commit;
-pub mod dataset;
 pub(crate) mod direct;
 mod layout;
 pub(crate) mod measure;

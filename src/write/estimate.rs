@@ -89,8 +89,9 @@ fn metrics(grid: &Grid) -> (u64, bool) {
         let mut groups = RowGroups::new(&layout, &descr);
         let encoder = groups.page_encoder();
         let mut out = Vec::new();
-        sweep::run_staged(
+        sweep::for_each_chunk_staged(
             grid,
+            0..grid.rows,
             |chunk, pages| encoder.encode(chunk, pages),
             |chunk, pages| {
                 out.extend(groups.push(chunk, pages));

@@ -23,7 +23,7 @@ fn row_groups(grid: &Grid, descr: &SchemaDescPtr) -> Vec<Vec<EncodedChunk>> {
     let mut groups = RowGroups::new(&layout, descr);
     let encoder = groups.page_encoder();
     let (mut out, mut pages) = (Vec::new(), Vec::new());
-    crate::engine::sweep::run(grid, |chunk| {
+    crate::engine::sweep::for_each_chunk(grid, |chunk| {
         encoder.encode(chunk, &mut pages);
         out.extend(groups.push(chunk, &mut pages));
         Ok::<(), ()>(())

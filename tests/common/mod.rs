@@ -55,7 +55,7 @@ pub fn stock_file(g: &msd_sweep::Grid) -> Vec<u8> {
     let options = ArrowWriterOptions::new().with_properties(layout.writer_properties());
     let mut out = Vec::new();
     let mut w = ArrowWriter::try_new_with_options(&mut out, schema.clone(), options).unwrap();
-    msd_sweep::engine::sweep::run_sequential(g, |chunk| {
+    msd_sweep::engine::sweep::for_each_chunk_sequential(g, |chunk| {
         let rows = msd_sweep::engine::kernel::Rows::of(chunk, g);
         w.write(&record_batch(&schema, g, rows)).unwrap();
         Ok::<_, ()>(())

@@ -2,9 +2,53 @@
 //! points, [⌊I·rows/N⌋, ⌊(I+1)·rows/N⌋), into `part-IIIII-of-NNNNN.parquet`
 //! of a dataset directory; `--shard auto` takes I and N from the
 //! scheduler's environment (Slurm job arrays, Kubernetes Indexed Jobs, AWS
-//! Batch array jobs). Pure: it knows nothing of files or the engine.
+//! Batch array jobs).
+//!
+//! This module holds the shard specs, part names, point ranges and the grid
+//! hash, and the dataset directories of a sharded run; [`parts`] reads what
+//! an existing part is from its footer, and [`status`] tells the state of a
+//! dataset directory as a whole (`msd-sweep status DIR`, `_SUCCESS`).
+
+pub mod parts;
+pub mod status;
 
 use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use crate::grid::Grid;
+
+/// The dataset directory of a sharded run of `grid`: `output` (`-o`), or the
+/// grid's output name without `.parquet`.
+pub fn dataset_dir(grid: &Grid, output: Option<&Path>) -> PathBuf {
+    output.map_or_else(|| without_parquet(&grid.output), Path::to_owned)
+}
+
+/// The trajectory's dataset directory of a sharded run of a grid with a
+/// trajectory table, beside the metrics' directory `dir`:
+/// `trajectory_output` (`--trajectory-output`), else the grid's
+/// `[trajectory] output` without `.parquet`, else `dir` followed by
+/// `-trajectory` ([`trajectory_dir`]).
+pub fn trajectory_dataset_dir(
+    grid: &Grid,
+    trajectory_output: Option<&Path>,
+    dir: &Path,
+) -> Option<PathBuf> {
+    let t = grid.trajectory.as_ref()?;
+    Some(match (trajectory_output, &t.output) {
+        (Some(o), _) => o.to_owned(),
+        (None, Some(o)) => without_parquet(o),
+        (None, None) => trajectory_dir(dir),
+    })
+}
+
+/// `path` without a `.parquet` extension.
+fn without_parquet(path: &Path) -> PathBuf {
+    if path.extension().is_some_and(|e| e == "parquet") {
+        path.with_extension("")
+    } else {
+        path.to_owned()
+    }
+}
 
 /// One shard of N.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -24,9 +24,19 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::Shard;
+use super::parts::{self, PartInfo};
+use crate::error::Error;
 use crate::grid;
-use crate::output::dataset::{self as parts, PartInfo};
-use crate::shard::Shard;
+
+/// The state of the sharded dataset in `dir` (see [`status`]): writes its
+/// `_SUCCESS` when it is complete, and verifies it on later calls.
+pub fn dataset_status(dir: &Path) -> Result<DatasetStatus, Error> {
+    status(dir).map_err(|e| match e {
+        DatasetError::Empty(dir) => Error::EmptyDataset(dir),
+        DatasetError::Io { path, source } => Error::DatasetRead { path, source },
+    })
+}
 
 /// The manifest's file name in a complete dataset directory.
 pub const SUCCESS: &str = "_SUCCESS";
@@ -199,7 +209,7 @@ pub fn status(dir: &Path) -> Result<DatasetStatus, DatasetError> {
     {
         let tdir = match &reference.trajectory_dir {
             Some(rel) => lexical_join(dir, Path::new(rel)),
-            None => crate::shard::trajectory_dir(dir),
+            None => super::trajectory_dir(dir),
         };
         let tfound = scan(&tdir);
         let expected = PartInfo {

@@ -1,5 +1,5 @@
-//! The parts of a sharded sweep's dataset directory: what an existing part
-//! is, read from its footer alone.
+//! The parts of a sharded sweep's dataset directory: the keys a part's
+//! footer carries, and what an existing part is, read from its footer alone.
 
 use std::fs::File;
 use std::path::Path;
