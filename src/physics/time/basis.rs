@@ -1,7 +1,14 @@
 //! The homogeneous part: damping classes, characteristic roots and the two
 //! basis functions of each class, with their derivative bounds.
 
-use super::*;
+use super::brent::brent;
+use super::guide::ExitTable;
+use super::halley::halley_bracketed;
+use super::response::Response;
+use super::{MAX_DEPTH, SLACK, STACK_LEN};
+use crate::physics::sdof::DampingClass;
+use crate::physics::sincos::sin_cos;
+use std::f64::consts::{E, FRAC_PI_2, PI};
 
 /// The damping class of `m y'' + c y' + k y = 0`, exactly as the `system`
 /// metrics classify it (the same ζ, the same tolerance), so that the closed

@@ -1,6 +1,6 @@
 //! Brent's bracketing root finder.
 
-use super::*;
+use super::ROOT_MAX_ITER;
 
 /// Brent's bracketing root finder on `[a, b]` with `f(a) = fa`, `f(b) = fb` of
 /// opposite signs (or one of them zero); converges to within a few ulps.

@@ -17,8 +17,10 @@
 //! starting point: every root is still refined inside its proven bracket, so
 //! a poor estimate costs time, never accuracy.
 
+use super::basis::{Modes, classify};
+use super::metrics::Step;
+
 use super::metrics::{StepLevels, StepResponse, step_metrics_guided};
-use super::*;
 
 /// Nodes of a table, equally spaced in `x = zeta / (1 + zeta)`.
 const NODES: usize = 257;

@@ -1,7 +1,7 @@
 //! Halley's method kept inside a bracket: the refinement of the fast paths,
 //! whose brackets come from closed forms.
 
-use super::*;
+use super::ROOT_MAX_ITER;
 
 /// The root of `f` in the bracket `[lo, hi]` (either order), on which `f`
 /// changes sign once, by Halley's method from `guess`; `fd(t)` returns

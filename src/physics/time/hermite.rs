@@ -23,8 +23,9 @@
 //! point, below the peak, `y'` monotone), of fourth order in `h` where the
 //! midpoint's are of second.
 
+use super::SLACK;
+
 use super::response::Verdict;
-use super::*;
 
 /// `y` and `y'` at both ends of an interval, `[y(t0), y'(t0), y(t1), y'(t1)]`,
 /// each value known within `err[0]` and each slope within `err[1]`.

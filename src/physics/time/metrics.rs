@@ -1,6 +1,13 @@
 //! Transient and step metrics built on the searches of [`super::Response`].
 
-use super::*;
+use super::basis::{Form, Homog, Modes, OscShape, classify, critical_crossing, damping_ratio};
+use super::brent::brent;
+use super::guide::{Position, SettlingGuide, StepGuide};
+use super::halley::halley_bracketed;
+use super::response::Response;
+use super::shifts::{BasisShifts, DriveShifts};
+use crate::physics::sdof::DampingClass;
+use std::f64::consts::PI;
 
 /// Transient metrics of the total response `y(t)` (see [`transient_metrics`]).
 #[derive(Clone, Copy, Debug, PartialEq)]

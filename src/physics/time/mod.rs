@@ -53,10 +53,6 @@
 //! [`transient_metrics`] and [`step_metrics`]. None of the metric routines
 //! allocate.
 
-use std::f64::consts::{E, FRAC_PI_2, PI};
-
-use crate::physics::sincos::sin_cos;
-
 /// Default tolerance on `|zeta - 1|` within which the response is treated as
 /// critically damped (`zeta = c / (2 sqrt(k m))`).
 pub const DEFAULT_CRITICAL_TOL: f64 = 1e-9;
@@ -132,19 +128,11 @@ mod shifts;
 #[cfg(test)]
 mod tests;
 
-use basis::*;
 pub use basis::{Oscillator, damping_ratio};
-use brent::*;
-use guide::{ExitTable, Position};
 pub use guide::{Pieces, Serial, SettlingGuide, StepGuide};
-use halley::*;
-use hermite::*;
 pub use metrics::{
     Step, Transient, step_metrics, transient_metrics, transient_metrics_guided,
     transient_metrics_with,
 };
 pub use response::Response;
-#[allow(unused_imports)]
-use response::*;
-use shifts::{BasisShift, depths_of};
 pub use shifts::{BasisShifts, DriveShifts};

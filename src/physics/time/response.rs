@@ -1,9 +1,21 @@
 //! The closed-form total response y(t), v(t) of a driven oscillator, and
 //! the proven-bound searches for its peak and settling time.
 
-use std::mem::MaybeUninit;
+use super::basis::{Homog, Modes, Oscillator, classify, cos_sinc, damping_ratio, t_sinc};
+use super::brent::brent;
+use super::guide::{ExitTable, SettlingGuide};
+use super::halley::halley_bracketed;
+use super::hermite::{Ends, end_verdict};
+use super::shifts::{BasisShift, BasisShifts, DriveShifts, depths_of};
+use super::{
+    MAX_DEPTH, MAX_NODES, ROOT_NOISE, SHIFT_ULPS, SLACK, STACK_LEN, START_MAX_DEPTH, START_WIDTH,
+    TIE,
+};
+use crate::physics::sdof::DampingClass;
+use crate::physics::sincos::sin_cos;
+use std::f64::consts::PI;
 
-use super::*;
+use std::mem::MaybeUninit;
 
 /// Particular solution of the driven equation.
 #[derive(Clone, Copy, Debug)]
@@ -467,7 +479,7 @@ impl Response {
     /// `(sin wf t, cos wf t)` and the decay factors at the midpoint follow
     /// from those at the left end by one shift (see [`Modes::shift`]),
     /// computed once per depth; the undamped drive's form shifts its own
-    /// factors (see [`Phase`]). Each shift rounds, so the values at depth
+    /// factors (see [`SearchState`]). Each shift rounds, so the values at depth
     /// `d` carry a relative error of a few `(d + 1)` ulps of the bounds
     /// `M_n`, and their times are the exact dyadic points, within about
     /// `t` ulps of the float midpoints; the exclusion tests add both as an
@@ -510,7 +522,7 @@ impl Response {
 
     /// [`Response::peak_search`] of a forced or damped response over
     /// `horizon > 0`, from `y(0)` and `y'(0)`, with phases of type
-    /// `Phase<Q>` (`Q` the undamped drive's factors, or none).
+    /// `SearchState<Q>` (`Q` the undamped drive's factors, or none).
     fn search<Q: Factors>(
         &self,
         horizon: f64,
@@ -624,7 +636,7 @@ impl Response {
                 (at, [y, v])
             } else {
                 let ([y, v, ..], _, dm) = self.eval4(tm);
-                (Phase { d: dm, ..n.at0 }, [y, v])
+                (SearchState { d: dm, ..n.at0 }, [y, v])
             };
             // Non-finite data would fail every test below and make the
             // subdivision exponential; settle for the point value instead.
@@ -888,14 +900,14 @@ impl Response {
     /// [`Response::start_as`] with the undamped drive's factors, for the
     /// tests.
     #[cfg(test)]
-    pub(super) fn start(&self) -> Phase {
+    pub(super) fn start(&self) -> SearchState {
         self.start_as()
     }
 
-    /// The phase at `t = 0` (see [`Phase`]), as a `Phase<Q>`.
-    fn start_as<Q: Factors>(&self) -> Phase<Q> {
+    /// The phase at `t = 0` (see [`SearchState`]), as a `SearchState<Q>`.
+    fn start_as<Q: Factors>(&self) -> SearchState<Q> {
         if self.undamped.is_some() {
-            return Phase {
+            return SearchState {
                 b: [0.0, 1.0],
                 p: [0.0, 1.0],
                 d: [1.0; 2],
@@ -903,7 +915,7 @@ impl Response {
             };
         }
         let (b, d) = self.h.modes.at_zero();
-        Phase {
+        SearchState {
             b,
             p: [0.0, 1.0],
             d,
@@ -924,12 +936,12 @@ impl Response {
     /// [`time_drift`]: that times `M_(n+1)` more.
     pub(super) fn shifted_values<Q: Factors>(
         &self,
-        at0: &Phase<Q>,
+        at0: &SearchState<Q>,
         shift: Shift<'_>,
         depth: u32,
         t1: f64,
         m: [f64; 5],
-    ) -> ([f64; 4], [f64; 4], Phase<Q>) {
+    ) -> ([f64; 4], [f64; 4], SearchState<Q>) {
         let at = at0.shifted(shift, self.undamped.is_some());
         let delta = shift_error(depth);
         let dt = time_drift(depth, t1);
@@ -937,7 +949,7 @@ impl Response {
         (self.values(&at), err, at)
     }
 
-    /// The shifts of a system by `r` (see [`Phase::shifted`]), made as the
+    /// The shifts of a system by `r` (see [`SearchState::shifted`]), made as the
     /// search makes them.
     #[cfg(test)]
     pub(super) fn shift(&self, r: f64) -> OwnShift {
@@ -956,7 +968,7 @@ impl Response {
     /// The undamped drive's shifts by `r`: `b = [sin wn t, cos wn t]`
     /// rotates, with unit decay; so do `(sin s t, cos s t)`, and
     /// `(cos d t, sin(d t)/d)` by the sinc form of the same rotation, which
-    /// stays exact to rounding as `d -> 0` (see [`Phase::shifted`]).
+    /// stays exact to rounding as `d -> 0` (see [`SearchState::shifted`]).
     fn undamped_shift(&self, u: &UndampedDrive, r: f64) -> (BasisShift, [f64; 5]) {
         let (sr, cr) = sin_cos(self.wn * r);
         let (ss, cs) = sin_cos(u.s * r);
@@ -967,10 +979,10 @@ impl Response {
         )
     }
 
-    /// `[y, y', y'', y''']` from the phase (see [`Phase`]); for the undamped
+    /// `[y, y', y'', y''']` from the phase (see [`SearchState`]); for the undamped
     /// drive its cancellation-free form (see [`Response::eval`]) and the ODE.
     #[inline(always)]
-    fn values<Q: Factors>(&self, at: &Phase<Q>) -> [f64; 4] {
+    fn values<Q: Factors>(&self, at: &SearchState<Q>) -> [f64; 4] {
         if let Some(u) = self.undamped {
             let Oscillator { y0, v0, wf, .. } = self.osc;
             let wn = self.wn;
@@ -1098,14 +1110,14 @@ thread_local! {
 /// `[sin s t, cos s t, cos d t, sin(d t)/d]` (see [`UndampedDrive`]); the
 /// other searches' phases leave them out (`Q = ()`, see [`Factors`]).
 #[derive(Clone, Copy, Debug, Default)]
-pub(super) struct Phase<Q = [f64; 4]> {
+pub(super) struct SearchState<Q = [f64; 4]> {
     b: [f64; 2],
     p: [f64; 2],
     d: [f64; 2],
     q: Q,
 }
 
-/// The undamped drive's factors in a [`Phase`]: `[f64; 4]`, or `()` in the
+/// The undamped drive's factors in a [`SearchState`]: `[f64; 4]`, or `()` in the
 /// phases of the other searches, which do not use them and so do not carry
 /// them from node to node.
 pub(super) trait Factors: Copy + Default + std::fmt::Debug {
@@ -1151,7 +1163,7 @@ impl Factors for [f64; 4] {
     }
 }
 
-impl<Q: Factors> Phase<Q> {
+impl<Q: Factors> SearchState<Q> {
     /// The decay factors at `t`.
     #[cfg(test)]
     pub(super) fn decay(&self) -> [f64; 2] {
@@ -1293,7 +1305,7 @@ struct PeakNode<Q> {
     t1: f64,
     y1: f64,
     v1: f64,
-    at0: Phase<Q>,
+    at0: SearchState<Q>,
     depth: u32,
 }
 

@@ -12,9 +12,12 @@
 //! not depend on what was cached. (The undamped drive's shifts depend on wn
 //! and wf together, so each search makes its own; see `SearchShifts`.)
 
-use std::mem::MaybeUninit;
+use super::MAX_DEPTH;
+use super::basis::Modes;
+use super::response::half_width;
+use crate::physics::sincos::sin_cos;
 
-use super::*;
+use std::mem::MaybeUninit;
 
 /// Depths whose shifts are kept: every depth the search can halve at (it
 /// stops halving at `MAX_DEPTH`, at most this).

@@ -1,7 +1,21 @@
 //! Tests of the closed forms and metrics against integrations, scans and the seed.
 
+use super::basis::{Modes, Oscillator, classify, damping_ratio};
+use super::guide::{Pieces, SettlingGuide, StepGuide};
+use super::halley::halley_bracketed;
+use super::hermite::{Ends, end_verdict};
+use super::metrics::{Step, Transient, step_metrics, transient_metrics};
+use super::response::VELOCITY_EVALS;
+use super::response::{OwnShift, Response, Verdict, half_width, shift_error};
+use super::shifts::{BasisShifts, DriveShifts};
+use super::{
+    DEFAULT_CRITICAL_TOL, DEFAULT_RISE_LIMITS, DEFAULT_SETTLING_THRESHOLD, ROOT_NOISE, SLACK, TIE,
+};
+use super::{guide, metrics};
+use crate::physics::sdof::DampingClass;
+use std::f64::consts::PI;
+
 use super::metrics::step_metrics_by;
-use super::*;
 
 const TOL: f64 = DEFAULT_CRITICAL_TOL;
 
