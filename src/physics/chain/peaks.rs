@@ -1,99 +1,19 @@
-//! Exact resonance peaks of each mass: the maximum over w ≥ 0 of |X_j(w)|.
+//! Exact resonance peaks of each mass: the maximum over w ≥ 0 of |X_j(w)|,
+//! its frequency, and the number of local maxima on w > 0.
 //!
-//! |X_j(w)|² is a ratio of polynomials in s = w², so its stationary points on
-//! w > 0 are the positive real roots of one polynomial, P_j ([`super::poly`]).
-//! Every stationary point is found by Newton's method on the derivative of
-//! u = |X_j|² computed through the tridiagonal solve and its derivatives
-//! ([`super::solve`]), which is accurate where the polynomial's monomial
-//! coefficients are not:
+//! |X_j(w)|² is a ratio of polynomials in s = w², so its stationary points
+//! are the positive real roots of one polynomial, P_j ([`super::poly`]). They
+//! are found by Newton's method on 1/|X_j|² through the tridiagonal solve
+//! ([`super::solve`]), which is accurate where the polynomial's coefficients
+//! are not, started from: for three masses or more, the maxima that the
+//! factored form isolates ([`super::isolate`]); else the roots of P_j, when
+//! their inclusion disks prove that every stationary point was found
+//! ([`poly::certified_positive_roots`]); else also a sampling around each
+//! underdamped mode and the stationary points of the undamped X_j. Undamped
+//! chains have infinite peaks at the natural frequencies that reach mass j;
+//! one forced mass takes the closed forms of [`System`], bit for bit.
 //!
-//! ```text
-//! g(w) = du/dw = 2 Re(conj(X_j) X_j'),   g'(w) = 2 |X_j'|² + 2 Re(conj(X_j) X_j''),
-//! u_s = du/ds = g/(2w),                  u_ss = (g' w − g)/(4w³),
-//! Newton on d(1/u)/ds = 0:               Δs = u_s u / (2 u_s² − u_ss u).
-//! ```
-//!
-//! Newton runs on the reciprocal because near a resonance u is nearly a
-//! Lorentzian, whose reciprocal is a parabola: one step lands on the peak
-//! from anywhere in its window, where Newton on u_s itself converges only
-//! within about a third of a half-width (the stationary points are the same).
-//!
-//! The iterations start from up to three sources, and a point counts once
-//! however many reach it:
-//!
-//! 1. **The roots of P_j**: the eigenvalues of its companion matrix with a
-//!    positive real part and |Im| ≤ 1e−4 Re (rounding moves a close pair of
-//!    real roots off the axis). They are exact where the roots are well
-//!    conditioned: every stationary point of a moderately or heavily damped
-//!    chain.
-//! 2. **Around each underdamped mode** (pole w = wd + iζ|λ| from [`Modes`]):
-//!    near a lightly damped mode X_j ≈ a + b/(w − p) next to a zero q, a
-//!    resonance and an antiresonance within a few ζ|λ| of each other, where
-//!    the roots of P_j form a cluster of that diameter which no root finder
-//!    resolves from rounded monomial coefficients. There g is sampled at 25
-//!    points from −10 to +10 half-widths ζ|λ| about wd (denser near wd: wd +
-//!    ζ|λ| tan θ, θ evenly spaced), one factorisation per point serving every
-//!    mass, and each change of sign from + to − of g brackets a maximum, found
-//!    by Newton kept inside the bracket (bisection where it would leave it).
-//! 3. **The stationary points of the undamped X_j** (the roots of Q_j, real,
-//!    of half P_j's degree): a lightly damped X_j has its other maxima (the
-//!    shallow ones between resonances of a transfer response) near those.
-//!
-//! **When the first source is proof enough.** Sources 2 and 3 run only for
-//! the masses where source 1 does not prove that every stationary point was
-//! found. The proof ([`poly::certified_positive_roots`]): Smith's inclusion
-//! disks about the computed roots, with the rounding of P_j's coefficients
-//! bounded by a second computation on magnitudes, show how many roots of the
-//! exact P_j are real and positive (each in its own disk); when Newton, from
-//! the roots of source 1, reached that many distinct stationary points (maxima
-//! and minima), there is no other. Clusters (a lightly damped mode, close
-//! roots) give overlapping disks and no proof, and those masses get all three
-//! sources. For the 2-mass grids of the peers every mass is proven; for long
-//! lightly damped chains few are.
-//!
-//! **First of all, for three masses or more: the factored form.** The poles
-//! (from [`Modes`]) and the zeros of X_j (the roots of the minors it is made
-//! of, from their continuants, and the links' −k_i/c_i)
-//! write d ln |X_j|²/ds as a short sum of simple terms, on which interval
-//! bounds isolate every stationary point ([`super::isolate`]). Each maximum
-//! so isolated is polished by Newton on the exact response from the model's
-//! root, and must stay in its interval. When the model declines (an undamped
-//! zero, a zero that cancels a pole, a root on an interval's end) or a
-//! polish strays, the mass takes the sources below. On the lightly damped
-//! 8-mass throughput grid every mass is settled this way, and no peak
-//! polynomial is formed. It also counts maxima the sources below miss: a
-//! shallow one a few 1e−5 above the minimum beside it.
-//!
-//! A converged point with g' < 0 (or a bracket) is a local maximum. Then, per
-//! mass j:
-//!
-//! - `amplitude` = max(|X_j(0)|, the local maxima) · |drive|: the value is the
-//!   response at that frequency, so |X_j(frequency)| equals it;
-//! - `frequency` = where, `None` when the maximum is the static one at w = 0;
-//! - `count` = the number of distinct local maxima on w > 0. w = 0 is not
-//!   counted: every |X_j| is even in w, so w = 0 is always stationary and is
-//!   a maximum exactly when the curve falls from there, which `frequency =
-//!   None` already tells. A local maximum on w > 0 lower than the static
-//!   value still counts.
-//!
-//! **Undamped chains** (every c = 0). Every mode is undamped and |X_j| is
-//! infinite at each natural frequency the excitation reaches and mass j
-//! feels: `amplitude` = +inf (0 when the drive is 0, as for one mass),
-//! `frequency` = wn_1 (the lowest; its mode shape has no node, so it always
-//! shows), and `count` = the number of such infinite peaks plus the finite
-//! local maxima between them (stationary points of X_j itself, the roots of
-//! Q_j). A mode counts as reaching mass j unless its shape (faer's
-//! eigenvector) has a node, |φ| ≤ 1e−10 of its largest component, at mass j
-//! or at the driven mass: a mode with a node there cancels out of X_j.
-//! A damped chain has no mode with exactly zero damping (that needs a mode
-//! shape that no damper strains, a coincidence of the parameters that floating
-//! point does not represent), so its peaks are finite.
-//!
-//! **One mass, force.** The closed forms of [`System`]: bit for bit the single
-//! mass's peak_amplitude and resonance_frequency.
-//!
-//! Should no eigensolver converge on a companion matrix (not seen for finite
-//! inputs), that mass's amplitude is NaN. Nothing is allocated.
+//! The derivation, the sources and the proofs are in `docs/chain-peaks.md`.
 
 use faer::c64;
 
