@@ -613,8 +613,22 @@ impl ParameterSpec {
 }
 
 /// The single-oscillator twin of a row: `m y'' + c y' + k y = f0 sin(wf t)`,
-/// `y(0) = y0`, `y'(0) = v0`, as `[m, k, c, f0, y0, v0]`.
-pub type Twin = [f64; 6];
+/// `y(0) = y0`, `y'(0) = v0`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Twin {
+    /// Mass.
+    pub m: f64,
+    /// Stiffness.
+    pub k: f64,
+    /// Damping coefficient.
+    pub c: f64,
+    /// Forcing amplitude.
+    pub f0: f64,
+    /// Initial displacement.
+    pub y0: f64,
+    /// Initial velocity.
+    pub v0: f64,
+}
 
 /// A time-domain column of the trajectory table, after `t`: a function of
 /// the row's slow parameters (row order, without the fast axis) and the

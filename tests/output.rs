@@ -11,7 +11,7 @@ use bytes::Bytes;
 use msd_sweep::columns::Metric;
 use msd_sweep::engine::kernel::Kernel;
 use msd_sweep::grid::{Limits, parse};
-use msd_sweep::output::layout::{META_GRID, META_VERSION};
+use msd_sweep::table::{META_GRID, META_VERSION};
 use msd_sweep::{Grid, WriteOptions};
 use parquet::arrow::arrow_reader::{
     ArrowReaderOptions, ParquetRecordBatchReaderBuilder, RowSelection, RowSelector,

@@ -101,6 +101,16 @@ impl Rows {
     }
 }
 
+/// How the kernel evaluates a run of a grid's model.
+#[derive(Clone, Debug)]
+enum ModelKernel {
+    /// A single oscillator: the function that gives the oscillator a run's
+    /// slow parameters describe.
+    Oscillator(fn(&[f64]) -> Twin),
+    /// A chain of masses, with its own kernel.
+    Chain(ChainKernel),
+}
+
 /// Evaluates ranges of points of one grid.
 #[derive(Clone, Debug)]
 pub struct Kernel<'g> {
@@ -116,10 +126,8 @@ pub struct Kernel<'g> {
     /// Whether the model shows the circuit voltages (computed from the
     /// response columns).
     circuit: bool,
-    /// The oscillator a row's slow parameters describe (`None` for a chain).
-    twin: Option<fn(&[f64]) -> Twin>,
-    /// The chain kernel, for chain models.
-    chain: Option<ChainKernel>,
+    /// How a run of the model is evaluated.
+    model: ModelKernel,
     /// What each metric buffer holds: every metric of a selected group is
     /// computed (per run when constant along wf), whether or not the model
     /// shows it.
@@ -129,13 +137,14 @@ pub struct Kernel<'g> {
 impl<'g> Kernel<'g> {
     /// A kernel for `grid`'s axes and selected groups.
     pub fn new(grid: &'g Grid) -> Self {
-        let chain = grid
-            .model
-            .solved_chain()
-            .map(|spec| ChainKernel::new(grid, spec));
-        let buffers = match &chain {
-            Some(c) => c.buffers.clone(),
-            None => METRICS
+        let model = match (grid.model.solved_chain(), grid.def().twin) {
+            (Some(spec), _) => ModelKernel::Chain(ChainKernel::new(grid, spec)),
+            (None, Some(twin)) => ModelKernel::Oscillator(twin),
+            (None, None) => unreachable!("a model is an oscillator or a chain"),
+        };
+        let buffers = match &model {
+            ModelKernel::Chain(c) => c.buffers.clone(),
+            ModelKernel::Oscillator(_) => METRICS
                 .iter()
                 .map(
                     |d| match (grid.groups.contains(&d.group), d.constant_along_wf()) {
@@ -166,8 +175,7 @@ impl<'g> Kernel<'g> {
             transient,
             step,
             circuit: grid.def().shows(Metric::VoutAmplitude),
-            twin: grid.def().twin,
-            chain,
+            model,
             buffers,
         }
     }
@@ -194,9 +202,9 @@ impl<'g> Kernel<'g> {
         // The peak searches' drive rotations, one cache per wf of the chunk
         // (slot `(j - first) mod nw` for wf index `j`), shared by its runs;
         // a chunk shorter than the wf axis holds each wf once, and then one
-        // cache serves every row (see `Scratch`).
+        // cache serves every row (see `DriveCaches`).
         let mut drives = Vec::new();
-        if self.transient.is_some() && self.chain.is_none() {
+        if self.transient.is_some() && matches!(self.model, ModelKernel::Oscillator(_)) {
             let slots = if nw <= len as u64 { nw as usize } else { 1 };
             drives.resize(slots, time::DriveShifts::new());
         }
@@ -208,28 +216,32 @@ impl<'g> Kernel<'g> {
         let mut runs = self.grid.runs_from(run);
         while point < end {
             let len = (nw - j0 as u64).min(end - point) as usize;
-            let scratch = Scratch {
+            let scratch = DriveCaches {
                 drives: &mut drives,
                 first,
                 nw: nw as usize,
             };
-            let rows = (j0..j0 + len, (point - start) as usize);
-            self.push_run(out, (run, runs.values()), rows, scratch);
+            let this = Run {
+                index: run,
+                slow: runs.values(),
+                wf: j0..j0 + len,
+                at: (point - start) as usize,
+            };
+            self.push_run(out, this, scratch);
             runs.advance();
             (run, j0) = (run + 1, 0);
             point += len as u64;
         }
     }
 
-    /// Appends run `run`, of slow parameters `slow`, over wf indices `wf`,
-    /// at row `at` of `out`.
-    fn push_run(
-        &self,
-        out: &mut Chunk,
-        (run, slow): (u64, &[f64]),
-        (wf, at): (Range<usize>, usize),
-        scratch: Scratch,
-    ) {
+    /// Appends `run` to `out`.
+    fn push_run(&self, out: &mut Chunk, run: Run, scratch: DriveCaches) {
+        let Run {
+            index: run,
+            slow,
+            wf,
+            at,
+        } = run;
         let wf_axis = self.grid.fast_axis();
         out.run_index.push(run);
         out.run_len.push(wf.len() as u64);
@@ -237,15 +249,21 @@ impl<'g> Kernel<'g> {
             buf.push(x);
         }
         let tol = self.grid.critical_tolerance;
-        let twin = match (&self.chain, self.twin) {
-            (Some(chain), _) => {
+        let twin = match &self.model {
+            ModelKernel::Chain(chain) => {
                 chain.push_run(out, slow, &wf_axis[wf], at, tol);
                 return;
             }
-            (None, Some(twin)) => twin,
-            (None, None) => unreachable!("a model is an oscillator or a chain"),
+            ModelKernel::Oscillator(twin) => twin,
         };
-        let [m, k, c, f0, y0, v0] = twin(slow);
+        let Twin {
+            m,
+            k,
+            c,
+            f0,
+            y0,
+            v0,
+        } = twin(slow);
         if let Some(guide) = &self.step {
             push_step(out, &guide.metrics(m, k, c, f0, tol));
         }
@@ -272,19 +290,20 @@ impl<'g> Kernel<'g> {
                 y0,
                 v0,
             };
-            self.fill_transient(out, osc, guide, (wf, at), scratch);
+            self.fill_transient(out, osc, guide, wf, at, scratch);
         }
     }
 
-    /// The `transient` columns of one run (wf indices `wf`): an exact peak
+    /// The `transient` columns of one run (wf indices `wf`, from row `at`): an exact peak
     /// search and settling time per forcing frequency.
     fn fill_transient(
         &self,
         out: &mut Chunk,
         osc: time::Oscillator,
         guide: &time::SettlingGuide,
-        (wf, at): (Range<usize>, usize),
-        scratch: Scratch,
+        wf: Range<usize>,
+        at: usize,
+        scratch: DriveCaches,
     ) {
         let [peak, peak_time, settling] =
             &mut out.metrics[Metric::PeakDisplacement as usize..=Metric::SettlingTime as usize]
@@ -333,12 +352,24 @@ impl time::Pieces for ThreadPool {
     }
 }
 
+/// One run of a chunk: the rows of one set of slow parameters.
+struct Run<'r> {
+    /// The run's index (the point divided by the wf axis length).
+    index: u64,
+    /// Its slow parameters (all but wf).
+    slow: &'r [f64],
+    /// Its wf indices.
+    wf: Range<usize>,
+    /// Its first row in the chunk.
+    at: usize,
+}
+
 /// What the runs of one chunk share while it is evaluated: the peak
 /// searches' drive rotations (see [`time::DriveShifts`]), one cache per wf
 /// index at slot `(j - first) mod nw` for index `j` when the chunk spans the
 /// wf axis, else a single one (no wf repeats within such a chunk, and the
 /// cache rekeys itself for each).
-struct Scratch<'s> {
+struct DriveCaches<'s> {
     drives: &'s mut [time::DriveShifts],
     first: usize,
     nw: usize,

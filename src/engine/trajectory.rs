@@ -9,6 +9,7 @@ use std::ops::Range;
 
 use rayon::prelude::*;
 
+use crate::columns::Twin;
 use crate::grid::{Grid, Trajectory};
 use crate::physics::time::{Oscillator, Response};
 use crate::table::TableBatch;
@@ -42,7 +43,14 @@ pub fn evaluate(grid: &Grid, traj: &Trajectory, points: Range<u64>) -> TableBatc
         .map(|p| {
             let v = grid.parameters_at(p);
             let slow = &v[..slow_len];
-            let [m, k, c, f0, y0, v0] = twin(slow);
+            let Twin {
+                m,
+                k,
+                c,
+                f0,
+                y0,
+                v0,
+            } = twin(slow);
             let osc = Oscillator {
                 m,
                 k,

@@ -235,7 +235,14 @@ pub const MODEL: ModelDef = ModelDef {
 /// (L, 1/C, R, V0, q0, i0).
 fn twin(slow: &[f64]) -> Twin {
     let [l, c, r, v0, q0, i0] = slow.try_into().expect("six slow parameters");
-    [l, 1.0 / c, r, v0, q0, i0]
+    Twin {
+        m: l,
+        k: 1.0 / c,
+        c: r,
+        f0: v0,
+        y0: q0,
+        v0: i0,
+    }
 }
 
 fn check_axes(axes: &[Vec<f64>]) -> Result<(), AxesProblem> {

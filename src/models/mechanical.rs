@@ -204,7 +204,14 @@ pub const MODEL: ModelDef = ModelDef {
 /// The row's parameters are the oscillator's.
 fn twin(slow: &[f64]) -> Twin {
     let [m, k, c, f0, y0, v0] = slow.try_into().expect("six slow parameters");
-    [m, k, c, f0, y0, v0]
+    Twin {
+        m,
+        k,
+        c,
+        f0,
+        y0,
+        v0,
+    }
 }
 
 fn check_axes(axes: &[Vec<f64>]) -> Result<(), AxesProblem> {

@@ -40,7 +40,7 @@ pub const ZSTD_LEVEL: i32 = 1;
 /// An encoded column chunk, ready to be appended to a row group.
 pub struct EncodedChunk {
     /// The chunk's pages, dictionary first.
-    pub bytes: Pieces,
+    pub bytes: ChunkBytes,
     /// Its metadata, with offsets relative to `bytes`.
     pub close: ColumnCloseResult,
 }
@@ -81,7 +81,7 @@ impl EncodedChunk {
     pub(crate) fn new(
         descr: ColumnDescPtr,
         codec: Compression,
-        bytes: Pieces,
+        bytes: ChunkBytes,
         summary: ChunkSummary,
     ) -> EncodedChunk {
         let ChunkSummary {
@@ -123,14 +123,14 @@ impl EncodedChunk {
 /// A column chunk's bytes as the sequence of buffers it was encoded in (one
 /// per page), written out one after the other without being concatenated.
 #[derive(Clone, Debug, Default)]
-pub struct Pieces {
+pub struct ChunkBytes {
     parts: Vec<Bytes>,
 }
 
-impl Pieces {
+impl ChunkBytes {
     /// The concatenation of `parts`.
     pub fn new(parts: Vec<Bytes>) -> Self {
-        Pieces { parts }
+        ChunkBytes { parts }
     }
 
     /// The buffers, in order.
@@ -432,7 +432,12 @@ impl ChunkBuilder {
             column_index: None,
             offset_index: offsets.build(),
         };
-        EncodedChunk::new(self.descr, self.codec, Pieces::new(vec![bytes]), summary)
+        EncodedChunk::new(
+            self.descr,
+            self.codec,
+            ChunkBytes::new(vec![bytes]),
+            summary,
+        )
     }
 }
 

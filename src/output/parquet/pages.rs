@@ -21,7 +21,7 @@ use parquet::file::metadata::{ColumnIndexBuilder, OffsetIndexBuilder};
 use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
 use parquet::schema::types::ColumnDescPtr;
 
-use crate::output::parquet::encode::{self, ChunkSummary, EncodedChunk, Hybrid, Pieces};
+use crate::output::parquet::encode::{self, ChunkBytes, ChunkSummary, EncodedChunk, Hybrid};
 use crate::table::{Compression, FloatEncoding};
 
 /// One encoded data page of a per-row float column.
@@ -172,7 +172,7 @@ unsafe fn split_streams_avx512(values: &[f64], out: &mut [u8]) -> (i64, i64) {
 
 /// Per-thread buffers reused from page to page.
 #[derive(Default)]
-struct Scratch {
+struct PageScratch {
     raw: Vec<u8>,
     kept: Vec<f64>,
     /// Definition levels of a nullable page (1 = present).
@@ -181,7 +181,7 @@ struct Scratch {
 }
 
 thread_local! {
-    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+    static SCRATCH: RefCell<PageScratch> = RefCell::new(PageScratch::default());
 }
 
 /// Encodes `values` as one data page (format v1) in `float_encoding` with the
@@ -199,7 +199,7 @@ pub fn encode_float_page(
         "NaN in a non-nullable column"
     );
     SCRATCH.with(|s| {
-        let Scratch {
+        let PageScratch {
             raw,
             kept,
             level_buf,
@@ -425,7 +425,7 @@ impl FloatColumn {
             column_index: Some(index.build().expect("valid column index")),
             offset_index: offsets.build(),
         };
-        let bytes = Pieces::new(pages.into_iter().flat_map(|p| [p.header, p.body]).collect());
+        let bytes = ChunkBytes::new(pages.into_iter().flat_map(|p| [p.header, p.body]).collect());
         EncodedChunk::new(descr, codec, bytes, summary)
     }
 }
