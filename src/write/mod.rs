@@ -1,6 +1,6 @@
 //! The write pipeline: a grid's sweep into its files.
 //!
-//! [`write`] checks the outputs, then runs one pipeline for a whole sweep and
+//! [`write()`] checks the outputs, then runs one pipeline for a whole sweep and
 //! for a shard alike: the metrics table through the sink (the sweep's chunks
 //! encoded on the workers, row groups to the file thread), then the
 //! trajectory table batch by batch, then both renamed into place together
@@ -96,7 +96,7 @@ pub fn trajectory_path(grid: &Grid, options: &WriteOptions) -> Option<PathBuf> {
 }
 
 /// Checks that `options` fit `grid`, before anything is read or written: a
-/// trajectory path only for a grid with a trajectory table. [`write`] calls
+/// trajectory path only for a grid with a trajectory table. [`write()`] calls
 /// it first; a dry run calls it alone.
 pub fn check_options(grid: &Grid, options: &WriteOptions) -> Result<(), Error> {
     match &options.trajectory_output {
@@ -111,7 +111,7 @@ pub fn check_options(grid: &Grid, options: &WriteOptions) -> Result<(), Error> {
 /// `grid` under `options` can be written: the options fit the grid
 /// ([`check_options`]), the two tables are on different files, and each
 /// output is either absent or a regular file that is not the grid file
-/// (replaced only with `overwrite`). [`write`] calls it first.
+/// (replaced only with `overwrite`). [`write()`] calls it first.
 pub fn check_outputs(grid: &Grid, options: &WriteOptions) -> Result<(), Error> {
     check_options(grid, options)?;
     let path = output_path(grid, options);

@@ -298,7 +298,7 @@ pub struct SettlingGuide {
 
 impl SettlingGuide {
     /// The guide of the band `threshold` (relative, as in
-    /// [`Response::settling_time`]); its table, for `0 < threshold < 1`,
+    /// [`Response::settling_time`](super::Response::settling_time)); its table, for `0 < threshold < 1`,
     /// takes about a thousand root refinements to build.
     #[must_use]
     pub fn new(threshold: f64) -> Self {
@@ -336,7 +336,7 @@ impl SettlingGuide {
 }
 
 impl StepGuide {
-    /// The guide of the metrics [`step_metrics`] computes with these
+    /// The guide of the metrics [`step_metrics`](super::step_metrics) computes with these
     /// `rise_limits` and `settling_threshold`: tables for the two rise
     /// levels and for the level `1 - settling_threshold` where the
     /// monotone responses leave the band. Building them takes a few hundred
@@ -380,7 +380,7 @@ impl StepGuide {
         }
     }
 
-    /// [`step_metrics`] of one system with this guide's limits and band: the
+    /// [`step_metrics`](super::step_metrics) of one system with this guide's limits and band: the
     /// same roots, refined from the tables' estimates.
     #[must_use]
     pub fn metrics(&self, m: f64, k: f64, c: f64, f0: f64, tol: f64) -> Step {

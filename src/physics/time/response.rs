@@ -67,7 +67,7 @@ pub struct Response {
 impl Response {
     /// Precomputes the response of `m y'' + c y' + k y = f0 sin(wf t)`,
     /// `y(0) = y0`, `y'(0) = v0`; `tol` is the critical-damping tolerance on
-    /// `|zeta - 1|` (see [`DEFAULT_CRITICAL_TOL`]).
+    /// `|zeta - 1|` (see [`DEFAULT_CRITICAL_TOL`](super::DEFAULT_CRITICAL_TOL)).
     ///
     /// The parameters must satisfy [`Oscillator::is_valid`]; this is not
     /// checked here (sweeps validate once, upstream), and results are
@@ -434,7 +434,7 @@ impl Response {
     }
 
     /// `max |y(t)|` over `t in [0, horizon]` and the earliest time attaining
-    /// it; see [`transient_metrics`].
+    /// it; see [`transient_metrics`](super::transient_metrics).
     #[must_use]
     pub fn peak(&self, horizon: f64) -> (f64, f64) {
         self.peak_with(horizon, &mut BasisShifts::new(), &mut DriveShifts::new())

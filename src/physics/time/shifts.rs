@@ -105,7 +105,7 @@ impl<K: Copy + PartialEq, T: Copy> Keyed<K, T> {
 
 /// The shifts of one set of modes' basis (the matrices `M` with
 /// `b(t + r) = M b(t)`) at the peak search's depths over one horizon, for
-/// the searches of every wf of a run (see [`Response::peak_with`]).
+/// the searches of every wf of a run (see [`Response::peak_with`](super::Response::peak_with)).
 ///
 /// A search over other modes or another horizon clears it first, so a
 /// cache can be passed to any search; it only saves time when consecutive
