@@ -2,7 +2,7 @@
 //!
 //! The engine evaluates a window of chunks in parallel on the current rayon
 //! pool; each chunk becomes one [`RecordBatch`] with the columns, types,
-//! nulls and metadata of the Parquet file [`crate::run`] writes. Memory
+//! nulls and metadata of the Parquet file [`crate::write()`] writes. Memory
 //! stays at one window of chunks whatever the number of rows.
 
 use std::collections::VecDeque;
@@ -19,8 +19,8 @@ use rayon::prelude::*;
 use crate::engine::kernel::Kernel;
 use crate::engine::sweep::{Chunks, chunk_rows};
 use crate::grid::Grid;
-use crate::output::Chunk;
-use crate::output::layout::{Layout, Source};
+use crate::table::Chunk;
+use crate::table::{Layout, Source};
 
 /// Chunks evaluated together, per thread of the pool.
 const WINDOW_PER_THREAD: usize = 2;
@@ -37,7 +37,7 @@ pub struct RecordBatches<'g> {
 
 /// The metric table of `grid` as record batches in row order: exactly the
 /// columns, values, nulls and schema metadata of the Parquet file that
-/// [`crate::run`] writes, one batch per chunk of the sweep (32 768 rows, or
+/// [`crate::write()`] writes, one batch per chunk of the sweep (32 768 rows, or
 /// 4 096 with a time-domain group).
 ///
 /// ```

@@ -7,7 +7,7 @@ use super::space::Space;
 use crate::columns::ColumnInfo;
 use crate::error::exit;
 use crate::grid::Compression;
-use crate::{Grid, RunOptions};
+use crate::{Grid, WriteOptions};
 
 fn codec_name(codec: Compression) -> &'static str {
     match codec {
@@ -55,7 +55,7 @@ fn columns_text(
 
 /// The dry run's report of `grid` under `options`, whose outputs' file
 /// system has `space`.
-pub(super) fn report(grid: &Grid, options: &RunOptions, space: &Space) -> String {
+pub(super) fn report(grid: &Grid, options: &WriteOptions, space: &Space) -> String {
     let mut s = String::new();
     let mut line = |l: String| {
         s.push_str(&l);

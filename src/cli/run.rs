@@ -9,7 +9,7 @@ use super::{dry_run, fail, out, progress::Progress, space};
 use crate::error::exit;
 use crate::grid::{self, Limits};
 use crate::shard::Shard;
-use crate::{Error, RunOptions};
+use crate::{Error, WriteOptions};
 
 /// The per-row float columns' encoding (`--float-encoding`).
 #[derive(ValueEnum, Clone, Copy, Debug)]
@@ -124,9 +124,9 @@ fn sweep(args: RunArgs) -> Result<(), Failure> {
     };
     let mut grid = grid::load(&grid_path, limits).map_err(Error::from)?;
     match args.float_encoding {
-        Some(FloatEncodingArg::Plain) => grid.float_encoding = crate::output::FloatEncoding::Plain,
+        Some(FloatEncodingArg::Plain) => grid.float_encoding = crate::table::FloatEncoding::Plain,
         Some(FloatEncodingArg::ByteStreamSplit) => {
-            grid.float_encoding = crate::output::FloatEncoding::ByteStreamSplit
+            grid.float_encoding = crate::table::FloatEncoding::ByteStreamSplit
         }
         None => {}
     }
@@ -143,7 +143,7 @@ fn sweep(args: RunArgs) -> Result<(), Failure> {
             .into());
         }
     }
-    let options = RunOptions {
+    let options = WriteOptions {
         output: args.output.clone(),
         trajectory_output: args.trajectory_output.clone(),
         grid_path: Some(grid_path),
@@ -152,7 +152,7 @@ fn sweep(args: RunArgs) -> Result<(), Failure> {
         shard,
     };
     if args.dry_run {
-        crate::check_trajectory_output(&grid, &options)?;
+        crate::check_options(&grid, &options)?;
         let space = space::Space::of(&grid, &options, shard);
         out::print(&dry_run::report(&grid, &options, &space));
         return Ok(());
@@ -167,7 +167,7 @@ fn sweep(args: RunArgs) -> Result<(), Failure> {
         .build_global()
         .expect("the thread pool is built once");
     let mut progress = Progress::new(&grid, shard);
-    let summary = crate::run(&grid, &options, |phase, done| progress.update(phase, done))?;
+    let summary = crate::write(&grid, &options, |phase, done| progress.update(phase, done))?;
     progress.bar.finish_and_clear();
     if summary.skipped {
         eprintln!(

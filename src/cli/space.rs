@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use super::progress::bytes;
 use crate::error::exit;
 use crate::shard::Shard;
-use crate::{Grid, RunOptions, SizeEstimate};
+use crate::{Grid, WriteOptions, SizeEstimate};
 
 /// A run's estimated size and the free space where it writes.
 pub(super) struct Space {
@@ -23,7 +23,7 @@ pub(super) struct Space {
 impl Space {
     /// Estimates `grid`'s outputs (of `shard` only, for one) and reads the
     /// free space of the file system they go to.
-    pub(super) fn of(grid: &Grid, options: &RunOptions, shard: Option<Shard>) -> Space {
+    pub(super) fn of(grid: &Grid, options: &WriteOptions, shard: Option<Shard>) -> Space {
         let estimate = crate::estimated_size(grid);
         let need = share(estimate.total(), grid, shard);
         Space {
@@ -74,7 +74,7 @@ impl Space {
 /// estimated by the writers ([`crate::estimated_size`]).
 pub(super) fn check(
     grid: &Grid,
-    options: &RunOptions,
+    options: &WriteOptions,
     shard: Option<Shard>,
 ) -> Result<(), (i32, String)> {
     let Some((_, free)) = free_space(&target_dir(grid, options)) else {
@@ -114,9 +114,9 @@ fn share(total: u64, grid: &Grid, shard: Option<Shard>) -> u64 {
 
 /// The directory the outputs go into: the output file's, or a sharded
 /// run's dataset directory.
-fn target_dir(grid: &Grid, options: &RunOptions) -> PathBuf {
+fn target_dir(grid: &Grid, options: &WriteOptions) -> PathBuf {
     if options.shard.is_some() {
-        crate::dataset_dir(grid, options)
+        crate::shard::dataset_dir(grid, options.output.as_deref())
     } else {
         let path = crate::output_path(grid, options);
         match path.parent() {

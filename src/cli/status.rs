@@ -6,7 +6,7 @@ use clap::Args;
 
 use super::exit::report;
 use super::out;
-use crate::dataset::Success;
+use crate::shard::status::Success;
 use crate::error::exit;
 
 /// The arguments of `status`.

@@ -103,13 +103,13 @@ pub fn assert_same_statistics(
 pub fn stock_file(g: &msd_sweep::Grid) -> Vec<u8> {
     use parquet::arrow::ArrowWriter;
     use parquet::arrow::arrow_writer::ArrowWriterOptions;
-    let layout = msd_sweep::engine::layout::metrics(g);
+    let layout = msd_sweep::internals::engine::layout::metrics(g);
     let schema = layout.schema();
     let options = ArrowWriterOptions::new().with_properties(layout.writer_properties());
     let mut out = Vec::new();
     let mut w = ArrowWriter::try_new_with_options(&mut out, schema.clone(), options).unwrap();
-    msd_sweep::engine::sweep::run_sequential(g, |chunk| {
-        let rows = msd_sweep::engine::kernel::Rows::of(chunk, g);
+    msd_sweep::internals::engine::sweep::for_each_chunk_sequential(g, |chunk| {
+        let rows = msd_sweep::internals::engine::kernel::Rows::of(chunk, g);
         w.write(&record_batch(&schema, g, rows)).unwrap();
         Ok::<_, ()>(())
     })
@@ -124,7 +124,7 @@ pub fn stock_file(g: &msd_sweep::Grid) -> Vec<u8> {
 pub fn record_batch(
     schema: &arrow_schema::SchemaRef,
     g: &msd_sweep::Grid,
-    rows: msd_sweep::engine::kernel::Rows,
+    rows: msd_sweep::internals::engine::kernel::Rows,
 ) -> arrow_array::RecordBatch {
     use std::sync::Arc;
 
@@ -153,7 +153,7 @@ pub fn record_batch(
                 return Arc::new(Float64Array::from(col));
             }
             let spec = metrics.iter().find(|s| s.name == name).expect("a metric");
-            if spec.metric == msd_sweep::columns::Metric::DampingClass {
+            if spec.metric == msd_sweep::internals::columns::Metric::DampingClass {
                 let keys = Int8Array::from(rows.class.clone());
                 let names: StringArray = DampingClass::NAMES.iter().map(|c| Some(*c)).collect();
                 return Arc::new(

@@ -4,8 +4,8 @@
 
 mod common;
 
-use msd_sweep::columns::Metric;
-use msd_sweep::engine::kernel::{Kernel, Rows};
+use msd_sweep::internals::columns::Metric;
+use msd_sweep::internals::engine::kernel::{Kernel, Rows};
 use msd_sweep::grid::{Limits, parse};
 use msd_sweep::physics::sdof::{DampingClass, System};
 use proptest::prelude::*;

@@ -11,11 +11,11 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
 use assert_cmd::Command;
 use bytes::Bytes;
-use msd_sweep::columns::{ColumnInfo, Metric};
-use msd_sweep::engine::kernel::Kernel;
-use msd_sweep::engine::{layout, trajectory};
+use msd_sweep::internals::columns::{ColumnInfo, Metric};
+use msd_sweep::internals::engine::kernel::Kernel;
+use msd_sweep::internals::engine::{layout, trajectory};
 use msd_sweep::grid::{Grid, Limits, parse};
-use msd_sweep::{RunOptions, run};
+use msd_sweep::{WriteOptions, write};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
 fn grid(text: &str) -> Grid {
@@ -91,11 +91,11 @@ fn the_file_has_f_hz_beside_wf_with_its_unit() {
     let g = grid(&format!(
         "{HZ}[trajectory]\nt = [0.0, 0.5]\n[output]\nrow_group_rows = 30\n"
     ));
-    let options = RunOptions {
+    let options = WriteOptions {
         output: Some(dir.path().join("hz.parquet")),
-        ..RunOptions::default()
+        ..WriteOptions::default()
     };
-    let summary = run(&g, &options, |_, _| {}).unwrap();
+    let summary = write(&g, &options, |_, _| {}).unwrap();
     let batches = read(&summary.path);
     let schema = batches[0].schema();
     let names: Vec<_> = schema.fields().iter().map(|f| f.name().as_str()).collect();
@@ -302,11 +302,11 @@ fn each_twin_is_its_rad_per_second_value_over_two_pi_in_every_row() {
     let dir = tempfile::tempdir().unwrap();
     for (i, model) in MODELS.iter().enumerate() {
         let g = in_hz(model);
-        let options = RunOptions {
+        let options = WriteOptions {
             output: Some(dir.path().join(format!("{i}.parquet"))),
-            ..RunOptions::default()
+            ..WriteOptions::default()
         };
-        let summary = run(&g, &options, |_, _| {}).unwrap();
+        let summary = write(&g, &options, |_, _| {}).unwrap();
         let batches = read(&summary.path);
         let schema = batches[0].schema();
         let mut twins = 0;
@@ -352,11 +352,11 @@ fn each_twin_is_its_rad_per_second_value_over_two_pi_in_every_row() {
         // The rows are those of the same grid in rad/s, twins aside.
         let wf: Vec<String> = g.fast_axis().iter().map(|w| format!("{w:?}")).collect();
         let rad = grid(&format!("{model}wf = [{}]\n", wf.join(", ")));
-        let other = run(
+        let other = write(
             &rad,
-            &RunOptions {
+            &WriteOptions {
                 output: Some(dir.path().join(format!("{i}-rad.parquet"))),
-                ..RunOptions::default()
+                ..WriteOptions::default()
             },
             |_, _| {},
         )

@@ -2,17 +2,24 @@
 //! comments aside) is checked against the table of what each layer may use:
 //!
 //! ```text
-//! grid ──► engine ──► models ──► physics
-//!   │        │          └──────► columns (the registry: a leaf)
-//!   │        └──► output ──► output/parquet
-//!   └──► output::Compression
+//!          write (the pipeline: engine → output → commit, and the estimate)
+//!         ╱     ╲
+//! grid ◄─ engine   output ──► output/parquet
+//!   │      │   ╲   ╱
+//!   │      │   table (Chunk, Layout, TableBatch: the contract between them)
+//!   │      └──► models ──► physics
+//!   └───────────────┴────► columns (the registry: a leaf)
 //! ```
 //!
-//! `shard` (shard specs, a leaf) and `dataset` (a dataset directory as a
-//! whole: grid, output and shard) sit beside the pipeline, for sharded runs.
+//! The engine and the writer never import each other: both import `table`.
+//! `shard` (shard specs, a part's footer, a dataset directory as a whole)
+//! sits beside the pipeline, for sharded runs: it reads parts with the
+//! parquet crate and knows the grid, not the writer.
 //!
 //! No module names the crate root (`crate::Error`, `crate::run`, …): only
-//! `lib.rs` and `main.rs` sit above the layers.
+//! `lib.rs`, `main.rs`, `internals.rs` and the command (`cli/`) sit above
+//! the layers; `batches` (Arrow record batches from the engine's chunks) is
+//! beside `write`, with the engine below it.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -20,22 +27,27 @@ use std::path::{Path, PathBuf};
 /// What each layer may import from the crate, besides itself.
 fn allowed(layer: &str) -> &'static [&'static str] {
     match layer {
-        "columns" | "physics" | "shard" => &[],
+        "columns" | "physics" => &[],
+        "shard" => &["error", "grid", "table"],
+        "table" => &["columns"],
         "models" => &["columns", "physics"],
-        "output/parquet" => &["columns"],
-        "output" => &["columns", "output/parquet"],
-        "grid" => &["columns", "models", "output"],
-        "engine" => &[
+        "output/parquet" => &["columns", "table"],
+        "output" => &["columns", "output/parquet", "table"],
+        "grid" => &["columns", "models", "table"],
+        "engine" => &["columns", "models", "physics", "grid", "table"],
+        "error" => &["grid", "output", "output/parquet"],
+        "view" => &["grid", "table"],
+        "batches" => &["columns", "engine", "grid", "table"],
+        "write" => &[
             "columns",
-            "models",
-            "physics",
+            "engine",
+            "error",
             "grid",
             "output",
             "output/parquet",
+            "shard",
+            "table",
         ],
-        "error" => &["grid", "output", "output/parquet"],
-        "dataset" => &["grid", "output", "shard"],
-        "view" => &["grid", "output"],
         other => panic!("{other} is not a layer: add it to this table"),
     }
 }
@@ -114,14 +126,20 @@ fn every_import_goes_down_a_layer() {
     let mut files = Vec::new();
     rust_files(&src, &mut files);
     let modules: BTreeSet<&str> = [
-        "columns", "dataset", "engine", "error", "grid", "models", "output", "physics", "shard",
+        "columns", "engine", "error", "grid", "models", "output", "physics", "shard", "table",
+        "view", "write",
     ]
     .into();
     let mut problems = Vec::new();
     let mut checked = 0;
     for file in &files {
         let rel = file.strip_prefix(&src).unwrap();
-        if rel == Path::new("lib.rs") || rel == Path::new("main.rs") {
+        // The facade and the command sit above the layers.
+        if rel == Path::new("lib.rs")
+            || rel == Path::new("main.rs")
+            || rel == Path::new("internals.rs")
+            || rel.starts_with("cli")
+        {
             continue;
         }
         let layer = layer_of(rel);
@@ -174,6 +192,17 @@ fn the_scan_sees_what_it_must_refuse() {
     let flat: Vec<String> = paths.iter().map(|p| p.join("::")).collect();
     assert_eq!(flat, ["Error", "grid::Grid", "engine::kernel::Kernel::new"]);
     assert!(!allowed("output").contains(&"grid"));
+    // The engine and the writer meet only in `table`, which imports neither.
+    for layer in ["engine", "grid", "physics", "models", "table"] {
+        for writer in ["output", "output/parquet", "write"] {
+            assert!(!allowed(layer).contains(&writer), "{layer} → {writer}");
+        }
+    }
+    for layer in ["output", "output/parquet", "table"] {
+        for engine in ["engine", "grid", "physics", "models", "write"] {
+            assert!(!allowed(layer).contains(&engine), "{layer} → {engine}");
+        }
+    }
     assert!(!allowed("output/parquet").contains(&"output"));
     assert!(!allowed("physics").contains(&"columns"));
     assert_eq!(

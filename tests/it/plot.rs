@@ -12,8 +12,8 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
 use arrow_array::{Array, RecordBatch};
 use assert_cmd::Command;
-use msd_sweep::view::table::{Cond, Table};
-use msd_sweep::view::{Drawn, PlotRequest, plot as draw, select};
+use msd_sweep::internals::view::table::{Cond, Table};
+use msd_sweep::internals::view::{Drawn, PlotRequest, plot as draw, select};
 
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
@@ -91,8 +91,8 @@ fn variance(px: &[u8]) -> f64 {
         / px.len() as f64
 }
 
-fn frame() -> msd_sweep::view::plot::Frame {
-    msd_sweep::view::plot::Frame {
+fn frame() -> msd_sweep::internals::view::plot::Frame {
+    msd_sweep::internals::view::plot::Frame {
         width: 640,
         height: 400,
         ..Default::default()
@@ -128,7 +128,7 @@ fn the_points_drawn_are_the_parquet_values() {
     // The undamped curve has its +inf at wf = 1: a gap, not a point.
     assert!(curves[0].points.iter().any(|p| p.1 == f64::INFINITY));
     let frame = frame();
-    assert_eq!(msd_sweep::view::plot::segments(&curves[0], &frame).len(), 2);
+    assert_eq!(msd_sweep::internals::view::plot::segments(&curves[0], &frame).len(), 2);
     // c = 0.3 within the tolerance: written 0.30000000000000004 it is 0.3.
     let cond = [Cond {
         column: "c".into(),
@@ -227,7 +227,7 @@ fn figures_are_valid_png_and_svg_with_one_curve_per_entry() {
     assert!(var > 100.0, "a blank figure: variance {var}");
     // Non-white pixels of each curve's colour: all five curves are drawn.
     let rgb: Vec<[u8; 3]> = px.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
-    for (i, col) in msd_sweep::view::plot::PALETTE[..5].iter().enumerate() {
+    for (i, col) in msd_sweep::internals::view::plot::PALETTE[..5].iter().enumerate() {
         let n = rgb.iter().filter(|p| **p == [col.0, col.1, col.2]).count();
         assert!(n > 50, "curve {i}: {n} pixels of its colour");
     }
@@ -293,7 +293,7 @@ fn heat_map_cells_are_the_parquet_values() {
         column: "wf".into(),
         value: "0".into(),
     }];
-    let (heat, _) = msd_sweep::view::heat_cells(
+    let (heat, _) = msd_sweep::internals::view::heat_cells(
         &table,
         "tuning",
         "zeta_a",
@@ -313,7 +313,7 @@ fn heat_map_cells_are_the_parquet_values() {
     }
     assert_eq!(checked, 101 * 61);
     // Without the pin, a cell has 401 rows: the message says what to pin.
-    let err = msd_sweep::view::heat_cells(
+    let err = msd_sweep::internals::view::heat_cells(
         &table,
         "tuning",
         "zeta_a",
@@ -519,7 +519,7 @@ fn the_points_file_is_what_was_drawn() {
         conds: vec![],
         frame: frame(),
     };
-    let (drawn, _) = msd_sweep::view::plot(&out, &req, &tmp.path().join("a.svg")).unwrap();
+    let (drawn, _) = msd_sweep::internals::view::plot(&out, &req, &tmp.path().join("a.svg")).unwrap();
     let Drawn::Lines(curves) = &drawn else {
         panic!("lines")
     };
@@ -532,7 +532,7 @@ fn the_points_file_is_what_was_drawn() {
         .assert()
         .success();
     let text = std::fs::read_to_string(&csv).unwrap();
-    assert_eq!(text, msd_sweep::view::points_csv(&drawn));
+    assert_eq!(text, msd_sweep::internals::view::points_csv(&drawn));
     assert_eq!(
         text.lines().count(),
         1 + curves.iter().map(|c| c.points.len()).sum::<usize>()
@@ -613,7 +613,7 @@ fn where_matches_within_a_tolerance_and_takes_several_values() {
         "every zeta near 0.05 is one double: {bits:?}"
     );
     for &k in &ks {
-        let cond = msd_sweep::view::table::parse_where(&format!("k={k:e},zeta=0.05")).unwrap();
+        let cond = msd_sweep::internals::view::table::parse_where(&format!("k={k:e},zeta=0.05")).unwrap();
         let (cols, _) = select::select(&table, &["wf".into(), "zeta".into()], &cond).unwrap();
         assert_eq!(cols[0].len(), 3, "k = {k}");
         assert_eq!(zeta_of(k).len(), 3);
@@ -660,7 +660,7 @@ fn where_matches_within_a_tolerance_and_takes_several_values() {
         let o = plot_cmd(&resonance, &a, &fig).assert().success();
         assert!(stderr(&o).contains("where c=0.3,0.7"), "{}", stderr(&o));
     }
-    let cond = msd_sweep::view::table::parse_where("c=0.3,0.7,wf=1").unwrap();
+    let cond = msd_sweep::internals::view::table::parse_where("c=0.3,0.7,wf=1").unwrap();
     let (curves, _) =
         select::curves(&table, "wf", &["amplitude".into()], Some("c"), &cond, 100).unwrap();
     let labels: Vec<&str> = curves.iter().map(|c| c.label.as_str()).collect();
@@ -744,7 +744,7 @@ fn legends_are_short_and_say_what_they_cut() {
     let cs = &floats(&out)["c"];
     assert!(
         cs.iter()
-            .any(|c| msd_sweep::view::table::format_number(*c).len() > 10),
+            .any(|c| msd_sweep::internals::view::table::format_number(*c).len() > 10),
         "no noisy value"
     );
     for (i, c) in curves.iter().enumerate() {
@@ -888,8 +888,8 @@ fn log_axes_limits_and_the_colour_bar() {
     }
     // The colours are those of the logarithm.
     let table = Table::open(&tmd).unwrap();
-    let cond = msd_sweep::view::table::parse_where("wf=0").unwrap();
-    let (heat, _) = msd_sweep::view::heat_cells(
+    let cond = msd_sweep::internals::view::table::parse_where("wf=0").unwrap();
+    let (heat, _) = msd_sweep::internals::view::heat_cells(
         &table,
         "tuning",
         "zeta_a",
@@ -1001,7 +1001,7 @@ fn png_figures_are_anti_aliased() {
         .assert()
         .success();
     let (_, px) = png_pixels(&png);
-    let (r, g, b) = msd_sweep::view::plot::PALETTE[0];
+    let (r, g, b) = msd_sweep::internals::view::plot::PALETTE[0];
     let blends = px
         .chunks(3)
         .filter(|p| {

@@ -75,7 +75,7 @@ fn batches_equal_the_parquet_file_on_every_sweep() {
             .path()
             .join(path.file_stem().unwrap())
             .with_extension("parquet");
-        let options = msd_sweep::RunOptions {
+        let options = msd_sweep::WriteOptions {
             output: Some(out.clone()),
             trajectory_output: grid
                 .trajectory
@@ -84,7 +84,7 @@ fn batches_equal_the_parquet_file_on_every_sweep() {
             shard,
             ..Default::default()
         };
-        let summary = msd_sweep::run(&grid, &options, |_, _| {}).unwrap();
+        let summary = msd_sweep::write(&grid, &options, |_, _| {}).unwrap();
         let file = read(&summary.path);
         let mut rows = 0;
         let batches: Vec<RecordBatch> = msd_sweep::record_batches(&grid)

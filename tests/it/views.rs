@@ -3,7 +3,7 @@
 //! limit and its invariant point, and both views against the chain grid they
 //! map onto.
 
-use msd_sweep::engine::kernel::{Kernel, Rows};
+use msd_sweep::internals::engine::kernel::{Kernel, Rows};
 use msd_sweep::grid::{Grid, Limits, parse};
 use msd_sweep::models::{absorber, quarter_car};
 use msd_sweep::physics::chain::{self, Chain, ChainWorkspace, Excitation};
@@ -431,7 +431,7 @@ fn a_stiff_tyre_leaves_the_body_on_its_suspension() {
     ));
     let (a, b) = (rows(&car), rows(&one));
     let t = a.column(&car, "body_transmissibility");
-    let t1 = b.metric(msd_sweep::columns::Metric::Transmissibility);
+    let t1 = b.metric(msd_sweep::internals::columns::Metric::Transmissibility);
     for (i, (&x, &y)) in t.iter().zip(t1).enumerate() {
         close(x, y, 1e-6, &format!("row {i}"));
     }

@@ -17,8 +17,10 @@
 //! starting point: every root is still refined inside its proven bracket, so
 //! a poor estimate costs time, never accuracy.
 
+use super::basis::{Modes, classify};
+use super::metrics::Step;
+
 use super::metrics::{StepLevels, StepResponse, step_metrics_guided};
-use super::*;
 
 /// Nodes of a table, equally spaced in `x = zeta / (1 + zeta)`.
 const NODES: usize = 257;
@@ -296,7 +298,7 @@ pub struct SettlingGuide {
 
 impl SettlingGuide {
     /// The guide of the band `threshold` (relative, as in
-    /// [`Response::settling_time`]); its table, for `0 < threshold < 1`,
+    /// [`Response::settling_time`](super::Response::settling_time)); its table, for `0 < threshold < 1`,
     /// takes about a thousand root refinements to build.
     #[must_use]
     pub fn new(threshold: f64) -> Self {
@@ -334,7 +336,7 @@ impl SettlingGuide {
 }
 
 impl StepGuide {
-    /// The guide of the metrics [`step_metrics`] computes with these
+    /// The guide of the metrics [`step_metrics`](super::step_metrics) computes with these
     /// `rise_limits` and `settling_threshold`: tables for the two rise
     /// levels and for the level `1 - settling_threshold` where the
     /// monotone responses leave the band. Building them takes a few hundred
@@ -378,7 +380,7 @@ impl StepGuide {
         }
     }
 
-    /// [`step_metrics`] of one system with this guide's limits and band: the
+    /// [`step_metrics`](super::step_metrics) of one system with this guide's limits and band: the
     /// same roots, refined from the tables' estimates.
     #[must_use]
     pub fn metrics(&self, m: f64, k: f64, c: f64, f0: f64, tol: f64) -> Step {

@@ -12,9 +12,12 @@
 //! not depend on what was cached. (The undamped drive's shifts depend on wn
 //! and wf together, so each search makes its own; see `SearchShifts`.)
 
-use std::mem::MaybeUninit;
+use super::MAX_DEPTH;
+use super::basis::Modes;
+use super::response::half_width;
+use crate::physics::sincos::sin_cos;
 
-use super::*;
+use std::mem::MaybeUninit;
 
 /// Depths whose shifts are kept: every depth the search can halve at (it
 /// stops halving at `MAX_DEPTH`, at most this).
@@ -102,7 +105,7 @@ impl<K: Copy + PartialEq, T: Copy> Keyed<K, T> {
 
 /// The shifts of one set of modes' basis (the matrices `M` with
 /// `b(t + r) = M b(t)`) at the peak search's depths over one horizon, for
-/// the searches of every wf of a run (see [`Response::peak_with`]).
+/// the searches of every wf of a run (see [`Response::peak_with`](super::Response::peak_with)).
 ///
 /// A search over other modes or another horizon clears it first, so a
 /// cache can be passed to any search; it only saves time when consecutive

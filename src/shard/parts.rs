@@ -1,5 +1,5 @@
-//! The parts of a sharded sweep's dataset directory: what an existing part
-//! is, read from its footer alone.
+//! The parts of a sharded sweep's dataset directory: the keys a part's
+//! footer carries, and what an existing part is, read from its footer alone.
 
 use std::fs::File;
 use std::path::Path;
@@ -102,8 +102,8 @@ pub fn read_part(path: &Path) -> Option<PartInfo> {
         index: get(META_SHARD_INDEX)?.parse().ok()?,
         count: get(META_SHARD_COUNT)?.parse().ok()?,
         hash: get(META_GRID_HASH)?,
-        grid: get(crate::output::layout::META_GRID)?,
-        version: get(crate::output::layout::META_VERSION)?,
+        grid: get(crate::table::META_GRID)?,
+        version: get(crate::table::META_VERSION)?,
         rows: meta.num_rows() as u64,
         points: get(META_POINT_START)?.parse().ok()?..get(META_POINT_END)?.parse().ok()?,
         table: get(META_TABLE).unwrap_or_else(|| TABLE_METRICS.to_owned()),
