@@ -18,8 +18,8 @@ use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use msd_sweep::WriteOptions;
-use msd_sweep::internals::engine::sweep;
 use msd_sweep::grid::{Grid, Limits, parse};
+use msd_sweep::internals::engine::sweep;
 use msd_sweep::physics::chain;
 
 /// The peers' comparison grid (40 × 40 × 40 systems × 250 frequencies), with

@@ -63,6 +63,6 @@ pub use physics::sdof::DampingClass;
 pub use shard::status::{DatasetStatus, dataset_status};
 pub use write::estimate::SizeEstimate;
 pub use write::{
-    Phase, Summary, WriteOptions, check_outputs, check_options, estimated_size, output_path,
+    Phase, Summary, WriteOptions, check_options, check_outputs, estimated_size, output_path,
     trajectory_path, write,
 };

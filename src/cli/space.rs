@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use super::progress::bytes;
 use crate::error::exit;
 use crate::shard::Shard;
-use crate::{Grid, WriteOptions, SizeEstimate};
+use crate::{Grid, SizeEstimate, WriteOptions};
 
 /// A run's estimated size and the free space where it writes.
 pub(super) struct Space {

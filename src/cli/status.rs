@@ -6,8 +6,8 @@ use clap::Args;
 
 use super::exit::report;
 use super::out;
-use crate::shard::status::Success;
 use crate::error::exit;
+use crate::shard::status::Success;
 
 /// The arguments of `status`.
 #[derive(Args, Debug)]

@@ -7,9 +7,9 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int8Type};
 use assert_cmd::Command;
 use bytes::Bytes;
+use msd_sweep::grid::{Grid, Limits, parse};
 use msd_sweep::internals::columns::Metric;
 use msd_sweep::internals::engine::kernel::Kernel;
-use msd_sweep::grid::{Grid, Limits, parse};
 use msd_sweep::{WriteOptions, write};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 

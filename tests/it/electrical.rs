@@ -6,10 +6,10 @@
 use arrow_array::RecordBatch;
 use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
+use msd_sweep::grid::{Grid, Limits, parse};
 use msd_sweep::internals::columns::Metric;
 use msd_sweep::internals::engine::kernel::{Kernel, Rows};
 use msd_sweep::internals::engine::{layout, trajectory};
-use msd_sweep::grid::{Grid, Limits, parse};
 
 fn grid(text: &str) -> Grid {
     parse(text, "t", Limits::default()).unwrap()

@@ -11,10 +11,10 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
 use assert_cmd::Command;
 use bytes::Bytes;
+use msd_sweep::grid::{Grid, Limits, parse};
 use msd_sweep::internals::columns::{ColumnInfo, Metric};
 use msd_sweep::internals::engine::kernel::Kernel;
 use msd_sweep::internals::engine::{layout, trajectory};
-use msd_sweep::grid::{Grid, Limits, parse};
 use msd_sweep::{WriteOptions, write};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 

@@ -8,9 +8,9 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int8Type, UInt64Type};
 use arrow_schema::DataType;
 use bytes::Bytes;
+use msd_sweep::grid::{Limits, parse};
 use msd_sweep::internals::columns::Metric;
 use msd_sweep::internals::engine::kernel::Kernel;
-use msd_sweep::grid::{Limits, parse};
 use msd_sweep::internals::table::{META_GRID, META_VERSION};
 use msd_sweep::{Grid, WriteOptions};
 use parquet::arrow::arrow_reader::{

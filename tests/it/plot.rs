@@ -128,7 +128,10 @@ fn the_points_drawn_are_the_parquet_values() {
     // The undamped curve has its +inf at wf = 1: a gap, not a point.
     assert!(curves[0].points.iter().any(|p| p.1 == f64::INFINITY));
     let frame = frame();
-    assert_eq!(msd_sweep::internals::view::plot::segments(&curves[0], &frame).len(), 2);
+    assert_eq!(
+        msd_sweep::internals::view::plot::segments(&curves[0], &frame).len(),
+        2
+    );
     // c = 0.3 within the tolerance: written 0.30000000000000004 it is 0.3.
     let cond = [Cond {
         column: "c".into(),
@@ -227,7 +230,10 @@ fn figures_are_valid_png_and_svg_with_one_curve_per_entry() {
     assert!(var > 100.0, "a blank figure: variance {var}");
     // Non-white pixels of each curve's colour: all five curves are drawn.
     let rgb: Vec<[u8; 3]> = px.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
-    for (i, col) in msd_sweep::internals::view::plot::PALETTE[..5].iter().enumerate() {
+    for (i, col) in msd_sweep::internals::view::plot::PALETTE[..5]
+        .iter()
+        .enumerate()
+    {
         let n = rgb.iter().filter(|p| **p == [col.0, col.1, col.2]).count();
         assert!(n > 50, "curve {i}: {n} pixels of its colour");
     }
@@ -519,7 +525,8 @@ fn the_points_file_is_what_was_drawn() {
         conds: vec![],
         frame: frame(),
     };
-    let (drawn, _) = msd_sweep::internals::view::plot(&out, &req, &tmp.path().join("a.svg")).unwrap();
+    let (drawn, _) =
+        msd_sweep::internals::view::plot(&out, &req, &tmp.path().join("a.svg")).unwrap();
     let Drawn::Lines(curves) = &drawn else {
         panic!("lines")
     };
@@ -613,7 +620,8 @@ fn where_matches_within_a_tolerance_and_takes_several_values() {
         "every zeta near 0.05 is one double: {bits:?}"
     );
     for &k in &ks {
-        let cond = msd_sweep::internals::view::table::parse_where(&format!("k={k:e},zeta=0.05")).unwrap();
+        let cond =
+            msd_sweep::internals::view::table::parse_where(&format!("k={k:e},zeta=0.05")).unwrap();
         let (cols, _) = select::select(&table, &["wf".into(), "zeta".into()], &cond).unwrap();
         assert_eq!(cols[0].len(), 3, "k = {k}");
         assert_eq!(zeta_of(k).len(), 3);

@@ -8,11 +8,11 @@ use arrow_array::RecordBatch;
 use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
 use msd_sweep::WriteOptions;
+use msd_sweep::grid::{Grid, Limits, parse};
 use msd_sweep::internals::columns::Metric;
 use msd_sweep::internals::columns::Metric::{PeakDisplacement, PeakTime, SettlingTime};
 use msd_sweep::internals::engine::kernel::{Kernel, Rows};
 use msd_sweep::internals::engine::{layout, trajectory};
-use msd_sweep::grid::{Grid, Limits, parse};
 use msd_sweep::physics::time;
 
 fn load(path: &str) -> Grid {

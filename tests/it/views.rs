@@ -3,8 +3,8 @@
 //! limit and its invariant point, and both views against the chain grid they
 //! map onto.
 
-use msd_sweep::internals::engine::kernel::{Kernel, Rows};
 use msd_sweep::grid::{Grid, Limits, parse};
+use msd_sweep::internals::engine::kernel::{Kernel, Rows};
 use msd_sweep::models::{absorber, quarter_car};
 use msd_sweep::physics::chain::{self, Chain, ChainWorkspace, Excitation};
 
