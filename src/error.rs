@@ -23,27 +23,7 @@ pub mod exit {
     pub const IO_ERR: i32 = 74;
 }
 
-/// A size in bytes as messages show it: three significant digits and an
-/// SI prefix (powers of 1000), `950 B`, `7.41 kB`, `138 MB`, `1.29 TB`.
-/// Machine-readable output (`--json`) keeps the exact count instead.
-pub fn si_bytes(n: u64) -> String {
-    const PREFIXES: [&str; 7] = ["", "k", "M", "G", "T", "P", "E"];
-    if n < 1000 {
-        return format!("{n} B");
-    }
-    let (mut v, mut prefix) = (n as f64, 0);
-    // 999.5 would round up to 1000 at three digits: it is 1.00 of the next.
-    while v >= 999.5 && prefix < PREFIXES.len() - 1 {
-        v /= 1000.0;
-        prefix += 1;
-    }
-    let digits = match v {
-        v if v >= 99.95 => 0,
-        v if v >= 9.995 => 1,
-        _ => 2,
-    };
-    format!("{v:.digits$} {}B", PREFIXES[prefix])
-}
+pub use crate::columns::si_bytes;
 
 /// Every failure of a sweep, each mapping to one exit code.
 #[derive(Debug, thiserror::Error)]

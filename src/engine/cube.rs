@@ -61,8 +61,8 @@ pub enum CubeError {
         "the grid's {rows} rows × {columns} columns need {} in memory, above the \
          limit of {}: write them to Parquet instead ({path}, with `msd-sweep GRID`) \
          and read the columns you need, or raise the limit (evaluate_with_limit)",
-        crate::error::si_bytes(*.need),
-        crate::error::si_bytes(*.limit)
+        crate::columns::si_bytes(*.need),
+        crate::columns::si_bytes(*.limit)
     )]
     TooLarge {
         /// Rows of the grid.

@@ -35,7 +35,7 @@ fn allowed(layer: &str) -> &'static [&'static str] {
         "output" => &["columns", "output/parquet", "table"],
         "grid" => &["columns", "models", "table"],
         "engine" => &["columns", "models", "physics", "grid", "table"],
-        "error" => &["grid", "output", "output/parquet"],
+        "error" => &["columns", "grid", "output", "output/parquet"],
         "view" => &["grid", "table"],
         "batches" => &["columns", "engine", "grid", "table"],
         "write" => &[
