@@ -23,7 +23,7 @@
 //! )?;
 //! let cube = msd_sweep::evaluate(&grid).expect("fits in memory");
 //! let amplitude = cube.column("amplitude").expect("a response column");
-//! assert_eq!(amplitude.shape(), &[1, 1, 2, 1, 1, 1, 26]);
+//! assert_eq!(amplitude.shape(), &[2, 26]); // the swept axes: c, wf
 //! # Ok::<(), msd_sweep::GridErrors>(())
 //! ```
 //!

@@ -1,8 +1,8 @@
 //! The `msd-sweep` command: a thin shell over the library.
 //!
-//! clap parses the command line into a [`Command`]; each subcommand's
+//! clap parses the command line into a `Command`; each subcommand's
 //! module turns its arguments into library calls and prints what they
-//! return. The exit codes come from one table ([`exit`]), which the help
+//! return. The exit codes come from one table (`exit`), which the help
 //! texts print too, and the command's own wording (which flag to pass)
 //! is added to the library's errors here, where the exit code is chosen.
 

@@ -15,6 +15,7 @@ use crate::{Error, WriteOptions};
 #[derive(ValueEnum, Clone, Copy, Debug)]
 pub(super) enum FloatEncodingArg {
     /// Each float's bytes split into eight streams (smaller; the default).
+    #[value(name = "byte_stream_split", alias = "byte-stream-split")]
     ByteStreamSplit,
     /// Plain little-endian floats, for readers without BYTE_STREAM_SPLIT
     /// (such as fastparquet).
@@ -27,7 +28,7 @@ pub(super) struct RunArgs {
     /// The grid file (TOML).
     #[arg(required = true)]
     grid: Option<PathBuf>,
-    /// Output path (default: the grid's `output`, or <grid stem>.parquet).
+    /// Output path (default: the grid's `output`, or `<grid stem>.parquet`).
     /// Must be a regular file or not exist.
     #[arg(short, long)]
     output: Option<PathBuf>,

@@ -150,6 +150,7 @@ pub fn commit_all(mut files: Vec<Sealed>) -> Result<Vec<PathBuf>, SinkError> {
     Ok(targets)
 }
 
+#[cfg(feature = "cli")]
 /// Why [`write_through`] failed: the file system refused the file (or the
 /// target exists), or the writer did.
 #[derive(Debug)]
@@ -161,6 +162,7 @@ pub(crate) enum WriteThroughError<E> {
     Write(E),
 }
 
+#[cfg(feature = "cli")]
 /// Makes `target` with `write`, which writes a hidden temporary file beside
 /// it (`.name.pid.tmp.ext`, keeping the extension for writers that go by
 /// it): once `write` succeeds the file is fsynced and renamed into place, so
@@ -200,6 +202,7 @@ pub(crate) fn write_through<E>(
     Ok(())
 }
 
+#[cfg(feature = "cli")]
 /// The I/O error inside `e` (the others as `Other`).
 fn plain(e: SinkError) -> std::io::Error {
     match e {

@@ -98,7 +98,7 @@ pub struct Response {
     /// `|f0| / sqrt((k − m wf²)² + (c wf)²)`, m (+inf at undamped resonance, 0 when f0 == 0).
     pub amplitude: f64,
     /// `atan2(c wf, k − m wf²)` in [0, π], rad (π/2 at undamped resonance),
-    /// by the vectorizable [`super::atan::atan2`].
+    /// by the vectorizable `atan::atan2`.
     pub phase: f64,
     /// `wf · amplitude`, m/s.
     pub velocity_amplitude: f64,

@@ -144,6 +144,23 @@ pub fn check_outputs(grid: &Grid, options: &WriteOptions) -> Result<(), Error> {
 /// with the phase and the number of its rows written so far (the metrics
 /// table's, then, from 0, the trajectory table's). Uses the current rayon
 /// pool.
+///
+/// ```
+/// let grid = msd_sweep::Grid::from_toml_str(
+///     "[parameters]\nm = 1.0\nk = 1.0\nc = [0.1, 0.5]\nwf = { start = 0.5, stop = 1.5, num = 11 }\n",
+/// )?;
+/// let dir = std::env::temp_dir().join(format!("msd-sweep-doc-{}", std::process::id()));
+/// std::fs::create_dir_all(&dir).unwrap();
+/// let options = msd_sweep::WriteOptions {
+///     output: Some(dir.join("curves.parquet")),
+///     ..Default::default()
+/// };
+/// let summary = msd_sweep::write(&grid, &options, |_phase, _rows| {}).unwrap();
+/// assert_eq!(summary.rows, 22);
+/// assert!(summary.path.exists());
+/// std::fs::remove_dir_all(&dir).unwrap();
+/// # Ok::<(), msd_sweep::GridErrors>(())
+/// ```
 pub fn write(
     grid: &Grid,
     options: &WriteOptions,
@@ -404,7 +421,7 @@ fn sink_error(path: &Path, e: output::SinkError) -> Error {
 
 /// The estimated sizes of `grid`'s output files: exact for small tables,
 /// otherwise scaled from a sample of rows written by the real writers in
-/// memory (see [`estimate`]). Nothing is written to disk.
+/// memory (see the `estimate` module). Nothing is written to disk.
 pub fn estimated_size(grid: &Grid) -> SizeEstimate {
     estimate::estimate(grid)
 }

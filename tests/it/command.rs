@@ -145,7 +145,7 @@ fn float_encoding_is_a_value_enum() {
     assert_eq!(out.status.code(), Some(64));
     let err = stderr(&out);
     assert!(
-        err.contains("byte-stream-split") && err.contains("plain"),
+        err.contains("byte_stream_split") && err.contains("plain"),
         "{err}"
     );
 }

@@ -17,12 +17,12 @@
 //!
 //! What the module computes, each in its own file:
 //!
-//! - [`modes`]: the undamped natural frequencies (faer's self-adjoint
+//! - `modes`: the undamped natural frequencies (faer's self-adjoint
 //!   eigensolver) and, from the 2n poles of the state matrix (faer's general
 //!   eigensolver), each mode's damping ratio, damped frequency and class.
 //! - [`Chain::response_rows`]: the steady state X = Z(wf)⁻¹ F of the dynamic
 //!   stiffness Z(w) = K − w² M + i w C, an O(n) tridiagonal solve per row.
-//! - [`peaks`]: for each mass the exact maximum over wf ≥ 0 of |X_j(wf)|, where
+//! - `peaks`: for each mass the exact maximum over wf ≥ 0 of |X_j(wf)|, where
 //!   it is, and how many local maxima there are, from the real roots of a
 //!   polynomial (faer's eigensolver on its companion matrix), polished by Newton.
 //!
@@ -194,7 +194,7 @@ impl Chain {
     }
 }
 
-/// Per-thread memory for [`modes`] and [`peaks`]: the faer matrices and the
+/// Per-thread memory for `modes` and `peaks`: the faer matrices and the
 /// scratch stack their eigensolvers need, sized once for [`MAX_DOFS`] masses.
 ///
 /// Create one per thread and pass it to every call: after construction the

@@ -94,7 +94,7 @@ pub(crate) fn found_scratch() -> Box<Found> {
 }
 
 /// The exact peaks of every mass of `chain` (see the module doc); `modes`
-/// are the chain's own, from [`super::modes`]. Allocates nothing.
+/// are the chain's own, from `super::modes`. Allocates nothing.
 pub fn peaks(chain: &Chain, modes: &Modes, ws: &mut ChainWorkspace) -> Peaks {
     if chain.n > 1 || chain.excitation == Excitation::Base {
         return general(chain, modes, ws);
