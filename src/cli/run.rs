@@ -158,15 +158,16 @@ fn sweep(args: RunArgs) -> Result<(), Failure> {
         out::print(&dry_run::report(&grid, &options, &space));
         return Ok(());
     }
-    if !args.no_space_check {
-        space::check(&grid, &options, shard).map_err(|(code, msg)| Failure::Command(code, msg))?;
-    }
     // The global pool, so that the sweep's consumer runs on this thread and
     // never holds one of the workers while it waits for the disk.
     rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build_global()
         .expect("the thread pool is built once");
+    // After the pool: the check may estimate the size, which runs on it.
+    if !args.no_space_check {
+        space::check(&grid, &options, shard).map_err(|(code, msg)| Failure::Command(code, msg))?;
+    }
     let mut progress = Progress::new(&grid, shard);
     let summary = crate::write(&grid, &options, |phase, done| progress.update(phase, done))?;
     progress.bar.finish_and_clear();

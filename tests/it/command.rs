@@ -240,7 +240,7 @@ fn plot_says_when_the_directory_is_not_writable() {
     assert_eq!(out.status.code(), Some(73), "{}", stderr(&out));
     let err = stderr(&out);
     assert!(
-        err.contains("ro/x.png") && err.contains("permission denied"),
+        err.contains("ro/x.png") && err.contains("the directory ro is not writable"),
         "{err}"
     );
 }

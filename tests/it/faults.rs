@@ -363,7 +363,9 @@ fn full_disk_exits_74_and_removes_the_temp_file() {
     let (_g, grid) = grid_file(MEDIUM);
     let disk = Tmpfs::mount("size=2m");
     let out = disk.path().join("out.parquet");
-    let result = run(&grid, &out, &[]);
+    // Past the free-space check, which would stop the run before it
+    // writes: this is the disk filling up mid-write.
+    let result = run(&grid, &out, &["--no-space-check"]);
     assert_eq!(result.status.code(), Some(74), "{}", stderr(&result));
     assert_names_path(&result, &out, &[&no_space(&out)]);
     assert_eq!(
@@ -384,7 +386,7 @@ fn full_disk_during_overwrite_keeps_the_previous_result() {
     assert!(first.status.success(), "{}", stderr(&first));
     let before = std::fs::read(&out).unwrap();
 
-    let result = run(&medium, &out, &["--overwrite"]);
+    let result = run(&medium, &out, &["--overwrite", "--no-space-check"]);
     assert_eq!(result.status.code(), Some(74), "{}", stderr(&result));
     assert_names_path(&result, &out, &[&no_space(&out)]);
     assert_eq!(entries(disk.path()), ["out.parquet"]);
