@@ -1,57 +1,9 @@
 //! Closed-form time response of the harmonically driven mass–spring–damper
 //! oscillator, and transient and step metrics computed exactly from it.
 //!
-//! # Model
-//!
-//! ```text
-//! m y'' + c y' + k y = f0 sin(wf t),    y(0) = y0,    y'(0) = v0
-//! ```
-//!
-//! with `m > 0`, `k > 0`, `c >= 0`, `wf >= 0` and finite `f0`, `y0`, `v0`
-//! (SI units). Write `wn = sqrt(k/m)`, `zeta = c / (2 sqrt(k m))` and
-//! `a = zeta wn = c / (2 m)`. Every solution splits as `y = yp + h`, where `yp`
-//! is the particular (steady-state) response and `h` solves the unforced
-//! equation:
-//!
-//! ```text
-//! yp(t) = P sin(wf t) + Q cos(wf t) = Y sin(wf t - phi)
-//! h(t)  = e^(-a t) [ A C(t) + B S(t) ],    A = h(0),   B = h'(0) + a A
-//! ```
-//!
-//! | class       | condition           | `C(t)`      | `S(t)`          |
-//! |-------------|---------------------|-------------|-----------------|
-//! | undamped    | `c == 0`            | `cos(wn t)` | `sin(wn t)/wn`  |
-//! | critical    | `abs(zeta-1) <= tol`| `1`         | `t`             |
-//! | underdamped | `zeta < 1`          | `cos(wd t)` | `sin(wd t)/wd`  |
-//! | overdamped  | `zeta > 1`          | `cosh(g t)` | `sinh(g t)/g`   |
-//!
-//! with `wd = wn sqrt(1 - zeta²)` and `g = wn sqrt(zeta² - 1)`.
-//!
-//! # Numerical care
-//!
-//! * `wd` and `g` come from `c² - 4 k m`, evaluated with a compensated product
-//!   so that the result is accurate even when `zeta` is within a few ulps of 1.
-//! * `S(t)` is evaluated as `sin(wd t)/wd` (or via `expm1`) which tends smoothly
-//!   to `t`, so both sides of the critical boundary agree with the critical
-//!   formula instead of cancelling.
-//! * Overdamped exponentials are combined (`e^(-a t) cosh(g t)` is written as
-//!   `e^(-r1 t) (1 + e^(-2 g t)) / 2` with `r1 = wn² / (a + g)`), which neither
-//!   overflows nor cancels; strongly overdamped systems switch to the modal form
-//!   `d1 e^(-r1 t) + d2 e^(-r2 t)` whose coefficients are then well conditioned.
-//! * The undamped driven response is evaluated in a product-to-sum form that is
-//!   continuous through resonance `wf = wn` (see [`Response::eval`]).
-//!
-//! # Metrics
-//!
-//! All metrics are found by bracketed root finding on the closed forms.
-//! Where the closed form gives the bracket (the step response's crossings,
-//! the settling exit of an underdamped transient, whose extrema are a
-//! geometric sequence), Halley's method refines the root inside it. Otherwise
-//! brackets come from an interval subdivision that discards an interval only
-//! when a Taylor bound *proves* it cannot matter, so no extremum or threshold
-//! crossing is missed, and Brent's method refines them; see
-//! [`transient_metrics`] and [`step_metrics`]. None of the metric routines
-//! allocate.
+//! The model, the closed forms of each damping class, the numerical care
+//! near the class boundaries and how each metric is found are in
+//! docs/time-domain-algorithms.md.
 
 /// Default tolerance on `|zeta - 1|` within which the response is treated as
 /// critically damped (`zeta = c / (2 sqrt(k m))`).
