@@ -1,48 +1,7 @@
 //! The stationary points of |X_j|² isolated on its factored form.
 //!
-//! With the poles λ of the chain (the roots of D = det Z(λ)) and the zeros of
-//! N_j (the roots of the minors and links it is made of, [`super::poly`]),
-//! every factor of |X_j(w)|² = |N_j(iw)|² / |D(iw)|² is simple on s = w²:
-//!
-//! ```text
-//! a real root λ = x:             |iw − x|² = s − ρ,               ρ = −x²,
-//! a pair λ, λ̄ = x ± iy (y > 0):  |iw − λ|² |iw − λ̄|² = (s − a)² + b²,   a = y² − x²,  b = 2|x| y,
-//! ```
-//!
-//! so the logarithmic derivative of u = s^q |X_j|² is a short sum of simple
-//! terms, each cheap and accurate to a few ulps:
-//!
-//! ```text
-//! g(s) = d ln u / ds = q/s + Σ_zeros τ(s) − Σ_poles τ(s),
-//! τ(s) = 2(s − a) / ((s − a)² + b²)  (pair),   1/(s − ρ)  (real root).
-//! ```
-//!
-//! g has the sign of P_j on s > 0 (u > 0 there, the factors do not vanish),
-//! so its roots are the stationary points. They are **isolated** by interval
-//! bounds: over an interval each term's range is known in closed form (τ of a
-//! pair is monotone but for its extremes ±1/b at s = a ± b, its derivative but
-//! for 2/b² at s = a and −1/(4b²) at s = a ± √3 b; a real root's τ and τ' are
-//! monotone), so the sum of the ranges bounds g and g'. An interval where the
-//! bound of g excludes 0 holds no stationary point; one where the bound of
-//! g' excludes 0 holds one exactly when g changes sign between its ends. Other
-//! intervals are halved, starting from the breakpoints a − b, a, a + b of
-//! every pair (τ is monotone between a ± b, steepest at a). Beyond some S ≥ 4 max(|a| + b, |ρ|) (doubled until it works)
-//! the sign of s·g, which tends to q + deg A_j − deg B < 0, is bounded the
-//! same way.
-//!
-//! Each interval holding a maximum yields the root of g in it (Newton kept in
-//! the interval); [`super::peaks`] polishes it on the exact response and
-//! checks that it stays there. The model is as accurate as its poles and
-//! zeros: the poles from faer's eigensolver on the state matrix (backward
-//! stable: a few ulps of |λ| each), the zeros of a minor from the companion
-//! matrix of its continuant in μ (`poly::minor_roots`), where a lightly
-//! damped pair is 2ω apart, not clustered as it is in s. The count it gives
-//! is exact for the model; the tests compare it with the search from every
-//! source and with dense scans. Where it could mislead, it declines: an undamped
-//! pole or zero (b = 0), a zero within 1e−8 of a pole (a mode that mass j
-//! does not feel, which cancels), an interval narrower than rounding, an end
-//! where g is within rounding of 0, or a supremum at w → ∞ (q + deg A_j −
-//! deg B ≥ 0). Then the peak search takes its other sources.
+//! The derivation, the numerical care and its limits are in
+//! docs/chain-isolate.md.
 
 use super::MAX_DOFS;
 

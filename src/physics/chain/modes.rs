@@ -1,40 +1,7 @@
 //! Natural frequencies and modal damping of a chain.
 //!
-//! **Undamped natural frequencies.** wn_r² are the eigenvalues of the pencil
-//! (K, M), i.e. of the symmetric tridiagonal
-//!
-//! ```text
-//! K̃ = M^{-1/2} K M^{-1/2},   K̃_ii = (k_i + k_{i+1}) / m_i,   K̃_{i,i+1} = −k_{i+1} / sqrt(m_i m_{i+1}),
-//! ```
-//!
-//! found by faer's self-adjoint (tridiagonal QR) eigensolver, ascending.
-//!
-//! **Damped modes.** The 2n poles are the eigenvalues λ of the state matrix
-//! [[0, I], [−M⁻¹K, −M⁻¹C]], i.e. the roots of det(λ² M + λ C + K), found by
-//! faer's general (real Schur) eigensolver on the similar, better scaled
-//! [[0, I], [−K̃/ω₀², −C̃/ω₀]] (C̃ = M^{-1/2} C M^{-1/2}, ω₀² = max_i K̃_ii; its
-//! eigenvalues are λ/ω₀). The poles form n modes:
-//!
-//! - a complex pair λ, λ̄ (Im λ > 0) is one mode with |λ|, ζ = −Re λ / |λ|
-//!   (python-control's `damp`), wd = Im λ;
-//! - the real poles (an even number: 2n minus the complex ones) are sorted by
-//!   value and taken in consecutive pairs (λa, λb), each one mode with
-//!   |λ| := sqrt(λa λb), ζ = −(λa + λb) / (2 sqrt(λa λb)) ≥ 1 and no wd. For
-//!   one mass these are the overdamped poles −wn (ζ ± sqrt(ζ² − 1)), and the
-//!   pair gives back wn and ζ. With several real pairs, adjacent poles pair up
-//!   (there is no unique "physical" pairing of real poles for non-proportional
-//!   damping; adjacent ones is what a sorted `numpy.linalg.eigvals` gives too).
-//!
-//! Modes are ordered by |λ|. The class is the single mass's
-//! ([`DampingClass::classify`]): undamped when every damper is zero (then
-//! ζ = 0 and wd = wn exactly, from the symmetric solver), critically damped
-//! when |ζ − 1| ≤ tol, else under- or overdamped; wd is given for undamped and
-//! underdamped modes only, as for one mass. ζ is clamped at 0 from below
-//! (a passive chain has no pole with Re λ > 0; rounding can make a nearly
-//! undamped one show −1e−17).
-//!
-//! For one mass the closed forms of [`System`] are used, so the values are
-//! those of the single-mass model bit for bit.
+//! The derivation, the numerical care and its limits are in
+//! docs/chain-modes.md.
 
 use faer::dyn_stack::MemStack;
 use faer::linalg::evd;

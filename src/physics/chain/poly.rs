@@ -1,50 +1,7 @@
 //! The polynomials of the exact peak search, and their real roots.
 //!
-//! With λ = ω μ (ω = (Π k_i/m_i)^{1/(2n)}, the geometric mean of the natural
-//! frequencies, so that the coefficients stay near 1) and the symmetric
-//! scaling S = M^{-1/2}/ω, the dynamic stiffness becomes the tridiagonal
-//! matrix polynomial Ẑ(μ) = S (λ² M + λ C + K) S with
-//!
-//! ```text
-//! d̂_i(μ) = μ² + μ c_ii/(m_i ω) + k_ii/(m_i ω²)          (diagonal, monic)
-//! ê_i(μ) = (k_i + ω μ c_i) / (ω² sqrt(m_{i−1} m_i))       (−Ẑ_{i−1,i}, i ≥ 1)
-//! ```
-//!
-//! Its leading and trailing principal minors follow the continuant recurrences
-//!
-//! ```text
-//! θ_{−1} = 1, θ_0 = d̂_0, θ_i = d̂_i θ_{i−1} − ê_i² θ_{i−2}        (rows 0..=i)
-//! φ_n = 1, φ_{n−1} = d̂_{n−1}, φ_i = d̂_i φ_{i+1} − ê_{i+1}² φ_{i+2} (rows i..n)
-//! ```
-//!
-//! and by Cramer's rule the response of mass j to a force on mass f is
-//! X_j ∝ N_j / D with D = θ_{n−1} and, for a = min(j, f), b = max(j, f),
-//! N_j = θ_{a−1} φ_{b+1} Π_{i=a+1..=b} ê_i (for the ground motion, f = 0 and an
-//! extra factor ê_0 = (k_1 + ω μ c_1)/(ω² m_1), the drive's own k_1 + i w c_1).
-//! Constant factors do not move stationary points, so they are dropped.
-//!
-//! On μ = iν (t = ν² = w²/ω²) a real polynomial p(μ) = Σ p_k μ^k gives
-//! p(iν) = E(t) + iν O(t), E = Σ_{k even} (−1)^{k/2} p_k t^{k/2},
-//! O = Σ_{k odd} (−1)^{(k−1)/2} p_k t^{(k−1)/2}, and |p(iν)|² = E² + t O², a
-//! polynomial in t of degree deg p. So |X_j|² ∝ A_j(t)/B(t) with
-//! A_j = |N_j(iν)|², B = |D(iν)|², and the stationary points are the roots of
-//!
-//! ```text
-//! P_j = A_j' B − A_j B'      (degree deg A_j + deg B − 1 ≤ 4n − 3, 4n − 2 for the ground motion).
-//! ```
-//!
-//! Without damping everything is real in t (d̂_i = k_ii/(m_i ω²) − t, ê_i
-//! constant) and X_j ∝ N_j(t)/D(t) itself, so the stationary points of X_j are
-//! the roots of Q_j = N_j' D − N_j D' (degree ≤ 2n − 2).
-//!
-//! Roots: the eigenvalues of the companion matrix, balanced (LAPACK's `gebal`
-//! diagonal scaling by powers of 2, which improves the roots without rounding
-//! the matrix), by the Francis double-shift QR iteration on that Hessenberg
-//! matrix ([`hqr`]; faer's general eigensolver, which computes the same
-//! eigenvalues at several times the cost for these sizes, is the fallback
-//! should it not converge). [`super::peaks`] then polishes
-//! each root by Newton on the derivative of |X_j|² computed through the
-//! tridiagonal solve, not through these coefficients.
+//! The derivation, the numerical care and its limits are in
+//! docs/chain-poly.md.
 
 // Matrix and polynomial algorithms read best with their indices.
 #![allow(clippy::needless_range_loop)]

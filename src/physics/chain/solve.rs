@@ -1,49 +1,7 @@
-//! The steady state: X = Z(w)⁻¹ F, with the dynamic stiffness
+//! The steady state of a chain, X = Z(w)⁻¹ F, by a pivoted tridiagonal solve.
 //!
-//! ```text
-//! Z(w) = K − w² M + i w C,   Z_ii = (k_i + k_{i+1}) − w² m_i + i w (c_i + c_{i+1}),
-//!                            Z_{i,i+1} = Z_{i+1,i} = −(k_{i+1} + i w c_{i+1}),
-//! ```
-//!
-//! complex symmetric and tridiagonal, solved in O(n) by Gaussian elimination
-//! with partial pivoting (LAPACK's `zgtsv` scheme): at step i the pivot is the
-//! larger (in |re| + |im|) of the current diagonal entry and the sub-diagonal
-//! entry below it, and a row swap brings one fill-in entry on the second
-//! super-diagonal.
-//!
-//! Why pivoting: near a resonance of a sub-chain Z is not diagonally dominant,
-//! and the pivots of the plain Thomas algorithm (ratios of leading principal
-//! minors) pass through zero there. A sub-chain's resonance is no resonance
-//! of the whole chain (it is the anti-resonance that makes an absorber work),
-//! so the solution is perfectly finite while Thomas divides by ~0. With
-//! partial pivoting the growth factor of a tridiagonal elimination is at most
-//! 2 (Bohte 1975; Higham, *Accuracy and Stability of Numerical Algorithms*,
-//! §9.5), so the computed X solves a system within a few ulp of Z: backward
-//! stable, whatever w. The sub-diagonal −(k_{i+1} + i w c_{i+1}) never
-//! vanishes (k > 0), so only the last pivot can be zero, and it is zero
-//! exactly when Z(w) is singular: an undamped resonance (see below).
-//!
-//! Outputs per mass j, for a drive of amplitude a (f0 or u0) and the solution
-//! X̂ for a = 1:
-//!
-//! ```text
-//! amplitude_j = |a| |X̂_j|     (0 when a = 0, even at a resonance, as the single mass)
-//! phase_j     = −arg X̂_j       in (−π, π]: the lag behind the excitation
-//! transmissibility_j = |X̂_j| = amplitude_j / |u0|   (ground motion only)
-//! ```
-//!
-//! For the ground motion X̂ is the response to u0 = 1, so the phase is the lag
-//! behind the ground's displacement u(t) (not behind the force k_1 u + c_1 u').
-//!
-//! At an exact undamped resonance (Z(w) singular, which needs a mode that no
-//! damper strains, e.g. every c = 0) the masses the mode moves get an infinite
-//! amplitude and the phase the single mass has there, ±π/2: the limit of the
-//! lag as damping vanishes, π/2 where the mode moves mass j in the same sense
-//! as the excitation (φ_j (φ·F) > 0) and −π/2 where in the opposite one. The
-//! null vector φ comes from the same factors. A mass the mode leaves exactly
-//! at rest (φ_j = 0 in floating point) and a mode the excitation does not
-//! reach at all (φ·F = 0) get the finite particular solution with the null
-//! component set to zero.
+//! The derivation, the numerical care and its limits are in
+//! docs/chain-solve.md.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
