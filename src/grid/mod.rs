@@ -266,6 +266,14 @@ pub fn parse(text: &str, stem: &str, limits: Limits) -> Result<Grid, GridErrors>
 }
 
 /// Reads, parses and validates the grid file at `path`.
+///
+/// ```
+/// use msd_sweep::grid::{Limits, load};
+/// let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/seed-resonance.toml");
+/// let grid = load(&path, Limits::default()).expect("a valid grid");
+/// assert_eq!(grid.rows, 1505);
+/// assert_eq!(grid.model.name(), "mechanical");
+/// ```
 pub fn load(path: &Path, limits: Limits) -> Result<Grid, LoadError> {
     let invalid = |errors: GridErrors| LoadError::Invalid {
         path: path.to_owned(),

@@ -31,6 +31,30 @@ use crate::grid;
 
 /// The state of the sharded dataset in `dir` (see [`status`]): writes its
 /// `_SUCCESS` when it is complete, and verifies it on later calls.
+///
+/// ```
+/// use msd_sweep::shard::Shard;
+/// let grid = msd_sweep::Grid::from_toml_str(
+///     "[parameters]\nm = 1.0\nk = 1.0\nc = [0.1, 0.5]\nwf = { start = 0.5, stop = 1.5, num = 11 }\n",
+/// )?;
+/// let dir = std::env::temp_dir().join(format!("msd-sweep-status-doc-{}", std::process::id()));
+/// let write_shard = |spec: &str| {
+///     let options = msd_sweep::WriteOptions {
+///         output: Some(dir.clone()),
+///         shard: Some(Shard::parse(spec).unwrap()),
+///         ..Default::default()
+///     };
+///     msd_sweep::write(&grid, &options, |_, _| {}).unwrap();
+/// };
+/// write_shard("0/2");
+/// let status = msd_sweep::dataset_status(&dir).unwrap();
+/// assert!(!status.is_complete());
+/// assert_eq!(status.missing(), vec![1]);
+/// write_shard("1/2");
+/// assert!(msd_sweep::dataset_status(&dir).unwrap().is_complete());
+/// std::fs::remove_dir_all(&dir).unwrap();
+/// # Ok::<(), msd_sweep::GridErrors>(())
+/// ```
 pub fn dataset_status(dir: &Path) -> Result<DatasetStatus, Error> {
     status(dir).map_err(|e| match e {
         DatasetError::Empty(dir) => Error::EmptyDataset(dir),
