@@ -158,6 +158,11 @@ pub(super) fn hint(e: &Error) -> Option<String> {
         Error::DatasetNotDirectory(_) => "give a directory (or a path that does not exist) with -o".into(),
         Error::ForeignPart { .. } => "write this grid's shards to another directory with -o, or replace the part with --overwrite".into(),
         Error::EmptyDataset(_) => "give the directory the shards were written to (-o DIR of --shard)".into(),
+        Error::Grid { errors, .. }
+            if errors.errors().iter().any(|g| g.hint.ends_with("raise the row limit")) =>
+        {
+            "--max-rows N raises the row limit".into()
+        }
         _ => return None,
     })
 }

@@ -273,7 +273,7 @@ pub(super) fn count_rows(
                 sizes.join(", "),
                 limits.max_rows
             ),
-            "sweep fewer values, or pass --max-rows to raise the limit",
+            "sweep fewer values, or raise the row limit",
         ));
     }
     Ok(rows)

@@ -98,7 +98,7 @@ fn row_count_checked_before_allocation() {
     );
     let e = one(&t);
     assert!(
-        e.message.contains("combinations") && e.hint.contains("--max-rows"),
+        e.message.contains("combinations") && e.hint.contains("raise the row limit"),
         "{}",
         e.message
     );

@@ -686,7 +686,7 @@ pub(super) fn validate_trajectory(
                         plan.len(),
                         limits.max_rows
                     ),
-                    "sample fewer times or sweep fewer combinations, or pass --max-rows",
+                    "sample fewer times or sweep fewer combinations, or raise the row limit",
                 ));
                 return None;
             }
