@@ -158,6 +158,12 @@ pub(super) fn hint(e: &Error) -> Option<String> {
         Error::DatasetNotDirectory(_) => "give a directory (or a path that does not exist) with -o".into(),
         Error::ForeignPart { .. } => "write this grid's shards to another directory with -o, or replace the part with --overwrite".into(),
         Error::EmptyDataset(_) => "give the directory the shards were written to (-o DIR of --shard)".into(),
+        Error::Shard(msg) if msg.contains("the shard count: give it") => {
+            "pass --shards N".into()
+        }
+        Error::Shard(msg) if msg.contains("disagrees with the Slurm array") => {
+            "leave out --shards: the array gives the count".into()
+        }
         Error::Grid { errors, .. }
             if errors.errors().iter().any(|g| g.hint.ends_with("raise the row limit")) =>
         {

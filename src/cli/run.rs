@@ -101,14 +101,18 @@ fn shard_of(args: &RunArgs) -> Result<Option<Shard>, Error> {
     Ok(match args.shard.as_deref() {
         None => None,
         Some("auto") => Some(
-            Shard::from_env(|name| std::env::var(name).ok(), args.shards).map_err(Error::Shard)?,
+            Shard::from_env(|name| std::env::var(name).ok(), args.shards)
+                .map_err(|e| Error::Shard(format!("--shard auto: {e}")))?,
         ),
         Some(spec) if args.shards.is_some() => {
             return Err(Error::Shard(format!(
                 "--shards goes with --shard auto; --shard {spec} names its count itself"
             )));
         }
-        Some(spec) => Some(Shard::parse(spec).map_err(Error::Shard)?),
+        Some(spec) => Some(
+            Shard::parse(spec)
+                .map_err(|e| Error::Shard(format!("--shard {e}; or --shard auto")))?,
+        ),
     })
 }
 

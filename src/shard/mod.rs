@@ -65,14 +65,13 @@ pub const MAX_SHARDS: u64 = 99_999;
 impl Shard {
     /// Parses `I/N` (0 ≤ I < N ≤ [`MAX_SHARDS`]).
     pub fn parse(spec: &str) -> Result<Shard, String> {
-        let usage =
-            || format!("--shard {spec:?}: give I/N with 0 <= I < N (e.g. --shard 3/16), or auto");
+        let usage = || format!("{spec:?} is not a shard: give I/N with 0 <= I < N, as 3/16");
         let (i, n) = spec.split_once('/').ok_or_else(usage)?;
         let (index, count) = match (i.trim().parse::<u64>(), n.trim().parse::<u64>()) {
             (Ok(i), Ok(n)) => (i, n),
             _ => return Err(usage()),
         };
-        Shard::new(index, count).map_err(|e| format!("--shard {spec}: {e}"))
+        Shard::new(index, count).map_err(|e| format!("{spec}: {e}"))
     }
 
     /// Shard `index` of `count`, checked.
@@ -118,8 +117,8 @@ impl Shard {
             let count = number("SLURM_ARRAY_TASK_COUNT")?;
             let (Some(min), Some(max), Some(count)) = (min, max, count) else {
                 return Err("SLURM_ARRAY_TASK_ID is set but not SLURM_ARRAY_TASK_MIN, \
-                            SLURM_ARRAY_TASK_MAX and SLURM_ARRAY_TASK_COUNT: run msd-sweep \
-                            --shard auto inside an sbatch --array job"
+                            SLURM_ARRAY_TASK_MAX and SLURM_ARRAY_TASK_COUNT: run inside an \
+                            sbatch --array job"
                     .into());
             };
             if max < min || max - min + 1 != count {
@@ -133,7 +132,7 @@ impl Shard {
             }
             if let Some(n) = shards.filter(|&n| n != count) {
                 return Err(format!(
-                    "--shards {n} disagrees with the Slurm array's SLURM_ARRAY_TASK_COUNT = {count}"
+                    "the shard count {n} disagrees with the Slurm array's SLURM_ARRAY_TASK_COUNT = {count}"
                 ));
             }
             return Shard::new(id - min.min(id), count);
@@ -143,15 +142,15 @@ impl Shard {
                 let Some(count) = shards else {
                     return Err(format!(
                         "{name} is set but its scheduler does not export the shard count: \
-                         add --shards N (the job's completions or array size)"
+                         give it (the job's completions or array size)"
                     ));
                 };
                 return Shard::new(index, count).map_err(|e| format!("{name}={index}: {e}"));
             }
         }
         Err(
-            "--shard auto found no scheduler variable (read SLURM_ARRAY_TASK_ID, \
-             JOB_COMPLETION_INDEX, AWS_BATCH_JOB_ARRAY_INDEX): give --shard I/N"
+            "no scheduler variable names the shard (read SLURM_ARRAY_TASK_ID, \
+             JOB_COMPLETION_INDEX, AWS_BATCH_JOB_ARRAY_INDEX): give the shard as I/N"
                 .into(),
         )
     }
@@ -313,7 +312,11 @@ mod tests {
             Shard::from_env(k8s, Some(4)),
             Ok(Shard { index: 2, count: 4 })
         );
-        assert!(Shard::from_env(k8s, None).unwrap_err().contains("--shards"));
+        assert!(
+            Shard::from_env(k8s, None)
+                .unwrap_err()
+                .contains("the shard count: give it")
+        );
         let aws = env(&[("AWS_BATCH_JOB_ARRAY_INDEX", "9")]);
         assert!(Shard::from_env(aws, Some(4)).is_err());
         let none = env(&[]);
