@@ -17,13 +17,10 @@ use arrow_schema::SchemaRef;
 use rayon::prelude::*;
 
 use crate::engine::kernel::Kernel;
-use crate::engine::sweep::{Chunks, chunk_rows};
+use crate::engine::sweep::{Chunks, WINDOW_PER_THREAD, chunk_rows};
 use crate::grid::Grid;
 use crate::table::Chunk;
 use crate::table::{Layout, Source};
-
-/// Chunks evaluated together, per thread of the pool.
-const WINDOW_PER_THREAD: usize = 2;
 
 /// The metric table of a grid as a stream of [`RecordBatch`]es in row
 /// order (see [`record_batches`]).

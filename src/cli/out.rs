@@ -44,10 +44,7 @@ pub(super) fn write_new(
 /// code: 73 when it cannot be created, 74 when writing failed.
 pub(super) fn file_error(path: &Path, e: &std::io::Error) -> (i32, String) {
     let shown = path.display();
-    let parent = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let parent = crate::output::commit::parent_dir(path);
     match e.kind() {
         ErrorKind::AlreadyExists => (
             exit::CANT_CREATE,

@@ -24,12 +24,17 @@ impl Space {
     /// Estimates `grid`'s outputs (of `shard` only, for one) and reads the
     /// free space of the file system they go to.
     pub(super) fn of(grid: &Grid, options: &WriteOptions, shard: Option<Shard>) -> Space {
+        Space::with_free(grid, shard, free_space(&target_dir(grid, options)))
+    }
+
+    /// Estimates `grid`'s outputs against `free`, read already.
+    fn with_free(grid: &Grid, shard: Option<Shard>, free: Option<(PathBuf, u64)>) -> Space {
         let estimate = crate::estimated_size(grid);
         let need = share(estimate.total(), grid, shard);
         Space {
             estimate,
             need,
-            free: free_space(&target_dir(grid, options)),
+            free,
         }
     }
 
@@ -77,13 +82,13 @@ pub(super) fn check(
     options: &WriteOptions,
     shard: Option<Shard>,
 ) -> Result<(), (i32, String)> {
-    let Some((_, free)) = free_space(&target_dir(grid, options)) else {
+    let Some(free) = free_space(&target_dir(grid, options)) else {
         return Ok(());
     };
-    if share(upper_bound(grid), grid, shard) <= free {
+    if share(upper_bound(grid), grid, shard) <= free.1 {
         return Ok(());
     }
-    let space = Space::of(grid, options, shard);
+    let space = Space::with_free(grid, shard, Some(free));
     if space.short() {
         Err(space.error())
     } else {
@@ -118,11 +123,7 @@ fn target_dir(grid: &Grid, options: &WriteOptions) -> PathBuf {
     if options.shard.is_some() {
         crate::shard::dataset_dir(grid, options.output.as_deref())
     } else {
-        let path = crate::output_path(grid, options);
-        match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
-            _ => PathBuf::from("."),
-        }
+        crate::output::commit::parent_dir(&crate::output_path(grid, options))
     }
 }
 

@@ -58,7 +58,7 @@ const SHIFT_ULPS: f64 = 16.0;
 /// The rounding of a computed `y'`, relative to the bound `M1 >= |y'|` on
 /// its interval, at or below which the peak search's Halley iteration stops:
 /// the sign of `y'` says nothing about the side of the root there. A start
-/// at rest has `y'(0)` of that size, not 0, and without this stop the root
+/// at rest has `y'(0)` of that size, not 0, and without this test the root
 /// search would halve down to the ulps of 0, about 50 evaluations.
 const ROOT_NOISE: f64 = 4.0 * f64::EPSILON;
 
