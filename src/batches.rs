@@ -113,6 +113,13 @@ pub(crate) fn to_record_batch(layout: &Layout, schema: &SchemaRef, chunk: &Chunk
         .iter()
         .map(|c| match &c.source {
             Source::Point => Arc::new(UInt64Array::from_iter_values(chunk.points())) as ArrayRef,
+            Source::Sample(points) => Arc::new(UInt64Array::from_iter_values(
+                chunk
+                    .run_index
+                    .iter()
+                    .zip(runs())
+                    .flat_map(|(&r, n)| std::iter::repeat_n(r % points, n)),
+            )) as ArrayRef,
             Source::RunParam(i) => floats(expand(&chunk.run_params[*i]), c.nullable),
             Source::Cyclic(values) => floats(
                 chunk

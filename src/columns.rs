@@ -931,6 +931,14 @@ pub const POINT: ColumnInfo = ColumnInfo {
     doc: "row index in the mixed-radix expansion of the axes",
 };
 
+/// The `sample` column of a sampled design, after `point`.
+pub const SAMPLE: ColumnInfo = ColumnInfo {
+    name: "sample",
+    type_name: "uint64",
+    unit: "",
+    doc: "the design point's index (0 to the design's points − 1)",
+};
+
 /// The trajectory table's sample time column, after the parameters.
 pub const T: ColumnInfo = ColumnInfo {
     name: "t",

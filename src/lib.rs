@@ -45,6 +45,7 @@ pub mod shard;
 
 mod batches;
 mod columns;
+mod design;
 mod engine;
 mod error;
 mod output;
@@ -54,6 +55,7 @@ mod write;
 
 pub use batches::{RecordBatches, record_batches};
 pub use columns::ColumnInfo;
+pub use design::{Design, DesignKind, Dist};
 pub use engine::cube::{Axis, Cube, CubeError, evaluate, evaluate_with_limit};
 pub use error::{Error, GridError, GridErrors, LoadError, TargetError, exit};
 pub use grid::Grid;

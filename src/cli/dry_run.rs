@@ -64,12 +64,22 @@ pub(super) fn report(grid: &Grid, options: &WriteOptions, space: &Space) -> Stri
     let path = crate::output_path(grid, options);
     line(format!("grid: valid ({} model)", grid.model.name()));
     line(format!("rows: {}", grid.rows));
+    let sampled = |i: usize| {
+        grid.design
+            .as_ref()
+            .is_some_and(|d| d.parameters.contains(&i))
+    };
     let sizes: Vec<String> = grid
         .given_axes()
         .iter()
-        .map(|a| format!("{}={}", a.name, a.values.len()))
+        .enumerate()
+        .filter(|&(i, _)| !sampled(i))
+        .map(|(_, a)| format!("{}={}", a.name, a.values.len()))
         .collect();
     line(format!("axes: {}", sizes.join(" ")));
+    if let Some(d) = &grid.design {
+        line(format!("design: {}", crate::grid::describe(grid, d)));
+    }
     line(format!("output: {}", path.display()));
     line(format!("row groups: {} rows each", grid.row_group_rows));
     if let Some(note) = existing_output_note(&path, options.overwrite) {

@@ -128,6 +128,9 @@ fn sweep(args: RunArgs) -> Result<(), Failure> {
         },
     };
     let mut grid = grid::load(&grid_path, limits).map_err(Error::from)?;
+    for w in grid.design.iter().flat_map(|d| &d.warnings) {
+        eprintln!("msd-sweep: warning: {w}");
+    }
     match args.float_encoding {
         Some(FloatEncodingArg::Plain) => grid.float_encoding = crate::table::FloatEncoding::Plain,
         Some(FloatEncodingArg::ByteStreamSplit) => {

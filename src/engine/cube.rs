@@ -174,7 +174,8 @@ pub fn evaluate_with_limit(grid: &Grid, limit: u64) -> Result<Cube, CubeError> {
             path: grid.output.clone(),
         });
     }
-    let shape: Vec<usize> = grid.axes.iter().map(Vec::len).filter(|&n| n > 1).collect();
+    let axes = axes(grid);
+    let shape: Vec<usize> = axes.iter().map(|a| a.values.len()).collect();
     let (floats, classes) = fill(grid, &specs, grid.rows as usize);
     let (mut floats, mut classes) = (floats.into_iter(), classes.into_iter());
     let mut columns = BTreeMap::new();
@@ -187,7 +188,7 @@ pub fn evaluate_with_limit(grid: &Grid, limit: u64) -> Result<Cube, CubeError> {
         columns.insert(spec.name, data);
     }
     Ok(Cube {
-        axes: axes(grid),
+        axes,
         columns,
         order: specs.iter().map(|s| s.name).collect(),
     })
@@ -267,8 +268,27 @@ fn spread<S, T: Copy>(buf: &[S], run_len: &[u64], out: &mut [T], f: impl Fn(&S) 
     }
 }
 
-/// The swept axes of `grid`, under the names the grid gives them.
+/// The swept axes of `grid`, under the names the grid gives them; a
+/// design's points are the axis `sample` (0, 1, …), just before the
+/// fastest, as in the rows' order.
 fn axes(grid: &Grid) -> Vec<Axis> {
+    let mut axes = grid_axes(grid);
+    if let Some(d) = grid.design.as_ref().filter(|d| d.points > 1) {
+        let at = axes.len() - usize::from(grid.inner_len() > 1);
+        let values = (0..d.points).map(|i| i as f64).collect();
+        axes.insert(
+            at,
+            Axis {
+                name: crate::columns::SAMPLE.name,
+                values,
+            },
+        );
+    }
+    axes
+}
+
+/// The grid axes of `grid` of more than one value.
+fn grid_axes(grid: &Grid) -> Vec<Axis> {
     let def = grid.def();
     let last = grid.axes.len() - 1;
     grid.axes

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use crate::columns::{Kind, Metric, POINT, T};
+use crate::columns::{Kind, Metric, POINT, SAMPLE, T};
 use crate::grid::Grid;
 use crate::physics::sdof::DampingClass;
 use crate::table::{Column, Layout, META_GRID, META_VERSION, Source};
@@ -12,6 +12,14 @@ use crate::table::{Column, Layout, META_GRID, META_VERSION, Source};
 /// selected metrics.
 pub fn metrics(grid: &Grid) -> Layout {
     let mut columns = vec![point()];
+    if let Some(d) = &grid.design {
+        columns.push(Column {
+            name: SAMPLE.name,
+            unit: SAMPLE.unit,
+            nullable: false,
+            source: Source::Sample(d.points),
+        });
+    }
     columns.extend(parameters(grid, |i| {
         if i == grid.slow_len() {
             Source::Cyclic(Arc::from(grid.fast_axis()))

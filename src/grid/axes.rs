@@ -133,6 +133,12 @@ pub(super) fn plan_axis_unchecked(
             Ok(AxisPlan::Values(values))
         }
         RawAxis::Range(r) => plan_range(key, axis.span(), r, src),
+        RawAxis::Dist(_) => Err(src.error(
+            key,
+            axis.span(),
+            "a distribution is not a list of values here".into(),
+            "give a number, a list or a range",
+        )),
     }
 }
 

@@ -50,7 +50,9 @@ pub struct Grid {
     /// The model swept.
     pub model: Model,
     /// Axis values in the model's parameter order, slowest to fastest (see
-    /// [`ModelDef::parameters`]).
+    /// [`ModelDef::parameters`]). A parameter that the [`design`](Grid::design)
+    /// samples has one value here, its distribution's median; each row's
+    /// value comes from the design.
     pub axes: Vec<Vec<f64>>,
     /// The fastest axis as the grid file gave it under its parameter's alias
     /// (`f_hz` in Hz instead of `wf`), when it did; the output then has the
@@ -78,6 +80,11 @@ pub struct Grid {
     pub row_group_rows: usize,
     /// Number of combinations (rows).
     pub rows: u64,
+    /// The sampled design, when some parameters are given as distributions:
+    /// its points are crossed with the grid axes, between the slow axes and
+    /// the fastest (SPEC §3's order with the design's point index as one
+    /// more axis, just before `wf`). `None`: a full grid.
+    pub design: Option<Sampled>,
     /// The grid file's text, stored in the output's metadata.
     pub source: String,
 }
@@ -148,10 +155,35 @@ impl Grid {
         v
     }
 
-    /// [`Grid::parameters_at`] into `out`, one value per axis.
+    /// [`Grid::parameters_at`] into `out`, one value per axis: with every
+    /// axis, of row `point`; with the slow ones only, of run `point` (the
+    /// rows that share one system, see [`Grid::runs_from`]).
     pub fn parameters_into(&self, point: u64, out: &mut [f64]) {
-        let axes = &self.axes[..out.len().min(self.axes.len())];
-        digits(axes, point, |i, d| out[i] = axes[i][d]);
+        let slow = self.slow_len();
+        let run = if out.len() > slow {
+            let fast = self.fast_axis();
+            out[slow] = fast[(point % fast.len() as u64) as usize];
+            point / fast.len() as u64
+        } else {
+            point
+        };
+        let (grid_run, sample) = match &self.design {
+            Some(d) => (run / d.points, run % d.points),
+            None => (run, 0),
+        };
+        let n = slow.min(out.len());
+        let out = &mut out[..n];
+        let axes = &self.axes[..out.len()];
+        digits(axes, grid_run, |i, d| out[i] = axes[i][d]);
+        if let Some(d) = &self.design {
+            d.values_into(sample, &mut [0.0; MAX_PARAMETERS], out);
+        }
+    }
+
+    /// The number of the design point of run `run` (the `sample` column);
+    /// 0 without a design.
+    pub fn sample_of_run(&self, run: u64) -> u64 {
+        self.design.as_ref().map_or(0, |d| run % d.points)
     }
 
     /// The slow parameters of the runs from `run` on (see [`Runs`]).
@@ -186,8 +218,13 @@ impl Grid {
 
     /// Every column of the metrics table, in file order.
     pub fn output_columns(&self) -> Vec<ColumnInfo> {
-        self.def()
-            .output_columns(&self.groups, |i| self.has_alias_column(i))
+        let mut columns = self
+            .def()
+            .output_columns(&self.groups, |i| self.has_alias_column(i));
+        if self.design.is_some() {
+            columns.insert(1, crate::columns::SAMPLE);
+        }
+        columns
     }
 
     /// Every column of the trajectory table (when the grid has one), in file order.
@@ -306,9 +343,13 @@ pub fn load(path: &Path, limits: Limits) -> Result<Grid, LoadError> {
 /// those of the first decoded from its index as [`Grid::parameters_at`]
 /// decodes a row's, one division per axis, and each next one counted on from
 /// it, the last slow axis fastest, as the mixed radix of SPEC §3 orders them.
+/// With a design, its point is the fastest digit of the run.
 #[derive(Clone, Debug)]
 pub struct Runs<'g> {
     axes: &'g [Vec<f64>],
+    design: Option<&'g Sampled>,
+    /// The design point of the current run.
+    sample: u64,
     index: [usize; MAX_PARAMETERS],
     values: [f64; MAX_PARAMETERS],
 }
@@ -316,13 +357,19 @@ pub struct Runs<'g> {
 impl<'g> Runs<'g> {
     fn new(grid: &'g Grid, run: u64) -> Self {
         let axes = &grid.axes[..grid.slow_len()];
+        let design = grid.design.as_ref();
+        let (run, sample) = design.map_or((run, 0), |d| (run / d.points, run % d.points));
         let (mut index, mut values) = ([0; MAX_PARAMETERS], [0.0; MAX_PARAMETERS]);
         digits(axes, run, |i, d| (index[i], values[i]) = (d, axes[i][d]));
-        Self {
+        let mut runs = Self {
             axes,
+            design,
+            sample,
             index,
             values,
-        }
+        };
+        runs.sampled_values();
+        runs
     }
 
     /// The current run's slow parameters, slowest axis first.
@@ -330,8 +377,31 @@ impl<'g> Runs<'g> {
         &self.values[..self.axes.len()]
     }
 
+    /// The current design point's values into the sampled parameters' slots.
+    fn sampled_values(&mut self) {
+        if let Some(d) = self.design {
+            d.values_into(self.sample, &mut [0.0; MAX_PARAMETERS], &mut self.values);
+        }
+    }
+
     /// Moves on to the next run (after the last, back to the first).
     pub fn advance(&mut self) {
+        if let Some(d) = self.design {
+            self.sample += 1;
+            if self.sample < d.points {
+                self.sampled_values();
+                return;
+            }
+            self.sample = 0;
+            self.advance_axes();
+            self.sampled_values();
+        } else {
+            self.advance_axes();
+        }
+    }
+
+    /// Counts the grid axes' digits on by one.
+    fn advance_axes(&mut self) {
         for (i, axis) in self.axes.iter().enumerate().rev() {
             self.index[i] += 1;
             if self.index[i] < axis.len() {
@@ -357,6 +427,7 @@ fn digits(axes: &[Vec<f64>], n: u64, mut put: impl FnMut(usize, usize)) {
 
 mod axes;
 mod count;
+mod design;
 mod diagnostics;
 mod raw;
 mod slips;
@@ -366,6 +437,7 @@ mod validate;
 
 pub use axes::{MAX_AXIS_VALUES, linspace};
 pub use count::{CountError, parse_count};
+pub use design::{Sampled, describe, dist_text, kind_name};
 use diagnostics::{Errors, Source};
 pub use diagnostics::{key_at, line_col};
 use validate::validate;

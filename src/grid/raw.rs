@@ -43,6 +43,18 @@ pub(super) struct RawGrid {
     pub(super) parameters: Field<Vec<RawParameter>>,
     pub(super) metrics: Option<RawMetrics>,
     pub(super) trajectory: Option<Spanned<RawTrajectory>>,
+    pub(super) design: Option<Spanned<RawDesign>>,
+}
+
+/// The `[design]` table; a key of the wrong type is reported and left out.
+#[derive(Default)]
+pub(super) struct RawDesign {
+    pub(super) kind: Option<Spanned<String>>,
+    pub(super) samples: Option<Spanned<i64>>,
+    pub(super) seed: Option<Spanned<i64>>,
+    pub(super) scramble: Option<Spanned<bool>>,
+    pub(super) second_order: Option<Spanned<bool>>,
+    pub(super) levels: Option<Spanned<i64>>,
 }
 
 /// One key of `[parameters]`: which parameter is the validator's to say.
@@ -84,6 +96,22 @@ pub(super) enum RawAxis {
     Number(f64),
     List(Vec<Spanned<f64>>),
     Range(RawRange),
+    /// A distribution `{ dist = "...", ... }`, sampled by the `[design]`.
+    Dist(RawDist),
+}
+
+/// A distribution as written: its name and its numeric keys.
+#[derive(Clone)]
+pub(super) struct RawDist {
+    pub(super) name: Spanned<String>,
+    pub(super) values: Vec<(&'static str, Spanned<f64>)>,
+}
+
+impl RawDist {
+    /// The value of key `name`, if given.
+    pub(super) fn get(&self, name: &str) -> Option<&Spanned<f64>> {
+        self.values.iter().find(|(k, _)| *k == name).map(|(_, v)| v)
+    }
 }
 
 pub(super) struct RawRange {
@@ -103,6 +131,7 @@ const TOP_KEYS: &[&str] = &[
     "parameters",
     "metrics",
     "trajectory",
+    "design",
 ];
 const METRICS_KEYS: &[&str] = &[
     "groups",
@@ -114,6 +143,16 @@ const METRICS_KEYS: &[&str] = &[
 const OUTPUT_KEYS: &[&str] = &["path", "compression", "row_group_rows", "float_encoding"];
 const TRAJECTORY_KEYS: &[&str] = &["t", "output"];
 const RANGE_KEYS: &[&str] = &["start", "stop", "num", "step", "scale"];
+/// The keys of a distribution table: `dist` and every distribution's numbers.
+const DIST_KEYS: &[&str] = &["dist", "min", "max", "mean", "sd", "mu", "sigma", "mode"];
+const DESIGN_KEYS: &[&str] = &[
+    "kind",
+    "samples",
+    "seed",
+    "scramble",
+    "second_order",
+    "levels",
+];
 
 /// Reads the grid text. Problems of the file's keys go to `errors`; a TOML
 /// syntax error is returned alone.
@@ -125,7 +164,7 @@ pub(super) fn read(src: &Source, errors: &mut Errors) -> Result<RawGrid, GridErr
         root.get_ref(),
         TOP_KEYS,
         "at the top level",
-        "the top-level keys are `model` and `output` (and `dofs`, `excitation`, `forced_mass` for a chain), and the tables are [parameters], [metrics], [trajectory] and [output]",
+        "the top-level keys are `model` and `output` (and `dofs`, `excitation`, `forced_mass` for a chain), and the tables are [parameters], [metrics], [trajectory], [design] and [output]",
     );
     let model = top.field("model", |v| {
         r.string(
@@ -151,6 +190,7 @@ pub(super) fn read(src: &Source, errors: &mut Errors) -> Result<RawGrid, GridErr
     let parameters = top.field("parameters", |v| r.parameters(v));
     let metrics = top.get("metrics").and_then(|v| r.metrics(v));
     let trajectory = top.get("trajectory").and_then(|v| r.trajectory(v));
+    let design = top.get("design").and_then(|v| r.design(v));
     Ok(RawGrid {
         model,
         dofs,
@@ -160,6 +200,7 @@ pub(super) fn read(src: &Source, errors: &mut Errors) -> Result<RawGrid, GridErr
         parameters,
         metrics,
         trajectory,
+        design,
     })
 }
 
@@ -555,6 +596,7 @@ impl<'s> Reader<'s, '_> {
                 })
                 .map(|l| RawAxis::List(l.into_inner()))
             }
+            DeValue::Table(t) if t.get("dist").is_some() => self.dist(key, t).map(RawAxis::Dist),
             DeValue::Table(t) => self.range(key, v.span(), t).map(RawAxis::Range),
             _ if self.slipped(key, v) => None,
             _ => {
@@ -628,6 +670,109 @@ impl<'s> Reader<'s, '_> {
             step: step.map_or(Some(None), |n| n.map(Some))?,
             scale: scale.map_or(Some(None), |n| n.map(Some))?,
         })
+    }
+
+    /// A distribution table `{ dist = "uniform", min = .., max = .. }`: its
+    /// keys' types; which keys the distribution needs is validation's to say.
+    fn dist(&mut self, key: &str, t: &DeTable) -> Option<RawDist> {
+        let e = self.entries(
+            key,
+            t,
+            DIST_KEYS,
+            &format!("in the distribution of `{}`", short(key)),
+            "a distribution has `dist` and its numbers: min, max (uniform, loguniform); mean, sd (normal); mu, sigma (lognormal); mean, sd, min, max (truncnormal); min, mode, max (triangular)",
+        );
+        let unknown = e.found.len() < t.len();
+        let name = e.get("dist").and_then(|v| {
+            self.string(
+                &dotted(key, "dist"),
+                v,
+                "dist = \"uniform\" (or loguniform, normal, lognormal, truncnormal, triangular)",
+            )
+        });
+        let mut values = Vec::new();
+        let mut ok = true;
+        for &(k, v) in &e.found {
+            if k == "dist" {
+                continue;
+            }
+            match self.number(&dotted(key, k), v, &format!("{k} = 1.0")) {
+                Some(x) => values.push((k, x)),
+                None => ok = false,
+            }
+        }
+        if unknown || !ok {
+            return None;
+        }
+        Some(RawDist {
+            name: name?,
+            values,
+        })
+    }
+
+    /// A boolean.
+    fn boolean(&mut self, key: &str, v: &Spanned<DeValue>) -> Option<Spanned<bool>> {
+        match v.get_ref() {
+            DeValue::Boolean(b) => Some(Spanned::new(v.span(), *b)),
+            _ => {
+                let found = self.found(v);
+                self.error(
+                    key,
+                    v.span(),
+                    format!("`{}` must be true or false, got {found}", short(key)),
+                    &format!("write {} = true or {} = false", short(key), short(key)),
+                );
+                None
+            }
+        }
+    }
+
+    fn design(&mut self, v: &Spanned<DeValue>) -> Option<Spanned<RawDesign>> {
+        let t = self.table(
+            "design",
+            v,
+            "[design] on a line of its own, then kind = \"lhs\" and samples = 1000",
+        )?;
+        let e = self.entries(
+            "design",
+            t,
+            DESIGN_KEYS,
+            "in [design]",
+            "the keys of [design] are kind, samples, seed, scramble (sobol, saltelli), second_order (saltelli) and levels (morris)",
+        );
+        let kind = e.get("kind").and_then(|v| {
+            self.string(
+                "design.kind",
+                v,
+                "kind = \"random\", \"lhs\", \"sobol\", \"saltelli\", \"morris\" or \"grid\"",
+            )
+        });
+        let samples = e
+            .get("samples")
+            .and_then(|v| self.whole("design.samples", v, "samples", "samples = 1024"));
+        let seed = e
+            .get("seed")
+            .and_then(|v| self.whole("design.seed", v, "a seed", "seed = 1"));
+        let scramble = e
+            .get("scramble")
+            .and_then(|v| self.boolean("design.scramble", v));
+        let second_order = e
+            .get("second_order")
+            .and_then(|v| self.boolean("design.second_order", v));
+        let levels = e
+            .get("levels")
+            .and_then(|v| self.whole("design.levels", v, "levels", "levels = 4"));
+        Some(Spanned::new(
+            v.span(),
+            RawDesign {
+                kind,
+                samples,
+                seed,
+                scramble,
+                second_order,
+                levels,
+            },
+        ))
     }
 
     fn parameters(&mut self, v: &Spanned<DeValue>) -> Option<Spanned<Vec<RawParameter>>> {

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use toml::Spanned;
 
 use super::axes::*;
+use super::design::{Sampled, SampledParameter, validate_design, validate_dist};
 use super::diagnostics::{Errors, Source, closest, did_you_mean};
 use super::raw::*;
 use super::*;
@@ -26,13 +27,26 @@ pub(super) fn validate(
         time_domain_absent(def.name, &raw, src, errors);
     }
     let swept = model.and_then(|m| validate_parameters(m, raw.parameters, src, limits, errors));
+    let design = swept
+        .as_ref()
+        .and_then(|s| validate_design(raw.design, &s.sampled, src, errors));
+    let rows = match (&swept, &design) {
+        (Some(s), Some(d)) => design_rows(s.rows, d.as_ref(), limits, src, errors),
+        _ => None,
+    };
     let metrics = validate_metrics(raw.metrics, src, errors);
     let output = validate_output(raw.output, src, stem, errors);
     let trajectory = raw
         .trajectory
-        .map(|t| validate_trajectory(t, swept.as_ref().map(|s| s.rows), limits, src, errors));
-    let (model, swept, metrics, (output, compression, row_group_rows, float_encoding)) =
-        (model?, swept?, metrics?, output?);
+        .map(|t| validate_trajectory(t, rows, limits, src, errors));
+    let (
+        model,
+        swept,
+        design,
+        rows,
+        metrics,
+        (output, compression, row_group_rows, float_encoding),
+    ) = (model?, swept?, design?, rows?, metrics?, output?);
     let trajectory = match trajectory {
         None => None,
         Some(t) => Some(t?),
@@ -54,13 +68,47 @@ pub(super) fn validate(
         compression,
         float_encoding,
         row_group_rows: row_group_rows.unwrap_or(DEFAULT_ROW_GROUP_ROWS),
-        rows: swept.rows,
+        rows,
+        design,
         source: src.text.to_owned(),
     };
     if row_group_rows.is_none() {
         grid.row_group_rows = default_row_group_rows(grid.per_row_columns());
     }
     Some(grid)
+}
+
+/// The rows of the sweep: the grid axes' combinations times the design's
+/// points, within the row limit.
+fn design_rows(
+    grid_rows: u64,
+    design: Option<&Sampled>,
+    limits: Limits,
+    src: &Source,
+    errors: &mut Errors,
+) -> Option<u64> {
+    let Some(d) = design else {
+        return Some(grid_rows);
+    };
+    let rows = grid_rows.checked_mul(d.points);
+    match rows.filter(|&r| r <= limits.max_rows) {
+        Some(r) => Some(r),
+        None => {
+            errors.push(src.error(
+                "design.samples",
+                0..0,
+                format!(
+                    "the {} design has {} points × {grid_rows} combinations of the other axes = {} rows, above the limit of {}",
+                    d.kind_name(),
+                    d.points,
+                    rows.map_or_else(|| "more than 2^64".to_owned(), |r| r.to_string()),
+                    limits.max_rows
+                ),
+                "give fewer samples or fewer axis values, or raise the row limit",
+            ));
+            None
+        }
+    }
 }
 
 fn validate_model(raw: &Field<String>, src: &Source, errors: &mut Errors) -> Option<Model> {
@@ -225,7 +273,10 @@ fn time_domain_absent(name: &str, raw: &RawGrid, src: &Source, errors: &mut Erro
 struct Swept {
     axes: Vec<Vec<f64>>,
     fast_alias: Option<Vec<f64>>,
+    /// Combinations of the grid axes (a design multiplies them).
     rows: u64,
+    /// The parameters given as distributions, in the model's order.
+    sampled: Vec<SampledParameter>,
 }
 
 fn validate_parameters(
@@ -330,12 +381,46 @@ fn validate_parameters(
 
     // Lengths first, so the row count is checked before anything is allocated.
     let mut plans = Vec::with_capacity(specs.len());
+    let mut sampled = Vec::new();
     for (spec, g) in specs.iter().zip(&given) {
         let Some(g) = g else {
             plans.push(None);
             continue;
         };
         let plan = match g.raw.map(|p| &p.axis) {
+            Some(Ok(axis)) if matches!(axis.get_ref(), RawAxis::Dist(_)) => {
+                let RawAxis::Dist(d) = axis.get_ref() else {
+                    unreachable!("matched above")
+                };
+                let dist = Spanned::new(axis.span(), RawDist::clone(d));
+                let fast = std::ptr::eq(spec, specs.last().expect("a model has parameters"));
+                if fast {
+                    errors.push(src.error(
+                        &g.key,
+                        axis.span(),
+                        format!(
+                            "`{}` is the frequency axis, swept for every sampled system; it cannot be a distribution",
+                            g.name
+                        ),
+                        &format!("give {} as a list or a range", g.name),
+                    ));
+                    None
+                } else {
+                    errors
+                        .keep(validate_dist(&g.key, spec, &dist, src))
+                        .map(|d| {
+                            sampled.push(SampledParameter {
+                                index: plans.len(),
+                                key: g.key.clone(),
+                                span: axis.span(),
+                                dist: d,
+                            });
+                            // The design gives each row's value; the axis holds
+                            // the median, one value (see `Grid::axes`).
+                            AxisPlan::Values(vec![d.quantile(0.5)])
+                        })
+                }
+            }
             Some(Ok(axis)) => errors.keep(plan_axis(&g.key, axis, src)),
             // Its error is reported already.
             Some(Err(_)) => None,
@@ -400,7 +485,12 @@ fn validate_parameters(
     if !physical {
         return None;
     }
-    if let Err(p) = (def.check_axes)(&axes) {
+    // A sampled parameter's values lie between its quantiles of 0 and 1.
+    let mut extent = axes.clone();
+    for p in &sampled {
+        extent[p.index] = vec![p.dist.quantile(0.0), p.dist.quantile(1.0)];
+    }
+    if let Err(p) = (def.check_axes)(&extent) {
         let g = &given[p.parameter];
         let span = match g.raw.map(|p| &p.axis) {
             Some(Ok(v)) => v.span(),
@@ -413,6 +503,7 @@ fn validate_parameters(
         axes,
         fast_alias,
         rows,
+        sampled,
     })
 }
 

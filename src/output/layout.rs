@@ -27,7 +27,7 @@ impl Layout {
             .set_key_value_metadata(Some(metadata));
         for c in &self.columns {
             let path = ColumnPath::from(c.name);
-            if matches!(c.source, Source::Point) {
+            if matches!(c.source, Source::Point | Source::Sample(_)) {
                 b = b.set_column_dictionary_enabled(path, false);
             } else if c.unique_floats() {
                 b = b

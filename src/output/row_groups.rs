@@ -82,6 +82,10 @@ fn encode(
     };
     match &column.source {
         Source::Point => encode::encode_points(descr, codec, runs.start, runs.rows),
+        Source::Sample(points) => {
+            let samples: Vec<u64> = runs.run_index.iter().map(|r| r % points).collect();
+            encode::encode_u64_runs(descr, codec, &samples, &runs.run_len)
+        }
         Source::RunParam(i) => floats(&runs.params[*i], false),
         Source::Cyclic(values) => {
             encode::encode_cyclic(descr, codec, values, runs.start, runs.rows)

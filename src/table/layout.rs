@@ -57,6 +57,9 @@ impl FloatEncoding {
 pub enum Source {
     /// `point` (uint64): the row's index, consecutive from the row group's first.
     Point,
+    /// The design point of the row (uint64): run `r`'s is `r` modulo this
+    /// many points (see [`Grid::design`](crate::grid::Grid::design)).
+    Sample(u64),
     /// Slow parameter `i` (float64): one value per run, `Chunk::run_params[i]`.
     RunParam(usize),
     /// A float64 cyclic in the point: `values[point % values.len()]` (the
@@ -99,7 +102,7 @@ impl Column {
     /// The column's Arrow type.
     pub fn data_type(&self) -> DataType {
         match self.source {
-            Source::Point => DataType::UInt64,
+            Source::Point | Source::Sample(_) => DataType::UInt64,
             Source::Category(_) | Source::CategoryRun(..) => {
                 DataType::Dictionary(Box::new(DataType::Int8), Box::new(DataType::Utf8))
             }

@@ -638,6 +638,100 @@ pub fn encode_points(
     )
 }
 
+/// A uint64 column constant along runs: `values[r]` for the `lens[r]` rows
+/// of run `r` (the `sample` column of a design), as `DELTA_BINARY_PACKED`:
+/// within a run the deltas are 0, so a miniblock of one run packs to no
+/// bits at all.
+pub fn encode_u64_runs(
+    descr: ColumnDescPtr,
+    codec: Compression,
+    values: &[u64],
+    lens: &[u64],
+) -> EncodedChunk {
+    const BLOCK: usize = 128;
+    const MINIBLOCKS: usize = 4;
+    const PER_MINIBLOCK: usize = BLOCK / MINIBLOCKS;
+    let rows: u64 = lens.iter().sum();
+    let mut rows_iter = values
+        .iter()
+        .zip(lens)
+        .flat_map(|(&v, &n)| std::iter::repeat_n(v as i64, n as usize));
+    let mut page = Vec::new();
+    varint(&mut page, BLOCK as u64);
+    varint(&mut page, MINIBLOCKS as u64);
+    varint(&mut page, rows);
+    let (mut min, mut max) = (u64::MAX, 0u64);
+    for &v in values {
+        (min, max) = (min.min(v), max.max(v));
+    }
+    if let Some(first) = rows_iter.next() {
+        zigzag(&mut page, first);
+        let mut prev = first;
+        let mut deltas = [0i64; BLOCK];
+        loop {
+            let mut k = 0;
+            for v in rows_iter.by_ref().take(BLOCK) {
+                deltas[k] = v.wrapping_sub(prev);
+                prev = v;
+                k += 1;
+            }
+            if k == 0 {
+                break;
+            }
+            let least = *deltas[..k].iter().min().expect("k > 0");
+            zigzag(&mut page, least);
+            let mut widths = [0u8; MINIBLOCKS];
+            for (m, w) in widths.iter_mut().enumerate() {
+                let part = &deltas[(m * PER_MINIBLOCK).min(k)..((m + 1) * PER_MINIBLOCK).min(k)];
+                let top = part.iter().map(|d| d.wrapping_sub(least) as u64).max();
+                *w = top.map_or(0, |t| (64 - t.leading_zeros()) as u8);
+            }
+            page.extend_from_slice(&widths);
+            for (m, &w) in widths.iter().enumerate() {
+                if m * PER_MINIBLOCK >= k {
+                    break;
+                }
+                // LSB first, padded with zeros to a whole miniblock.
+                let (mut acc, mut bits) = (0u128, 0u32);
+                let part = &deltas[m * PER_MINIBLOCK..(m + 1) * PER_MINIBLOCK];
+                for (i, d) in (m * PER_MINIBLOCK..).zip(part) {
+                    let r = if i < k {
+                        d.wrapping_sub(least) as u64
+                    } else {
+                        0
+                    };
+                    acc |= u128::from(r) << bits;
+                    bits += u32::from(w);
+                    while bits >= 8 {
+                        page.push(acc as u8);
+                        acc >>= 8;
+                        bits -= 8;
+                    }
+                }
+            }
+            if k < BLOCK {
+                break;
+            }
+        }
+    }
+    let statistics: Statistics = ValueStatistics::<i64>::new(
+        (rows > 0).then_some(min as i64),
+        (rows > 0).then_some(max as i64),
+        None,
+        Some(0),
+        false,
+    )
+    .with_backwards_compatible_min_max(false)
+    .into();
+    let mut b = ChunkBuilder::new(descr, codec);
+    b.data(&page, rows as u32, Encoding::DELTA_BINARY_PACKED);
+    b.finish(
+        rows,
+        vec![Encoding::DELTA_BINARY_PACKED, Encoding::RLE],
+        statistics,
+    )
+}
+
 /// The fastest axis `axis` for the points `start..start + rows`: row `p` holds
 /// `axis[p % axis.len()]`. The dictionary holds the axis values used, in order
 /// of first use; the indices are bit-packed.
