@@ -49,6 +49,7 @@ mod design;
 mod engine;
 mod error;
 mod output;
+mod sensitivity;
 mod table;
 mod view;
 mod write;
@@ -62,6 +63,7 @@ pub use grid::Grid;
 pub use output::SinkError;
 pub use output::commit::remove_temp_files_on_signals;
 pub use physics::sdof::DampingClass;
+pub use sensitivity::{Bootstrap, MorrisIndices, SensitivityError, SobolIndices, morris, sobol};
 pub use shard::status::{DatasetStatus, dataset_status};
 pub use write::estimate::SizeEstimate;
 pub use write::{

@@ -16,7 +16,8 @@ const RUN: &str = "run";
 const PLOT: &str = "plot";
 const INSPECT: &str = "inspect";
 const STATUS: &str = "status";
-const ALL: &[&str] = &[RUN, PLOT, INSPECT, STATUS];
+const SENSITIVITY: &str = "sensitivity";
+const ALL: &[&str] = &[RUN, PLOT, INSPECT, STATUS, SENSITIVITY];
 
 /// Every exit code of the command.
 const CODES: &[Code] = &[
@@ -37,23 +38,23 @@ const CODES: &[Code] = &[
     },
     Code {
         code: exit::DATA_ERR,
-        meaning: "invalid grid file (the message names the key, the value, its line and column)",
-        commands: &[RUN],
+        meaning: "invalid grid file (the message names the key, the value, its line and column); sensitivity: a table it cannot analyse (not a saltelli or morris design, nulls in a column, rows missing)",
+        commands: &[RUN, SENSITIVITY],
     },
     Code {
         code: exit::NO_INPUT,
-        meaning: "input not found or unreadable (the grid file; for plot, inspect and status the file or directory)",
+        meaning: "input not found or unreadable (the grid file; for plot, inspect, status and sensitivity the file or directory)",
         commands: ALL,
     },
     Code {
         code: exit::CANT_CREATE,
         meaning: "output exists (without --overwrite) or cannot be created, or the estimate exceeds the free space",
-        commands: &[RUN, PLOT],
+        commands: &[RUN, PLOT, SENSITIVITY],
     },
     Code {
         code: exit::IO_ERR,
         meaning: "I/O error while writing (nothing is left under the output name)",
-        commands: &[RUN, PLOT, STATUS],
+        commands: &[RUN, PLOT, STATUS, SENSITIVITY],
     },
     Code {
         code: 129,
@@ -95,6 +96,7 @@ Commands:
   msd-sweep status DIR [--json]     a sharded dataset's complete and missing parts
   msd-sweep plot FILE|DIR ...       draw columns into SVG or PNG (plot --help)
   msd-sweep inspect FILE|DIR        rows, grid, axes, classes, column ranges
+  msd-sweep sensitivity FILE|DIR    Sobol′ or Morris indices of a saltelli or morris sweep
 
 Grid files (TOML): docs/grid.md describes every key, and sweeps/ holds examples,
 from sweeps/seed-resonance.toml to sweeps/throughput.toml.",
@@ -118,6 +120,14 @@ pub(super) fn subcommand_help(name: &str) -> Option<String> {
         }
         INSPECT => "Example:\n  msd-sweep inspect seed-resonance.parquet --json\n",
         STATUS => "Example:\n  msd-sweep status big-sweep/ --json\n",
+        SENSITIVITY => {
+            "Examples:
+  msd-sweep sensitivity absorber-sensitivity.parquet --y peak_primary_amplification
+  msd-sweep sensitivity absorber-sensitivity.parquet --y primary_amplitude -o indices.parquet
+  msd-sweep plot indices.parquet --x wf --y S1 --by parameter -o s1.png
+(absorber-sensitivity.parquet is written by `msd-sweep sweeps/absorber-sensitivity.toml`.)
+"
+        }
         _ => return None,
     };
     Some(format!("{examples}\n{}", table(Some(name))))

@@ -11,6 +11,7 @@ mod exit;
 mod out;
 mod progress;
 mod run;
+mod sensitivity;
 mod space;
 mod status;
 mod view;
@@ -52,13 +53,15 @@ enum Command {
     Inspect(view::InspectArgs),
     /// A sharded dataset's complete, missing and stale parts.
     Status(status::StatusArgs),
+    /// Sobol′ or Morris sensitivity indices of a saltelli or morris sweep.
+    Sensitivity(sensitivity::SensitivityArgs),
 }
 
 /// The command line's clap definition, with the help texts that list the
 /// exit codes of each subcommand and the models.
 fn command() -> clap::Command {
     let mut cmd = Cli::command().after_help(exit::main_help());
-    for name in ["run", "plot", "inspect", "status"] {
+    for name in ["run", "plot", "inspect", "status", "sensitivity"] {
         if let Some(help) = exit::subcommand_help(name) {
             cmd = cmd.mut_subcommand(name, |s| s.after_help(help));
         }
@@ -92,6 +95,7 @@ fn run_with(args: Vec<OsString>) -> ExitCode {
         Some(Command::Plot(args)) => view::plot(args),
         Some(Command::Inspect(args)) => view::inspect(args),
         Some(Command::Status(args)) => status::status(args),
+        Some(Command::Sensitivity(args)) => sensitivity::sensitivity(args),
     };
     ExitCode::from(code as u8)
 }

@@ -94,11 +94,12 @@ fn size(s: &str) -> Result<(u32, u32), String> {
 }
 
 /// The exit code of a view's error.
-fn view_exit(e: &ViewError) -> i32 {
+pub(super) fn view_exit(e: &ViewError) -> i32 {
     match e {
         ViewError::UnknownColumn { .. } | ViewError::NoMatch { .. } | ViewError::Usage(_) => {
             exit::USAGE
         }
+        ViewError::Data(_) => exit::DATA_ERR,
         ViewError::Open { .. } | ViewError::Read { .. } => exit::NO_INPUT,
         ViewError::Draw(_) => exit::IO_ERR,
         ViewError::Write { .. } => exit::CANT_CREATE,

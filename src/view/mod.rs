@@ -9,6 +9,7 @@
 
 #[cfg(feature = "plot")]
 mod draw;
+pub mod indices;
 pub mod inspect;
 pub mod plot;
 pub mod select;

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use arrow_array::cast::AsArray;
-use arrow_array::types::{Float64Type, Int8Type, UInt64Type};
+use arrow_array::types::{Float64Type, UInt64Type};
 use arrow_array::{Array, RecordBatch};
 use arrow_schema::{DataType, SchemaRef};
 use parquet::arrow::ProjectionMask;
@@ -50,6 +50,10 @@ pub enum ViewError {
     /// with several rows, ...).
     #[error("{0}")]
     Usage(String),
+    /// A table that cannot be used as asked: not the design an analysis
+    /// needs, nulls where a value is needed, rows missing.
+    #[error("{0}")]
+    Data(String),
     /// The figure could not be drawn.
     #[error("cannot draw the figure: {0}")]
     Draw(String),
@@ -344,6 +348,43 @@ impl Table {
     }
 }
 
+impl Table {
+    /// Every row of columns `names`, in file order, handed to `each` in
+    /// record batches of up to 2^16 rows (projected: look columns up by
+    /// name); memory stays at one batch whatever the table's size.
+    pub fn stream(
+        &self,
+        names: &[String],
+        mut each: impl FnMut(&RecordBatch) -> Result<(), ViewError>,
+    ) -> Result<(), ViewError> {
+        let indices: Vec<usize> = names
+            .iter()
+            .map(|n| self.index(n))
+            .collect::<Result<_, _>>()?;
+        for file in &self.files {
+            let read_err = |source| ViewError::Read {
+                path: file.clone(),
+                source,
+            };
+            let f = File::open(file).map_err(|e| ViewError::Open {
+                path: file.clone(),
+                reason: e.to_string(),
+            })?;
+            let b = ParquetRecordBatchReaderBuilder::try_new(f).map_err(read_err)?;
+            let mask = ProjectionMask::roots(b.parquet_schema(), indices.iter().copied());
+            let reader = b
+                .with_projection(mask)
+                .with_batch_size(1 << 16)
+                .build()
+                .map_err(read_err)?;
+            for batch in reader {
+                each(&batch.map_err(|e| read_err(e.into()))?)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Appends `batch`'s columns (projected, so looked up by name) to `out`.
 fn append(batch: &RecordBatch, names: &[String], out: &mut [Values]) {
     for (name, values) in names.iter().zip(out.iter_mut()) {
@@ -368,8 +409,10 @@ fn append(batch: &RecordBatch, names: &[String], out: &mut [Values]) {
                 }
             }
             Values::Cat(keys, names) => {
-                let d = col.as_dictionary::<Int8Type>();
+                // Any key type: msd-sweep writes int8 keys, its indices int32.
+                let d = col.as_any_dictionary();
                 let dict = d.values().as_string::<i32>();
+                let codes = d.normalized_keys();
                 // Map this batch's dictionary onto the names seen so far.
                 let map: Vec<u32> = (0..dict.len())
                     .map(|j| {
@@ -387,7 +430,7 @@ fn append(batch: &RecordBatch, names: &[String], out: &mut [Values]) {
                     if d.is_null(i) {
                         u32::MAX
                     } else {
-                        map[d.keys().value(i) as usize]
+                        map[codes[i]]
                     }
                 }));
             }

@@ -27,16 +27,16 @@ use std::path::{Path, PathBuf};
 /// What each layer may import from the crate, besides itself.
 fn allowed(layer: &str) -> &'static [&'static str] {
     match layer {
-        "columns" | "physics" => &[],
+        "columns" | "physics" | "design" | "sensitivity" => &[],
         "shard" => &["error", "grid", "table"],
         "table" => &["columns"],
         "models" => &["columns", "physics"],
         "output/parquet" => &["columns", "table"],
         "output" => &["columns", "output/parquet", "table"],
-        "grid" => &["columns", "models", "table"],
-        "engine" => &["columns", "models", "physics", "grid", "table"],
+        "grid" => &["columns", "design", "models", "table"],
+        "engine" => &["columns", "design", "models", "physics", "grid", "table"],
         "error" => &["columns", "grid", "output", "output/parquet"],
-        "view" => &["grid", "table"],
+        "view" => &["columns", "design", "grid", "sensitivity", "table"],
         "batches" => &["columns", "engine", "grid", "table"],
         "write" => &[
             "columns",
