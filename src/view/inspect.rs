@@ -40,8 +40,12 @@ pub struct AxisInfo {
     pub len: usize,
     /// The first and last values.
     pub min: f64,
-    /// See [`AxisInfo::min`].
+    /// See [`AxisInfo::min`]; for a sampled parameter, the least and the
+    /// largest value its distribution can give in a design.
     pub max: f64,
+    /// The distribution of a parameter a design samples (`uniform(0.01,
+    /// 0.1)`); `None` for a grid axis.
+    pub sampled: Option<String>,
 }
 
 /// What `inspect` reports.
@@ -63,6 +67,8 @@ pub struct Report {
     pub version: Option<String>,
     /// The grid's axes (none when the grid is unknown).
     pub axes: Vec<AxisInfo>,
+    /// The sampled design, in a line, when the grid has one.
+    pub design: Option<String>,
     /// Rows per damping class, when the table has `damping_class`.
     pub damping_classes: Vec<(String, u64)>,
     /// Every column.
@@ -167,21 +173,44 @@ pub fn inspect(table: &Table) -> Result<Report, ViewError> {
                 .find(|k| k.key == crate::table::META_VERSION)
                 .and_then(|k| k.value.clone())
         });
-    let axes = table_grid(table)
+    let grid = table_grid(table);
+    let axes = grid
+        .as_ref()
         .map(|g| {
             // As the grid gave them: a frequency given in Hz as `f_hz`.
             g.given_axes()
                 .iter()
-                .map(|a| AxisInfo {
-                    name: a.name.to_owned(),
-                    unit: a.unit.to_owned(),
-                    len: a.values.len(),
-                    min: a.values.iter().copied().fold(f64::INFINITY, f64::min),
-                    max: a.values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                .enumerate()
+                .map(|(i, a)| {
+                    let dist = g.design.as_ref().and_then(|d| {
+                        let k = d.parameters.iter().position(|&p| p == i)?;
+                        Some(&d.dists[k])
+                    });
+                    match dist {
+                        Some(dist) => AxisInfo {
+                            name: a.name.to_owned(),
+                            unit: a.unit.to_owned(),
+                            len: g.design.as_ref().map_or(0, |d| d.points as usize),
+                            min: dist.quantile(0.0),
+                            max: dist.quantile(1.0),
+                            sampled: Some(crate::grid::dist_text(dist)),
+                        },
+                        None => AxisInfo {
+                            name: a.name.to_owned(),
+                            unit: a.unit.to_owned(),
+                            len: a.values.len(),
+                            min: a.values.iter().copied().fold(f64::INFINITY, f64::min),
+                            max: a.values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                            sampled: None,
+                        },
+                    }
                 })
                 .collect()
         })
         .unwrap_or_default();
+    let design = grid
+        .as_ref()
+        .and_then(|g| g.design.as_ref().map(|d| crate::grid::describe(g, d)));
     let mut damping_classes = Vec::new();
     if names.iter().any(|n| n == "damping_class")
         && let Values::Cat(keys, cats) = table.read(&["damping_class".to_owned()], &[])?.remove(0)
@@ -213,6 +242,7 @@ pub fn inspect(table: &Table) -> Result<Report, ViewError> {
         grid: grid_text,
         version,
         axes,
+        design,
         damping_classes,
         columns,
     })
@@ -279,6 +309,10 @@ impl Report {
         if !self.axes.is_empty() {
             let _ = writeln!(s, "\naxes (slowest first):");
             for a in &self.axes {
+                if let Some(dist) = &a.sampled {
+                    let _ = writeln!(s, "  {:<12}  sampled  {dist} {}", a.name, a.unit);
+                    continue;
+                }
                 let _ = writeln!(
                     s,
                     "  {:<12} {:>8} values  {} … {} {}",
@@ -288,6 +322,9 @@ impl Report {
                     super::table::format_number(a.max),
                     a.unit
                 );
+            }
+            if let Some(d) = &self.design {
+                let _ = writeln!(s, "design: {d}");
             }
         }
         if !self.damping_classes.is_empty() {
