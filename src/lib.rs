@@ -14,6 +14,8 @@
 //! - the registry, for introspection: [`models::Model`] and each model's
 //!   parameters and columns ([`models::Model::def`]);
 //! - what can go wrong: [`Error`] (with [`Error::exit_code`]), [`GridError`];
+//! - sampled designs (random, LHS, Sobol', Saltelli, Morris) and the
+//!   distributions of sampled parameters: [`Design`], [`Dist`];
 //! - the closed forms of one oscillator: [`physics::sdof`], with
 //!   [`DampingClass`].
 //!
@@ -45,6 +47,7 @@ pub mod shard;
 
 mod batches;
 mod columns;
+mod design;
 mod engine;
 mod error;
 mod output;
@@ -54,6 +57,7 @@ mod write;
 
 pub use batches::{RecordBatches, record_batches};
 pub use columns::ColumnInfo;
+pub use design::{Design, DesignKind, Dist, MAX_SOBOL_DIMS, normal_cdf, normal_quantile};
 pub use engine::cube::{Axis, Cube, CubeError, evaluate, evaluate_with_limit};
 pub use error::{Error, GridError, GridErrors, LoadError, TargetError, exit};
 pub use grid::Grid;
