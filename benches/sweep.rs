@@ -8,6 +8,8 @@
 //!   (systems/s) and the response rows (rows/s), for n = 2 and n = 8.
 //! - `evaluate`: `msd_sweep::evaluate` (every column into ndarray arrays, all
 //!   cores) against the kernel alone on the same grid, in rows/s.
+//! - `design`: 2^22 Sobol' points of D = 8 (scrambled and plain) into
+//!   per-thread blocks, all cores, in points/s.
 //!
 //! Compare against a saved baseline:
 //! `cargo bench --bench sweep -- --save-baseline main`, then after a change
@@ -17,10 +19,11 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use msd_sweep::WriteOptions;
 use msd_sweep::grid::{Grid, Limits, parse};
 use msd_sweep::internals::engine::sweep;
 use msd_sweep::physics::chain;
+use msd_sweep::{Design, DesignKind, WriteOptions};
+use rayon::prelude::*;
 
 /// The peers' comparison grid (40 × 40 × 40 systems × 250 frequencies), with
 /// the wf axis shortened to `nw` points.
@@ -193,6 +196,45 @@ fn evaluate(c: &mut Criterion) {
     g.finish();
 }
 
+/// All points of `design` in blocks of consecutive indices, one block per
+/// rayon task, each into its thread's buffer by the `unit_points` fast path;
+/// returns a checksum so that nothing is optimised away.
+fn design_points(design: &Design, block: u64) -> f64 {
+    let points = design.points().unwrap();
+    (0..points.div_ceil(block))
+        .into_par_iter()
+        .map_init(
+            || vec![0.0; block as usize * design.dims],
+            |buf, b| {
+                let start = b * block;
+                let len = block.min(points - start) as usize * design.dims;
+                design.unit_points(start, &mut buf[..len]);
+                black_box(&buf[..len]);
+                buf[0] + buf[len - 1]
+            },
+        )
+        .sum()
+}
+
+fn design(c: &mut Criterion) {
+    let mut g = c.benchmark_group("design");
+    g.sample_size(10);
+    for scramble in [true, false] {
+        let design = Design {
+            kind: DesignKind::Sobol { scramble },
+            samples: 1 << 22,
+            seed: 1,
+            dims: 8,
+        };
+        g.throughput(Throughput::Elements(design.points().unwrap()));
+        let name = if scramble { "scrambled" } else { "plain" };
+        g.bench_function(format!("sobol {name} d=8 4M"), |b| {
+            b.iter(|| design_points(&design, 4096))
+        });
+    }
+    g.finish();
+}
+
 /// Criterion's default configuration, once the font its report plots are
 /// drawn in is registered: the crate's plotters is built with `ab_glyph`,
 /// whose text knows only registered fonts.
@@ -204,6 +246,6 @@ fn config() -> Criterion {
 criterion_group!(
     name = benches;
     config = config();
-    targets = kernel, e2e, time_domain, smoke, chain_physics, evaluate
+    targets = kernel, e2e, time_domain, smoke, chain_physics, evaluate, design
 );
 criterion_main!(benches);
