@@ -15,7 +15,9 @@
 //!   parameters and columns ([`models::Model::def`]);
 //! - what can go wrong: [`Error`] (with [`Error::exit_code`]), [`GridError`];
 //! - the closed forms of one oscillator: [`physics::sdof`], with
-//!   [`DampingClass`].
+//!   [`DampingClass`];
+//! - sensitivity indices of a sample's outputs: [`sobol`] and [`morris`]
+//!   (SALib's estimators, pure functions on slices), with [`Bootstrap`].
 //!
 //! ```
 //! let grid = msd_sweep::Grid::from_toml_str(
@@ -48,6 +50,7 @@ mod columns;
 mod engine;
 mod error;
 mod output;
+mod sensitivity;
 mod table;
 mod view;
 mod write;
@@ -60,6 +63,7 @@ pub use grid::Grid;
 pub use output::SinkError;
 pub use output::commit::remove_temp_files_on_signals;
 pub use physics::sdof::DampingClass;
+pub use sensitivity::{Bootstrap, MorrisIndices, SensitivityError, SobolIndices, morris, sobol};
 pub use shard::status::{DatasetStatus, dataset_status};
 pub use write::estimate::SizeEstimate;
 pub use write::{

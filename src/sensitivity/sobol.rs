@@ -1,0 +1,253 @@
+//! Sobol' indices from outputs on a Saltelli design, as SALib 1.6.0's
+//! `SALib.analyze.sobol.analyze` computes them: first order after Saltelli et
+//! al. (2010), total order after Jansen (1999), second order after Saltelli
+//! (2002), on the outputs standardized first.
+//!
+//! The outputs stay in the design's row order (per base sample the rows A,
+//! AB_1..AB_D, [BA_1..BA_D,] B), so every estimate, point or bootstrap, is one
+//! pass over whole rows: a resample gathers rows by index and sums all the
+//! estimators' terms at once, with no per-resample copy of the data.
+
+use rayon::prelude::*;
+
+use super::numeric::{draw, mean_std, pairwise, resample_key, sample_sd, sum};
+use super::{Bootstrap, SensitivityError, check_finite};
+
+/// Sobol' indices of each parameter, with their bootstrap confidence
+/// intervals (half-widths).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SobolIndices {
+    /// First-order indices S1, one per parameter.
+    pub s1: Vec<f64>,
+    /// Confidence half-widths of `s1`.
+    pub s1_conf: Vec<f64>,
+    /// Total-order indices ST, one per parameter.
+    pub st: Vec<f64>,
+    /// Confidence half-widths of `st`.
+    pub st_conf: Vec<f64>,
+    /// D×D row-major, S2[j][k] for j < k; NaN elsewhere; None without second order.
+    pub s2: Option<Vec<f64>>,
+    /// Confidence half-widths of `s2`, laid out alike.
+    pub s2_conf: Option<Vec<f64>>,
+}
+
+/// Where the estimators' terms sit in a row of the design and in a sum.
+#[derive(Clone, Copy)]
+struct Layout {
+    dims: usize,
+    second_order: bool,
+    /// Outputs per base sample: 2D+2 with second order, else D+2.
+    step: usize,
+}
+
+impl Layout {
+    /// Second-order pairs j < k.
+    fn pairs(self) -> usize {
+        if self.second_order {
+            self.dims * (self.dims - 1) / 2
+        } else {
+            0
+        }
+    }
+
+    /// Terms summed per base sample: D first-order, D total-order, the pairs.
+    fn terms(self) -> usize {
+        2 * self.dims + self.pairs()
+    }
+
+    /// Adds the terms of one row (standardized outputs) to `acc`:
+    /// B(AB_j − A), (A − AB_j)², BA_j·AB_k − A·B, as numpy evaluates them.
+    #[inline]
+    fn add_terms(self, row: &[f64], acc: &mut [f64]) {
+        let d = self.dims;
+        let (a, b) = (row[0], row[self.step - 1]);
+        let (first, rest) = acc.split_at_mut(d);
+        let (total, second) = rest.split_at_mut(d);
+        for j in 0..d {
+            let ab = row[1 + j];
+            first[j] += b * (ab - a);
+            let e = a - ab;
+            total[j] += e * e;
+        }
+        if self.second_order {
+            let a_b = a * b;
+            let mut p = 0;
+            for j in 0..d {
+                let ba = row[1 + d + j];
+                for k in j + 1..d {
+                    second[p] += ba * row[1 + k] - a_b;
+                    p += 1;
+                }
+            }
+        }
+    }
+
+    /// The indices [S1.., ST.., S2 pairs..] from the sums of `n` rows' terms
+    /// and the variance of [A, B]; zeros when [A, B] is constant, and each
+    /// ratio 0 when the variance is at most ε, as SALib.
+    fn estimates(self, sums: &[f64], n: usize, var: f64, constant: bool) -> Vec<f64> {
+        let d = self.dims;
+        let mut out = vec![0.0; sums.len()];
+        if constant || var <= f64::EPSILON {
+            return out;
+        }
+        let n = n as f64;
+        for j in 0..d {
+            out[j] = (sums[j] / n) / var;
+            out[d + j] = (0.5 * (sums[d + j] / n)) / var;
+        }
+        if self.second_order {
+            let mut p = 2 * d;
+            for j in 0..d {
+                for k in j + 1..d {
+                    out[p] = (sums[p] / n) / var - out[j] - out[k];
+                    p += 1;
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Sobol' indices of `dims` parameters from the outputs `y` of a Saltelli
+/// design (SALib's `saltelli` or `sobol` sample, in its row order), with or
+/// without second order, and bootstrap confidence intervals.
+///
+/// Agrees with `SALib.analyze.sobol.analyze` (1.6.0) on S1, ST and S2 to
+/// rounding; the intervals use this crate's seeded resamples. Outputs that are
+/// all equal give indices and intervals of 0, as SALib.
+///
+/// # Errors
+///
+/// [`SensitivityError::NoDimensions`], [`SensitivityError::Length`] when
+/// `y.len()` is not a multiple of 2·dims+2 (D+2 without second order),
+/// [`SensitivityError::TooFewSamples`] below 2 base samples,
+/// [`SensitivityError::NonFinite`] for NaN or infinite outputs.
+pub fn sobol(
+    y: &[f64],
+    dims: usize,
+    second_order: bool,
+    boot: &Bootstrap,
+) -> Result<SobolIndices, SensitivityError> {
+    if dims == 0 {
+        return Err(SensitivityError::NoDimensions);
+    }
+    let step = if second_order { 2 * dims + 2 } else { dims + 2 };
+    let layout = Layout {
+        dims,
+        second_order,
+        step,
+    };
+    if !y.len().is_multiple_of(step) {
+        return Err(SensitivityError::Length {
+            len: y.len(),
+            block: step,
+        });
+    }
+    let n = y.len() / step;
+    if n < 2 {
+        return Err(SensitivityError::TooFewSamples { samples: n });
+    }
+    check_finite(y, "y")?;
+
+    let (mean, std) = mean_std(y.len(), 0, |i| y[i]);
+    if std <= 0.0 {
+        // SALib divides 0 by 0 here and its estimators give 0 for the NaNs.
+        return Ok(assemble(
+            layout,
+            &vec![0.0; layout.terms()],
+            &vec![0.0; layout.terms()],
+        ));
+    }
+    let z: Vec<f64> = y.par_iter().map(|v| (v - mean) / std).collect();
+
+    // [A, B] as numpy's np.r_[A, B]: A's n values, then B's.
+    let a_b = |i: usize| {
+        if i < n {
+            z[i * step]
+        } else {
+            z[(i - n) * step + step - 1]
+        }
+    };
+    let m = sum(2 * n, a_b) / (2 * n) as f64;
+    let var = sum(2 * n, |i| {
+        let e = a_b(i) - m;
+        e * e
+    }) / (2 * n) as f64;
+    let (lo, hi) = (0..2 * n)
+        .map(a_b)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    let constant = hi - lo <= f64::EPSILON;
+
+    let mut sums = vec![0.0; layout.terms()];
+    let add_row = |i: usize, acc: &mut [f64]| layout.add_terms(&z[i * step..(i + 1) * step], acc);
+    pairwise(0, n, &add_row, &mut sums);
+    let point = layout.estimates(&sums, n, var, constant);
+
+    let resampled: Vec<Vec<f64>> = (0..boot.resamples)
+        .into_par_iter()
+        .map(|r| resample(layout, &z, n, resample_key(boot.seed, r), constant))
+        .collect();
+    let conf: Vec<f64> = (0..layout.terms())
+        .map(|q| boot.z * sample_sd(resampled.iter().map(|e| e[q])))
+        .collect();
+    Ok(assemble(layout, &point, &conf))
+}
+
+/// Draws per flush of a resample's partial sums into its totals.
+const FLUSH: usize = 256;
+
+/// The indices of one bootstrap resample of the `n` base samples (rows drawn
+/// with replacement by `key`), from one gathering pass.
+fn resample(layout: Layout, z: &[f64], n: usize, key: u64, constant: bool) -> Vec<f64> {
+    let step = layout.step;
+    let k = layout.terms();
+    // [ΣA, ΣB, ΣA², ΣB², terms..]: totals, and partial sums of FLUSH draws.
+    let mut total = vec![0.0; 4 + k];
+    let mut part = vec![0.0; 4 + k];
+    for i in 0..n {
+        let row = &z[draw(key, i, n) * step..][..step];
+        let (a, b) = (row[0], row[step - 1]);
+        part[0] += a;
+        part[1] += b;
+        part[2] += a * a;
+        part[3] += b * b;
+        layout.add_terms(row, &mut part[4..]);
+        if (i + 1) % FLUSH == 0 || i + 1 == n {
+            for (t, p) in total.iter_mut().zip(part.iter_mut()) {
+                *t += *p;
+                *p = 0.0;
+            }
+        }
+    }
+    let two_n = (2 * n) as f64;
+    let m = (total[0] + total[1]) / two_n;
+    let var = (total[2] + total[3]) / two_n - m * m;
+    layout.estimates(&total[4..], n, var, constant)
+}
+
+/// Lays out `[S1.., ST.., S2 pairs..]` values and intervals as the result.
+fn assemble(layout: Layout, point: &[f64], conf: &[f64]) -> SobolIndices {
+    let d = layout.dims;
+    let matrix = |v: &[f64]| {
+        let mut m = vec![f64::NAN; d * d];
+        let mut p = 2 * d;
+        for j in 0..d {
+            for k in j + 1..d {
+                m[j * d + k] = v[p];
+                p += 1;
+            }
+        }
+        m
+    };
+    SobolIndices {
+        s1: point[..d].to_vec(),
+        s1_conf: conf[..d].to_vec(),
+        st: point[d..2 * d].to_vec(),
+        st_conf: conf[d..2 * d].to_vec(),
+        s2: layout.second_order.then(|| matrix(point)),
+        s2_conf: layout.second_order.then(|| matrix(conf)),
+    }
+}
