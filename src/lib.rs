@@ -17,7 +17,9 @@
 //! - sampled designs (random, LHS, Sobol', Saltelli, Morris) and the
 //!   distributions of sampled parameters: [`Design`], [`Dist`];
 //! - the closed forms of one oscillator: [`physics::sdof`], with
-//!   [`DampingClass`].
+//!   [`DampingClass`];
+//! - sensitivity indices of a sample's outputs: [`sobol`] and [`morris`]
+//!   (SALib's estimators, pure functions on slices), with [`Bootstrap`].
 //!
 //! ```
 //! let grid = msd_sweep::Grid::from_toml_str(

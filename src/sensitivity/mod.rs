@@ -1,65 +1,127 @@
-//! Sensitivity estimators (placeholder while the real module lands).
-#![allow(dead_code, missing_docs)]
+//! Global sensitivity indices from model outputs: SALib's Sobol' (Saltelli
+//! 2010, Jansen, Saltelli 2002) and Morris estimators as pure functions on
+//! slices.
+//!
+//! Why here: a sweep's outputs already sit in memory in the sample's row
+//! order, and the command and the Python package analyze millions of values
+//! per output column; this module is the math only, knowing nothing of grids,
+//! Arrow or files. The point estimates reproduce SALib 1.6.0's to rounding
+//! (numpy's pairwise summation is replicated); the confidence intervals come
+//! from a seeded, counter-based bootstrap, so they are the same for any number
+//! of threads but are not SALib's draws.
 
+mod morris;
+mod numeric;
+mod sobol;
+#[cfg(test)]
+mod tests;
+
+pub use morris::{MorrisIndices, morris};
+pub use sobol::{SobolIndices, sobol};
+
+/// Bootstrap settings of the confidence intervals.
+///
+/// Each interval is `z` times the standard deviation (ddof = 1) of the
+/// estimate over `resamples` resamples drawn with replacement; fewer than 2
+/// resamples give NaN intervals (and 0 skips the bootstrap's cost).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bootstrap {
+    /// How many resamples (SALib's `num_resamples`, default 100).
     pub resamples: usize,
+    /// The z-score of the confidence level, Φ⁻¹(0.5 + conf/2):
+    /// 1.959963984540054 for 0.95.
     pub z: f64,
+    /// The seed of the resamples' indices.
     pub seed: u64,
 }
-#[derive(Clone, Debug, PartialEq)]
-pub struct SobolIndices {
-    pub s1: Vec<f64>,
-    pub s1_conf: Vec<f64>,
-    pub st: Vec<f64>,
-    pub st_conf: Vec<f64>,
-    pub s2: Option<Vec<f64>>,
-    pub s2_conf: Option<Vec<f64>>,
-}
-#[derive(Clone, Debug, PartialEq)]
-pub struct MorrisIndices {
-    pub mu: Vec<f64>,
-    pub mu_star: Vec<f64>,
-    pub sigma: Vec<f64>,
-    pub mu_star_conf: Vec<f64>,
-}
-#[derive(Debug, thiserror::Error)]
-pub enum SensitivityError {
-    #[error("bad length {0}")]
-    Length(usize),
-}
-pub fn sobol(
-    y: &[f64],
-    dims: usize,
-    second_order: bool,
-    _boot: &Bootstrap,
-) -> Result<SobolIndices, SensitivityError> {
-    let step = if second_order { 2 * dims + 2 } else { dims + 2 };
-    if !y.len().is_multiple_of(step) {
-        return Err(SensitivityError::Length(y.len()));
+
+impl Default for Bootstrap {
+    /// 100 resamples, a 95 % interval, seed 0.
+    fn default() -> Self {
+        Bootstrap {
+            resamples: 100,
+            z: 1.959963984540054,
+            seed: 0,
+        }
     }
-    let v = vec![0.0; dims];
-    Ok(SobolIndices {
-        s1: v.clone(),
-        s1_conf: v.clone(),
-        st: v.clone(),
-        st_conf: v.clone(),
-        s2: second_order.then(|| vec![f64::NAN; dims * dims]),
-        s2_conf: second_order.then(|| vec![f64::NAN; dims * dims]),
-    })
 }
-pub fn morris(
-    _x: &[f64],
-    _y: &[f64],
-    dims: usize,
-    _delta: f64,
-    _boot: &Bootstrap,
-) -> Result<MorrisIndices, SensitivityError> {
-    let v = vec![0.0; dims];
-    Ok(MorrisIndices {
-        mu: v.clone(),
-        mu_star: v.clone(),
-        sigma: v.clone(),
-        mu_star_conf: v,
-    })
+
+/// Why an analysis cannot be done on the values given.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SensitivityError {
+    /// `dims` is 0.
+    #[error("no parameters: dims must be at least 1")]
+    NoDimensions,
+    /// The outputs are not whole blocks of the design (2D+2 or D+2 rows per
+    /// Saltelli base sample, D+1 points per Morris trajectory).
+    #[error("{len} outputs are not a multiple of the design's block of {block}")]
+    Length {
+        /// How many outputs were given.
+        len: usize,
+        /// The rows per base sample or trajectory.
+        block: usize,
+    },
+    /// Morris's points do not match the outputs: `x` must hold `dims` values
+    /// per output.
+    #[error("{x_len} input values for {points} outputs of {dims} parameters (expected {})", .points * .dims)]
+    PointsShape {
+        /// `x.len()`.
+        x_len: usize,
+        /// `y.len()`.
+        points: usize,
+        /// The parameters per point.
+        dims: usize,
+    },
+    /// Fewer than 2 base samples or trajectories.
+    #[error("{samples} base sample(s) or trajectory(ies): at least 2 are needed")]
+    TooFewSamples {
+        /// How many there are.
+        samples: usize,
+    },
+    /// NaN or infinite values among the inputs or outputs.
+    #[error("{count} non-finite value(s) in {input}, the first at index {first}")]
+    NonFinite {
+        /// `"y"` (the outputs) or `"x"` (Morris's points).
+        input: &'static str,
+        /// How many.
+        count: usize,
+        /// The index of the first in its slice.
+        first: usize,
+    },
+    /// A step of a Morris trajectory changes no coordinate or several.
+    #[error(
+        "Morris trajectory {trajectory}, step {step}: {changed} coordinates change, not exactly one"
+    )]
+    MorrisStep {
+        /// The trajectory (from 0).
+        trajectory: usize,
+        /// The step (from 0: between the trajectory's points `step` and `step + 1`).
+        step: usize,
+        /// How many coordinates change.
+        changed: usize,
+    },
+    /// A Morris trajectory changes the same coordinate in two steps (so
+    /// another one in none).
+    #[error("Morris trajectory {trajectory}, step {step}: coordinate {coordinate} changes again")]
+    MorrisRepeat {
+        /// The trajectory (from 0).
+        trajectory: usize,
+        /// The step that changes it the second time.
+        step: usize,
+        /// The coordinate (from 0).
+        coordinate: usize,
+    },
+}
+
+/// `Err(NonFinite)` naming `input` if any value is NaN or infinite.
+fn check_finite(values: &[f64], input: &'static str) -> Result<(), SensitivityError> {
+    let mut bad = values.iter().enumerate().filter(|(_, v)| !v.is_finite());
+    if let Some((first, _)) = bad.next() {
+        return Err(SensitivityError::NonFinite {
+            input,
+            count: 1 + bad.count(),
+            first,
+        });
+    }
+    Ok(())
 }
