@@ -94,17 +94,24 @@ pub fn morris(
 
     let resampled: Vec<Vec<f64>> = (0..boot.resamples)
         .into_par_iter()
-        .map(|r| {
-            let key = resample_key(boot.seed, r);
-            let mut acc = vec![0.0; dims];
-            for i in 0..t {
-                let row = &ee[draw(key, i, t) * dims..][..dims];
-                for (a, e) in acc.iter_mut().zip(row) {
-                    *a += e.abs();
+        .map_init(
+            || vec![0u32; t],
+            |counts, r| {
+                // As the Sobol' bootstrap: count the draws, then one pass in order.
+                let key = resample_key(boot.seed, r);
+                for i in 0..t {
+                    counts[draw(key, i, t)] += 1;
                 }
-            }
-            acc.iter().map(|a| a / t as f64).collect()
-        })
+                let mut acc = vec![0.0; dims];
+                for (count, row) in counts.iter_mut().zip(ee.chunks_exact(dims)) {
+                    let w = f64::from(std::mem::take(count));
+                    for (a, e) in acc.iter_mut().zip(row) {
+                        *a += w * e.abs();
+                    }
+                }
+                acc.iter().map(|a| a / t as f64).collect::<Vec<f64>>()
+            },
+        )
         .collect();
     let mu_star_conf = (0..dims)
         .map(|j| boot.z * sample_sd(resampled.iter().map(|m| m[j])))

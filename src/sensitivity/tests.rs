@@ -207,9 +207,12 @@ fn morris_matches_salib() {
     assert_close("mu_star", &got.mu_star, &floats(&want["mu_star"]), TOL);
     assert_close("sigma", &got.sigma, &floats(&want["sigma"]), TOL);
     // On 4 levels every step of x2 moves sin²(x2) between 0 and 3/4: |ee| is
-    // the same in every trajectory, and so is its bootstrap mean.
+    // the same in every trajectory, and so is its bootstrap mean (to rounding).
     let conf = &got.mu_star_conf;
-    assert!(conf[0] > 0.0 && conf[1] == 0.0 && conf[2] > 0.0, "{conf:?}");
+    assert!(
+        conf[0] > 0.1 && conf[1] < 1e-12 && conf[2] > 0.1,
+        "{conf:?}"
+    );
 }
 
 #[test]
