@@ -28,7 +28,7 @@ pub struct SobolIndices {
     pub st: Vec<f64>,
     /// Confidence half-widths of `st`.
     pub st_conf: Vec<f64>,
-    /// D×D row-major, S2[j][k] for j < k; NaN elsewhere; None without second order.
+    /// D×D row-major, `S2[j][k]` for j < k; NaN elsewhere; None without second order.
     pub s2: Option<Vec<f64>>,
     /// Confidence half-widths of `s2`, laid out alike.
     pub s2_conf: Option<Vec<f64>>,
