@@ -111,7 +111,7 @@ fn saltelli_rows_are_in_salib_order() {
     for j in 0..64 {
         let (a, bb) = (j * step, j * step + step - 1);
         for i in 0..3 {
-            for d in 0..3 {
+            for (d, name) in names.iter().enumerate() {
                 // AB_i: A with column i from B; BA_i: B with column i from A.
                 let (ab, ba) = (at(a + 1 + i, d), at(a + 4 + i, d));
                 let (want_ab, want_ba) = if d == i {
