@@ -122,8 +122,7 @@ fn saltelli_rows_are_in_salib_order() {
                 assert_eq!(
                     (ab, ba),
                     (want_ab, want_ba),
-                    "sample {j}, AB/BA {i}, {}",
-                    names[d]
+                    "sample {j}, AB/BA {i}, {name}"
                 );
             }
         }
