@@ -118,7 +118,7 @@ fn to_json(ix: &Indices) -> Value {
             let mut o = Map::new();
             o.insert("output".into(), json!(r.output));
             for (name, v) in ix.axes.iter().zip(&r.axes) {
-                o.insert(name.clone(), json!(v));
+                o.insert(name.clone(), number(*v));
             }
             o.insert("parameter".into(), json!(r.parameter));
             for (name, v) in ix.method.measures().iter().zip(&r.values) {
@@ -150,6 +150,16 @@ fn to_json(ix: &Indices) -> Value {
     })
 }
 
+/// An axis value in the text table: `-` where the output does not depend
+/// on the axis.
+fn axis_text(v: f64) -> String {
+    if v.is_nan() {
+        "-".into()
+    } else {
+        crate::view::plot::short(v)
+    }
+}
+
 fn number(v: f64) -> Value {
     if v.is_finite() { json!(v) } else { Value::Null }
 }
@@ -171,7 +181,7 @@ fn text(ix: &Indices) -> String {
     let mut lines = vec![head];
     for r in ix.rows.iter().take(TEXT_ROWS) {
         let mut l = vec![r.output.clone()];
-        l.extend(r.axes.iter().map(|v| crate::view::plot::short(*v)));
+        l.extend(r.axes.iter().map(|&v| axis_text(v)));
         l.push(r.parameter.clone());
         l.extend(r.values.iter().map(|v| format!("{v:.4}")));
         lines.push(l);
@@ -225,7 +235,8 @@ fn text(ix: &Indices) -> String {
                     let at: Vec<String> = r
                         .axes
                         .iter()
-                        .map(|v| crate::view::plot::short(*v))
+                        .filter(|v| !v.is_nan())
+                        .map(|&v| axis_text(v))
                         .collect();
                     s.push_str(&format!(
                         "  {} {}{} × {}: {:.4} ± {:.4}\n",

@@ -86,7 +86,8 @@ impl Method {
 pub struct Row {
     /// The output column.
     pub output: String,
-    /// The grid axes' values (see [`Indices::axes`]).
+    /// The grid axes' values (see [`Indices::axes`]); `wf` is NaN (null)
+    /// for an output that does not depend on it (the `system` group's).
     pub axes: Vec<f64>,
     /// The sampled parameter.
     pub parameter: String,
@@ -143,7 +144,7 @@ impl Indices {
         fields.push(Field::new("output", dict_type.clone(), false));
         arrays.push(dict(self.rows.iter().map(|r| r.output.as_str()).collect()));
         for (a, (name, u)) in self.axes.iter().zip(&self.axis_units).enumerate() {
-            fields.push(Field::new(name, DataType::Float64, false).with_metadata(unit(u)));
+            fields.push(Field::new(name, DataType::Float64, true).with_metadata(unit(u)));
             arrays.push(floats(self.rows.iter().map(|r| r.axes[a]).collect()));
         }
         fields.push(Field::new("parameter", dict_type, false));
@@ -221,9 +222,21 @@ pub fn indices(input: &Path, req: &Request) -> Result<Indices, ViewError> {
     let reader = Blocks::new(&grid, design);
     let mut rows = Vec::new();
     let mut skipped = Vec::new();
+    // A column of the system or step groups is the same at every wf: it
+    // has one block per combination of the slow axes, its wf left null.
+    let metrics = grid.selected_metrics();
+    let along_wf: Vec<bool> = columns
+        .iter()
+        .map(|c| {
+            metrics
+                .iter()
+                .find(|m| m.name == c.as_str())
+                .is_none_or(|m| !m.constant_along_wf())
+        })
+        .collect();
     // Slots: (column, wf index); as many per pass as the budget holds.
     let slots: Vec<(usize, usize)> = (0..columns.len())
-        .flat_map(|c| (0..reader.nw).map(move |j| (c, j)))
+        .flat_map(|c| (0..if along_wf[c] { reader.nw } else { 1 }).map(move |j| (c, j)))
         .collect();
     let per_pass = (req.budget / (8 * reader.points as usize).max(1)).max(1);
     let mut nulls = vec![0u64; columns.len()];
@@ -274,7 +287,10 @@ pub fn indices(input: &Path, req: &Request) -> Result<Indices, ViewError> {
         .collect();
     let mut out = Vec::new();
     for ((c, g, j), m) in rows {
-        let axes = reader.axis_values(g, j);
+        let mut axes = reader.axis_values(g, j);
+        if !along_wf[c] && reader.fast_is_axis() {
+            *axes.last_mut().expect("the fastest axis") = f64::NAN;
+        }
         for (d, name) in names.iter().enumerate() {
             out.push(Row {
                 output: columns[c].clone(),
@@ -440,6 +456,11 @@ impl<'g> Blocks<'g> {
             axis_names,
             axis_params,
         }
+    }
+
+    /// Whether the fastest axis is among the grid axes that vary (the last).
+    fn fast_is_axis(&self) -> bool {
+        self.axis_params.last() == Some(&(self.grid.axes.len() - 1))
     }
 
     /// The grid axes' values of block (`g`, `j`): slow combination `g`,

@@ -72,10 +72,12 @@ out = sweep("saltelli", SALTELLI)
 t = pq.read_table(out).to_pandas()
 names = ["m", "k", "c", "f0"]
 problem = {"num_vars": 4, "names": names, "bounds": [[0.0, 1.0]] * 4}
-for column in ["amplitude", "phase", "peak_amplitude"]:
+# peak_amplitude is the same at every wf: its indices come once, wf null.
+for column, wfs in [("amplitude", [0.6, 1.0, 1.4]), ("phase", [0.6, 1.0, 1.4]),
+                    ("peak_amplitude", [None])]:
     ours = indices(out, column)
-    for wf in [0.6, 1.0, 1.4]:
-        y = t[t.wf == wf][column].to_numpy()
+    for wf in wfs:
+        y = t[t.wf == (wf or 0.6)][column].to_numpy()
         si = sobol.analyze(problem, y, calc_second_order=True, num_resamples=10, seed=1)
         rows = {r["parameter"]: r for r in ours["rows"] if r["wf"] == wf}
         for i, p in enumerate(names):
@@ -91,10 +93,10 @@ out = sweep("morris", MORRIS)
 t = pq.read_table(out).to_pandas()
 names = ["m", "k", "c"]
 problem = {"num_vars": 3, "names": names, "bounds": [[0.0, 1.0]] * 3}
-for column in ["amplitude", "wn"]:
+for column, wfs in [("amplitude", [0.8, 1.2]), ("wn", [None])]:
     ours = indices(out, column)
-    for wf in [0.8, 1.2]:
-        block = t[t.wf == wf]
+    for wf in wfs:
+        block = t[t.wf == (wf or 0.8)]
         x = block[names].to_numpy()
         y = block[column].to_numpy()
         si = morris.analyze(problem, x, y, num_levels=6, num_resamples=10, seed=1)
