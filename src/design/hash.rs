@@ -91,8 +91,8 @@ pub(super) fn permute(i: u32, l: u64, p: u32) -> u32 {
 
 /// The Laine–Karras permutation with Burley's constants: each output bit
 /// depends only on the same and lower input bits.
-#[inline]
-fn laine_karras(mut x: u32, seed: u32) -> u32 {
+#[inline(always)]
+pub(super) fn laine_karras(mut x: u32, seed: u32) -> u32 {
     x = x.wrapping_add(seed);
     x ^= x.wrapping_mul(0x6c50_b47c);
     x ^= x.wrapping_mul(0xb82f_1e52);

@@ -6,23 +6,32 @@
 //! scipy's order, so the plain points equal
 //! `scipy.stats.qmc.Sobol(d, scramble=False)`'s. Consecutive points differ in
 //! one Gray-code bit, so a run costs one XOR per coordinate per step. The
-//! scramble is Burley's hash-based Owen scramble, seeded per dimension.
+//! scramble is Burley's hash-based Owen scramble, seeded per dimension; a
+//! scrambled run keeps its fractions bit-reversed (one reversal fewer) and
+//! scrambles a whole point in SIMD.
 
 use super::MAX_SOBOL_DIMS;
-use super::hash::{TAG_SOBOL, mix, owen_scramble};
+use super::hash::{TAG_SOBOL, laine_karras, mix, owen_scramble};
 use super::sobol_table::SOBOL_V;
 
 /// The direction numbers transposed, `BY_BIT[k][d]`: the numbers one step
 /// XORs into a point lie contiguous.
-static BY_BIT: [[u32; MAX_SOBOL_DIMS]; 32] = transpose(&SOBOL_V);
+static BY_BIT: [[u32; MAX_SOBOL_DIMS]; 32] = transpose(&SOBOL_V, false);
+/// The same with each number's bits reversed: a scrambled walker keeps its
+/// fractions reversed, which saves one of the scramble's two reversals.
+static BY_BIT_REVERSED: [[u32; MAX_SOBOL_DIMS]; 32] = transpose(&SOBOL_V, true);
 
-const fn transpose(v: &[[u32; 32]; MAX_SOBOL_DIMS]) -> [[u32; MAX_SOBOL_DIMS]; 32] {
+const fn transpose(v: &[[u32; 32]; MAX_SOBOL_DIMS], reverse: bool) -> [[u32; MAX_SOBOL_DIMS]; 32] {
     let mut t = [[0; MAX_SOBOL_DIMS]; 32];
     let mut d = 0;
     while d < MAX_SOBOL_DIMS {
         let mut k = 0;
         while k < 32 {
-            t[k][d] = v[d][k];
+            t[k][d] = if reverse {
+                v[d][k].reverse_bits()
+            } else {
+                v[d][k]
+            };
             k += 1;
         }
         d += 1;
@@ -62,6 +71,13 @@ pub(super) fn to_unit(x: u32, scramble: Option<u32>) -> f64 {
     }
 }
 
+/// The unit coordinate of a bit-reversed fraction, scrambled: equal to
+/// `to_unit(x.reverse_bits(), Some(seed))`.
+#[inline(always)]
+fn scrambled_unit(reversed: u32, seed: u32) -> f64 {
+    (f64::from(laine_karras(reversed, seed).reverse_bits()) + 0.5) * TWO_M32
+}
+
 /// A Sobol' sequence positioned at one index: the 32-bit fractions of its
 /// first `dims` coordinates, advanced by Gray code.
 pub(super) struct Walker {
@@ -69,7 +85,7 @@ pub(super) struct Walker {
     n: u64,
     /// How many coordinates.
     dims: usize,
-    /// The fractions of point `n`.
+    /// The fractions of point `n`, bit-reversed when scrambled.
     x: [u32; MAX_SOBOL_DIMS],
     /// The scramble seeds (unused when plain).
     seeds: [u32; MAX_SOBOL_DIMS],
@@ -91,6 +107,7 @@ impl Walker {
         for d in 0..dims {
             w.x[d] = plain(n, d);
             if scramble {
+                w.x[d] = w.x[d].reverse_bits();
                 w.seeds[d] = scramble_seed(seed, d);
             }
         }
@@ -102,7 +119,12 @@ impl Walker {
     pub(super) fn advance(&mut self) {
         self.n += 1;
         let k = self.n.trailing_zeros() as usize;
-        let v = &BY_BIT[k][..self.dims];
+        let table = if self.scramble {
+            &BY_BIT_REVERSED
+        } else {
+            &BY_BIT
+        };
+        let v = &table[k][..self.dims];
         for (x, v) in self.x[..self.dims].iter_mut().zip(v) {
             *x ^= v;
         }
@@ -111,7 +133,11 @@ impl Walker {
     /// Coordinate `d` of the current point in the unit interval.
     #[inline]
     pub(super) fn coord(&self, d: usize) -> f64 {
-        to_unit(self.x[d], self.scramble.then(|| self.seeds[d]))
+        if self.scramble {
+            scrambled_unit(self.x[d], self.seeds[d])
+        } else {
+            f64::from(self.x[d]) * TWO_M32
+        }
     }
 
     /// All coordinates of the current point into `out` (`out.len() ==
@@ -120,14 +146,23 @@ impl Walker {
     pub(super) fn write(&self, out: &mut [f64]) {
         let x = &self.x[..self.dims];
         if self.scramble {
-            let s = &self.seeds[..self.dims];
-            for ((o, &x), &s) in out.iter_mut().zip(x).zip(s) {
-                *o = (f64::from(owen_scramble(x, s)) + 0.5) * TWO_M32;
-            }
+            scrambled_row(x, &self.seeds[..self.dims], out);
         } else {
             for (o, &x) in out.iter_mut().zip(x) {
                 *o = f64::from(x) * TWO_M32;
             }
         }
+    }
+}
+
+/// Scrambled unit coordinates of bit-reversed fractions: a branch-free loop
+/// the compiler turns into SIMD code (the bit reversals and the
+/// Laine–Karras multiplications across the dimensions), compiled for AVX2
+/// too and chosen at run time; the same integer operations and exact
+/// conversions in every version, so the same bits.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2"))]
+fn scrambled_row(reversed: &[u32], seeds: &[u32], out: &mut [f64]) {
+    for ((o, &x), &s) in out.iter_mut().zip(reversed).zip(seeds) {
+        *o = scrambled_unit(x, s);
     }
 }
