@@ -92,9 +92,10 @@ fn check(text: &str) -> Result<(), TestCaseError> {
     match parse(text, "fuzz", limits) {
         Ok(g) => {
             prop_assert!(g.rows >= 1 && g.rows <= 1_000_000);
+            let points = g.design.as_ref().map_or(1, |d| d.points);
             prop_assert_eq!(
                 g.rows,
-                g.axes.iter().map(|a| a.len() as u64).product::<u64>()
+                g.axes.iter().map(|a| a.len() as u64).product::<u64>() * points
             );
         }
         Err(errors) => {

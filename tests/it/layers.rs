@@ -11,6 +11,10 @@
 //!   └───────────────┴────► columns (the registry: a leaf)
 //! ```
 //!
+//! `design` (design points, distributions; used by the grid and the
+//! engine) and `sensitivity` (the estimators) are pure math, leaves like
+//! `physics`; `view` uses both for the `sensitivity` command's reading.
+//!
 //! The engine and the writer never import each other: both import `table`.
 //! `shard` (shard specs, a part's footer, a dataset directory as a whole)
 //! sits beside the pipeline, for sharded runs: it reads parts with the
@@ -126,8 +130,19 @@ fn every_import_goes_down_a_layer() {
     let mut files = Vec::new();
     rust_files(&src, &mut files);
     let modules: BTreeSet<&str> = [
-        "columns", "engine", "error", "grid", "models", "output", "physics", "shard", "table",
-        "view", "write",
+        "columns",
+        "design",
+        "engine",
+        "error",
+        "grid",
+        "models",
+        "output",
+        "physics",
+        "sensitivity",
+        "shard",
+        "table",
+        "view",
+        "write",
     ]
     .into();
     let mut problems = Vec::new();
