@@ -11,6 +11,9 @@
 //! - `design`: 2^22 Sobol' points of D = 8 (scrambled and plain) into
 //!   per-thread blocks, all cores, in points/s.
 //!
+//! - `design_sweep`: the kernel's rows of a saltelli design against a full
+//!   grid of as many systems, into memory (rows/s).
+//!
 //! Compare against a saved baseline:
 //! `cargo bench --bench sweep -- --save-baseline main`, then after a change
 //! `cargo bench --bench sweep -- --baseline main`.
@@ -230,6 +233,30 @@ fn design(c: &mut Criterion) {
         let name = if scramble { "scrambled" } else { "plain" };
         g.bench_function(format!("sobol {name} d=8 4M"), |b| {
             b.iter(|| design_points(&design, 4096))
+        });
+    }
+    g.finish();
+    // The rows of a saltelli design against a full grid of as many systems
+    // (2^14 · 10 = 32 m × 32 k × 16 c × 10 f0), each × 40 wf, into memory:
+    // the design's own cost, without the output's.
+    let sampled = "m = { dist = \"uniform\", min = 0.5, max = 2.0 }\nk = { dist = \"uniform\", min = 0.5, max = 2.0 }\n\
+        c = { dist = \"uniform\", min = 0.05, max = 0.5 }\nf0 = { dist = \"uniform\", min = 0.05, max = 0.2 }\n\
+        [design]\nkind = \"saltelli\"\nsamples = 16384\n";
+    let full = "m = { start = 0.5, stop = 2.0, num = 32 }\nk = { start = 0.5, stop = 2.0, num = 32 }\n\
+        c = { start = 0.05, stop = 0.5, num = 16 }\nf0 = { start = 0.05, stop = 0.2, num = 10 }\n";
+    let mut g = c.benchmark_group("design_sweep");
+    g.sample_size(10);
+    for (name, params) in [("saltelli", sampled), ("grid", full)] {
+        let (params, design) = params.split_once("[design]").unwrap_or((params, ""));
+        let text = format!(
+            "[parameters]\n{params}wf = {{ start = 0.5, stop = 1.5, num = 40 }}\n{}{design}",
+            if design.is_empty() { "" } else { "[design]" }
+        );
+        let grid = parse(&text, "bench", Limits::default()).unwrap();
+        assert_eq!(grid.rows, 16384 * 10 * 40);
+        g.throughput(Throughput::Elements(grid.rows));
+        g.bench_function(format!("kernel {name} 6.5M"), |b| {
+            b.iter(|| kernel_rows(&grid))
         });
     }
     g.finish();

@@ -39,7 +39,13 @@ impl Sampled {
     pub fn values_into(&self, i: u64, unit: &mut [f64], out: &mut [f64]) {
         let unit = &mut unit[..self.dists.len()];
         self.design.unit_point(i, unit);
-        for ((&p, dist), &u) in self.parameters.iter().zip(&self.dists).zip(unit.iter()) {
+        self.map_into(unit, out);
+    }
+
+    /// The parameter values of the unit-cube point `unit` into the sampled
+    /// parameters' slots of `out`.
+    pub fn map_into(&self, unit: &[f64], out: &mut [f64]) {
+        for ((&p, dist), &u) in self.parameters.iter().zip(&self.dists).zip(unit) {
             out[p] = dist.quantile(u);
         }
     }

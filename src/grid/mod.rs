@@ -350,6 +350,11 @@ pub struct Runs<'g> {
     design: Option<&'g Sampled>,
     /// The design point of the current run.
     sample: u64,
+    /// The unit-cube points of design points `unit_start..` (up to
+    /// [`UNIT_BLOCK`] of them), made by the design's fast path for
+    /// consecutive points.
+    unit: Vec<f64>,
+    unit_start: u64,
     index: [usize; MAX_PARAMETERS],
     values: [f64; MAX_PARAMETERS],
 }
@@ -365,6 +370,8 @@ impl<'g> Runs<'g> {
             axes,
             design,
             sample,
+            unit: Vec::new(),
+            unit_start: 0,
             index,
             values,
         };
@@ -379,9 +386,17 @@ impl<'g> Runs<'g> {
 
     /// The current design point's values into the sampled parameters' slots.
     fn sampled_values(&mut self) {
-        if let Some(d) = self.design {
-            d.values_into(self.sample, &mut [0.0; MAX_PARAMETERS], &mut self.values);
+        let Some(d) = self.design else { return };
+        let dims = d.dists.len();
+        let held = (self.unit.len() / dims) as u64;
+        if !(self.unit_start..self.unit_start + held).contains(&self.sample) {
+            let n = UNIT_BLOCK.min(d.points - self.sample) as usize;
+            self.unit.resize(n * dims, 0.0);
+            d.design.unit_points(self.sample, &mut self.unit);
+            self.unit_start = self.sample;
         }
+        let at = (self.sample - self.unit_start) as usize * dims;
+        d.map_into(&self.unit[at..at + dims], &mut self.values);
     }
 
     /// Moves on to the next run (after the last, back to the first).
@@ -413,6 +428,9 @@ impl<'g> Runs<'g> {
         }
     }
 }
+
+/// Design points whose unit-cube coordinates [`Runs`] makes at once.
+const UNIT_BLOCK: u64 = 64;
 
 /// The digits of `n` in the mixed radix of the lengths of `axes`, the last
 /// axis fastest (SPEC §3): `put(i, d)` for each axis `i`, last first.
