@@ -206,8 +206,14 @@ impl Grid {
 
     /// How many columns of the metrics table change every row: the metrics
     /// of the `response` and `transient` groups and the fastest axis (with
-    /// its alias), the ones written as pages of values rather than runs.
+    /// its alias), the ones written as pages of values rather than runs;
+    /// every column when wf has one value.
     pub fn per_row_columns(&self) -> usize {
+        // Runs of one row (wf of one value) change every column every row,
+        // and the writer writes them row by row.
+        if self.inner_len() < 2 {
+            return self.output_columns().len();
+        }
         let metrics = self.selected_metrics();
         let per_row = metrics
             .iter()

@@ -68,16 +68,68 @@ impl GroupRuns {
     }
 }
 
+/// Whether `runs` runs over `rows` rows are too short for a dictionary of
+/// run values to pay: under two rows a run on average (a grid whose wf has
+/// one value, a design's systems at one frequency), nearly every run has a
+/// value of its own, and hashing each only to store it once is the most
+/// expensive way to write it. A row group of fewer than [`MANY_RUNS`] runs
+/// keeps its dictionary: it costs nothing there.
+fn short_runs(runs: u64, rows: u64) -> bool {
+    runs >= MANY_RUNS && runs * 2 > rows
+}
+
+/// See [`short_runs`].
+const MANY_RUNS: u64 = 4096;
+
+/// Rows per page of a column written row by row.
+const PAGE_ROWS: usize = 1 << 15;
+
+/// A column constant along runs, written as the per-row columns are: each
+/// run's value repeated over its rows, in pages of `float_encoding`.
+fn per_row_pages(
+    (codec, float_encoding): (Compression, FloatEncoding),
+    values: &[f64],
+    lens: &[u64],
+    nullable: bool,
+    descr: ColumnDescPtr,
+) -> EncodedChunk {
+    let expanded: Vec<f64>;
+    let rows = if lens.iter().all(|&n| n == 1) {
+        values
+    } else {
+        expanded = values
+            .iter()
+            .zip(lens)
+            .flat_map(|(&v, &n)| std::iter::repeat_n(v, n as usize))
+            .collect();
+        &expanded
+    };
+    let mut column = FloatColumn::default();
+    for part in rows.chunks(PAGE_ROWS) {
+        column.push(encode_float_page(codec, float_encoding, part, nullable));
+    }
+    column.finish(descr, codec)
+}
+
 /// Encodes column `source` of a closing row group: directly from the runs,
 /// or by closing its pages.
 fn encode(
-    codec: Compression,
+    (codec, float_encoding): (Compression, FloatEncoding),
     runs: &GroupRuns,
     descr: ColumnDescPtr,
     column: &Column,
     pages: &mut Option<&mut FloatColumn>,
 ) -> EncodedChunk {
     let floats = |values: &[f64], nullable| {
+        if short_runs(values.len() as u64, runs.rows) {
+            return per_row_pages(
+                (codec, float_encoding),
+                values,
+                &runs.run_len,
+                nullable,
+                descr.clone(),
+            );
+        }
         encode::encode_float_runs(descr.clone(), codec, values, &runs.run_len, nullable)
     };
     match &column.source {
@@ -193,7 +245,8 @@ impl<'l> RowGroups<'l> {
                 _ => None,
             })
             .collect();
-        let (codec, runs, descrs) = (self.layout.compression, &self.runs, &self.descrs);
+        let codec = (self.layout.compression, self.layout.float_encoding);
+        let (runs, descrs) = (&self.runs, &self.descrs);
         let encoded = self
             .layout
             .columns
