@@ -109,6 +109,7 @@ fn layout(grid: &Grid, columns: Vec<Column>) -> Layout {
         compression: grid.compression,
         float_encoding: grid.float_encoding,
         row_group_rows: grid.row_group_rows,
+        distinct_runs: grid.design.is_some(),
         metadata: vec![
             (META_GRID.to_owned(), grid.source.clone()),
             (

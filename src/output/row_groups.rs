@@ -114,7 +114,7 @@ fn per_row_pages(
 /// Encodes column `source` of a closing row group: directly from the runs,
 /// or by closing its pages.
 fn encode(
-    (codec, float_encoding): (Compression, FloatEncoding),
+    (codec, float_encoding, distinct): (Compression, FloatEncoding, bool),
     runs: &GroupRuns,
     descr: ColumnDescPtr,
     column: &Column,
@@ -130,7 +130,15 @@ fn encode(
                 descr.clone(),
             );
         }
-        encode::encode_float_runs(descr.clone(), codec, values, &runs.run_len, nullable)
+        let dedupe = !distinct;
+        encode::encode_float_runs(
+            descr.clone(),
+            codec,
+            values,
+            &runs.run_len,
+            nullable,
+            dedupe,
+        )
     };
     match &column.source {
         Source::Point => encode::encode_points(descr, codec, runs.start, runs.rows),
@@ -245,7 +253,8 @@ impl<'l> RowGroups<'l> {
                 _ => None,
             })
             .collect();
-        let codec = (self.layout.compression, self.layout.float_encoding);
+        let l = self.layout;
+        let codec = (l.compression, l.float_encoding, l.distinct_runs);
         let (runs, descrs) = (&self.runs, &self.descrs);
         let encoded = self
             .layout

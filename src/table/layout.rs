@@ -122,6 +122,11 @@ pub struct Layout {
     pub float_encoding: FloatEncoding,
     /// Rows per row group.
     pub row_group_rows: usize,
+    /// Whether the run columns' values are mostly distinct (a sampled
+    /// design's systems): their dictionaries then hold each run's value
+    /// without looking for repeats, which would cost a hash per run and
+    /// find few.
+    pub distinct_runs: bool,
     /// The file's metadata (grid text, version): in its key-value metadata and
     /// in the embedded Arrow schema's.
     pub metadata: Vec<(String, String)>,

@@ -499,18 +499,22 @@ impl Hasher for BitsHasher {
 }
 
 /// A float column that is constant over runs of rows: `values[i]` repeated
-/// `lens[i]` times. With `nullable`, NaN values are nulls.
+/// `lens[i]` times. With `nullable`, NaN values are nulls. With `dedupe`,
+/// the dictionary holds each distinct value once; without, each run's value
+/// (for values that seldom repeat, where looking costs more than it saves).
 pub fn encode_float_runs(
     descr: ColumnDescPtr,
     codec: Compression,
     values: &[f64],
     lens: &[u64],
     nullable: bool,
+    dedupe: bool,
 ) -> EncodedChunk {
     let rows: u64 = lens.iter().sum();
     let mut index: HashMap<u64, u32, BuildHasherDefault<BitsHasher>> = HashMap::default();
     let mut dict = Vec::new();
     let mut codes = Vec::with_capacity(values.len());
+    let mut entries = 0u32;
     let (mut min, mut max, mut nulls) = (f64::INFINITY, f64::NEG_INFINITY, 0u64);
     for (&v, &n) in values.iter().zip(lens) {
         if nullable && v.is_nan() {
@@ -520,11 +524,17 @@ pub fn encode_float_runs(
         }
         min = total_min(min, v);
         max = total_max(max, v);
-        let next = index.len() as u32;
-        let code = *index.entry(v.to_bits()).or_insert_with(|| {
+        let next = entries;
+        let code = if dedupe {
+            *index.entry(v.to_bits()).or_insert_with(|| {
+                dict.extend_from_slice(&v.to_le_bytes());
+                next
+            })
+        } else {
             dict.extend_from_slice(&v.to_le_bytes());
             next
-        });
+        };
+        entries += u32::from(code == next);
         codes.push(Some(code));
     }
     let mut page = Vec::new();
@@ -537,7 +547,7 @@ pub fn encode_float_runs(
         page.extend_from_slice(&(levels.len() as u32).to_le_bytes());
         page.extend_from_slice(&levels);
     }
-    let width = bit_width(index.len().saturating_sub(1) as u64);
+    let width = bit_width(entries.saturating_sub(1).into());
     page.push(width);
     let mut indices = Hybrid::new(width);
     for (c, &n) in codes.iter().zip(lens) {
@@ -549,7 +559,7 @@ pub fn encode_float_runs(
 
     let statistics = float_statistics(&descr, min, max, nulls);
     let mut b = ChunkBuilder::new(descr, codec);
-    b.dictionary(&dict, index.len() as u32);
+    b.dictionary(&dict, entries);
     b.data(&page, rows as u32, Encoding::RLE_DICTIONARY);
     let encodings = vec![Encoding::PLAIN, Encoding::RLE, Encoding::RLE_DICTIONARY];
     b.finish(rows, encodings, statistics)
