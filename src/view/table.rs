@@ -323,25 +323,8 @@ impl Table {
             if groups.is_empty() {
                 continue;
             }
-            let read_err = |source| ViewError::Read {
-                path: file.clone(),
-                source,
-            };
-            let f = File::open(file).map_err(|e| ViewError::Open {
-                path: file.clone(),
-                reason: e.to_string(),
-            })?;
-            let b = ParquetRecordBatchReaderBuilder::try_new(f).map_err(read_err)?;
-            let mask = ProjectionMask::roots(b.parquet_schema(), indices.iter().copied());
-            let reader = b
-                .with_projection(mask)
-                .with_row_groups(groups)
-                .with_batch_size(1 << 16)
-                .build()
-                .map_err(read_err)?;
-            for batch in reader {
-                let batch = batch.map_err(|e| read_err(e.into()))?;
-                append(&batch, names, &mut out);
+            for batch in batches(file, &indices, Some(groups))? {
+                append(&batch?, names, &mut out);
             }
         }
         Ok(out)
@@ -362,27 +345,44 @@ impl Table {
             .map(|n| self.index(n))
             .collect::<Result<_, _>>()?;
         for file in &self.files {
-            let read_err = |source| ViewError::Read {
-                path: file.clone(),
-                source,
-            };
-            let f = File::open(file).map_err(|e| ViewError::Open {
-                path: file.clone(),
-                reason: e.to_string(),
-            })?;
-            let b = ParquetRecordBatchReaderBuilder::try_new(f).map_err(read_err)?;
-            let mask = ProjectionMask::roots(b.parquet_schema(), indices.iter().copied());
-            let reader = b
-                .with_projection(mask)
-                .with_batch_size(1 << 16)
-                .build()
-                .map_err(read_err)?;
-            for batch in reader {
-                each(&batch.map_err(|e| read_err(e.into()))?)?;
+            for batch in batches(file, &indices, None)? {
+                each(&batch?)?;
             }
         }
         Ok(())
     }
+}
+
+/// The record batches of columns `indices` of `file` (of its row groups
+/// `groups`, or all), up to 2^16 rows each.
+fn batches(
+    file: &Path,
+    indices: &[usize],
+    groups: Option<Vec<usize>>,
+) -> Result<impl Iterator<Item = Result<RecordBatch, ViewError>>, ViewError> {
+    let read_err = |source| ViewError::Read {
+        path: file.to_owned(),
+        source,
+    };
+    let f = File::open(file).map_err(|e| ViewError::Open {
+        path: file.to_owned(),
+        reason: e.to_string(),
+    })?;
+    let b = ParquetRecordBatchReaderBuilder::try_new(f).map_err(read_err)?;
+    let mask = ProjectionMask::roots(b.parquet_schema(), indices.iter().copied());
+    let b = b.with_projection(mask).with_batch_size(1 << 16);
+    let b = match groups {
+        Some(g) => b.with_row_groups(g),
+        None => b,
+    };
+    let reader = b.build().map_err(read_err)?;
+    let path = file.to_owned();
+    Ok(reader.map(move |batch| {
+        batch.map_err(|e| ViewError::Read {
+            path: path.clone(),
+            source: e.into(),
+        })
+    }))
 }
 
 /// Appends `batch`'s columns (projected, so looked up by name) to `out`.
