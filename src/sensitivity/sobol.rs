@@ -191,13 +191,16 @@ pub fn sobol(
     pairwise(0, n, &add_row, &mut sums);
     let point = layout.estimates(&sums, n, var, constant);
 
-    let resampled: Vec<Vec<f64>> = (0..boot.resamples)
+    let batches: Vec<Vec<Vec<f64>>> = (0..boot.resamples.div_ceil(BATCH))
         .into_par_iter()
-        .map_init(
-            || vec![0u32; n],
-            |counts, r| resample(layout, &z, resample_key(boot.seed, r), constant, counts),
-        )
+        .map(|b| {
+            let keys: Vec<u64> = (b * BATCH..((b + 1) * BATCH).min(boot.resamples))
+                .map(|r| resample_key(boot.seed, r))
+                .collect();
+            resample(layout, &z, &keys, constant)
+        })
         .collect();
+    let resampled: Vec<Vec<f64>> = batches.into_iter().flatten().collect();
     let conf: Vec<f64> = (0..layout.terms())
         .map(|q| boot.z * sample_sd(resampled.iter().map(|e| e[q])))
         .collect();
@@ -207,39 +210,66 @@ pub fn sobol(
 /// Rows per flush of a resample's partial sums into its totals.
 const FLUSH: usize = 256;
 
-/// The indices of one bootstrap resample of the base samples (drawn with
-/// replacement by `key`). The draws only count how often each row is taken
-/// (`counts`: zeros of length n, left zeroed); one streaming pass then sums
-/// the rows' terms weighted by their counts, which reads the outputs in order
-/// instead of gathering rows at random from memory.
-fn resample(layout: Layout, z: &[f64], key: u64, constant: bool, counts: &mut [u32]) -> Vec<f64> {
-    let n = counts.len();
+/// Resamples drawn and summed together, in one pass over the outputs.
+const BATCH: usize = 8;
+
+/// The indices of bootstrap resamples of the base samples, one per key
+/// (drawn with replacement by the key). The draws only count how often each
+/// row is taken; one streaming pass then computes each row's terms once and
+/// adds them to every resample's sums, weighted by its counts, which reads
+/// the outputs in order instead of gathering rows at random from memory, and
+/// once for the batch instead of once a resample. Each resample's sums are
+/// those a pass of its own would give, to the bit.
+fn resample(layout: Layout, z: &[f64], keys: &[u64], constant: bool) -> Vec<Vec<f64>> {
+    let n = z.len() / layout.step;
     let step = layout.step;
-    for i in 0..n {
-        counts[draw(key, i, n)] += 1;
+    let r = keys.len();
+    // counts[i * r + j]: how often resample j takes row i.
+    let mut counts = vec![0u32; n * r];
+    for (j, &key) in keys.iter().enumerate() {
+        for i in 0..n {
+            counts[draw(key, i, n) * r + j] += 1;
+        }
     }
-    let k = layout.terms();
-    // [ΣA, ΣB, ΣA², ΣB², terms..]: totals, and partial sums of FLUSH rows.
-    let mut total = vec![0.0; 4 + k];
-    let mut part = vec![0.0; 4 + k];
-    for (block, rows) in counts.chunks_mut(FLUSH).zip(z.chunks(FLUSH * step)) {
-        for (count, row) in block.iter_mut().zip(rows.chunks_exact(step)) {
-            let w = f64::from(std::mem::take(count));
+    let k = 4 + layout.terms();
+    // Per resample: [ΣA, ΣB, ΣA², ΣB², terms..], totals and partial sums of
+    // FLUSH rows.
+    let mut total = vec![0.0; k * r];
+    let mut part = vec![0.0; k * r];
+    // One row's [A, B, A², B², terms..].
+    let mut terms = vec![0.0; k];
+    for (block, rows) in counts.chunks(FLUSH * r).zip(z.chunks(FLUSH * step)) {
+        for (w_row, row) in block.chunks_exact(r).zip(rows.chunks_exact(step)) {
+            if w_row.iter().all(|&w| w == 0) {
+                continue;
+            }
             let (a, b) = (row[0], row[step - 1]);
-            part[0] += w * a;
-            part[1] += w * b;
-            part[2] += w * (a * a);
-            part[3] += w * (b * b);
-            layout.add_terms(row, w, &mut part[4..]);
+            terms[..4].copy_from_slice(&[a, b, a * a, b * b]);
+            terms[4..].fill(0.0);
+            layout.add_terms(row, 1.0, &mut terms[4..]);
+            for (&w, acc) in w_row.iter().zip(part.chunks_exact_mut(k)) {
+                if w == 0 {
+                    continue;
+                }
+                let w = f64::from(w);
+                for (s, &t) in acc.iter_mut().zip(&terms) {
+                    *s += w * t;
+                }
+            }
         }
         for (t, p) in total.iter_mut().zip(part.iter_mut()) {
             *t += std::mem::take(p);
         }
     }
     let two_n = (2 * n) as f64;
-    let m = (total[0] + total[1]) / two_n;
-    let var = (total[2] + total[3]) / two_n - m * m;
-    layout.estimates(&total[4..], n, var, constant)
+    total
+        .chunks_exact(k)
+        .map(|t| {
+            let m = (t[0] + t[1]) / two_n;
+            let var = (t[2] + t[3]) / two_n - m * m;
+            layout.estimates(&t[4..], n, var, constant)
+        })
+        .collect()
 }
 
 /// Lays out `[S1.., ST.., S2 pairs..]` values and intervals as the result.
