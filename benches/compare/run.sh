@@ -22,9 +22,7 @@
 # /tmp/peers) is created from peers/requirements.txt when missing.
 # COMPARE_OUT (default a new temporary directory) is where the outputs go.
 set -euo pipefail
-here=$(cd "$(dirname "$0")/../.." && pwd)
-compare=$here/benches/compare
-peers=$compare/peers
+. "$(dirname "$0")/setup.sh"
 grid=${1:-bench16m}
 for dir in "$peers" "$compare"; do
     [ -f "$grid" ] || [ ! -f "$dir/$grid.toml" ] || grid=$dir/$grid.toml
@@ -32,18 +30,7 @@ done
 [ -f "$grid" ] || { echo "run.sh: no grid file $grid (nor bench16m, chain16m, chain8, chain2-systems)" >&2; exit 64; }
 grid=$(realpath "$grid")
 runs=${2:-5}
-venv=${PEERS_VENV:-/tmp/peers}
-out=${COMPARE_OUT:-$(mktemp -d)}
-mkdir -p "$out"
-
-command -v hyperfine >/dev/null || { echo "hyperfine is needed: apt-get install hyperfine" >&2; exit 1; }
-[ -x "$venv/bin/python" ] || { python3 -m venv "$venv" && "$venv/bin/pip" install -q -r "$peers/requirements.txt"; }
-(cd "$here" && cargo build --release --locked -q)
-# Where cargo put it: CARGO_TARGET_DIR (relative to the repository, as cargo
-# takes it there) or target/.
-target=${CARGO_TARGET_DIR:-target}
-case "$target" in /*) ;; *) target=$here/$target ;; esac
-bin=$target/release/msd-sweep
+setup_tools
 
 # The peers for the grid's model, when it asks for what they compute.
 kind=$("$venv/bin/python" - "$grid" <<'PY'

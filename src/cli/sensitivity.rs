@@ -230,28 +230,29 @@ fn text(ix: &Indices) -> String {
     if matches!(ix.method, Method::Sobol { second_order: true }) && ix.rows.len() <= TEXT_ROWS {
         s.push_str("S2 (second order, ± conf):\n");
         for r in &ix.rows {
-            for (k, p) in ix.parameters.iter().enumerate() {
-                if ix.parameters.iter().position(|q| *q == r.parameter) < Some(k) {
-                    let at: Vec<String> = r
-                        .axes
-                        .iter()
-                        .filter(|v| !v.is_nan())
-                        .map(|&v| axis_text(v))
-                        .collect();
-                    s.push_str(&format!(
-                        "  {} {}{} × {}: {:.4} ± {:.4}\n",
-                        r.output,
-                        if at.is_empty() {
-                            String::new()
-                        } else {
-                            format!("[{}] ", at.join(", "))
-                        },
-                        r.parameter,
-                        p,
-                        r.s2[k],
-                        r.s2_conf[k]
-                    ));
-                }
+            // Each pair once: this row's parameter with each after it.
+            let j = ix.parameters.iter().position(|q| *q == r.parameter);
+            let at: Vec<String> = r
+                .axes
+                .iter()
+                .filter(|v| !v.is_nan())
+                .map(|&v| axis_text(v))
+                .collect();
+            let at = if at.is_empty() {
+                String::new()
+            } else {
+                format!("[{}] ", at.join(", "))
+            };
+            for (k, p) in ix
+                .parameters
+                .iter()
+                .enumerate()
+                .skip(j.map_or(usize::MAX, |j| j + 1))
+            {
+                s.push_str(&format!(
+                    "  {} {at}{} × {p}: {:.4} ± {:.4}\n",
+                    r.output, r.parameter, r.s2[k], r.s2_conf[k]
+                ));
             }
         }
     }

@@ -52,7 +52,13 @@ impl Sampled {
 
     /// The kind's name as the grid file writes it.
     pub fn kind_name(&self) -> &'static str {
-        kind_name(self.design.kind)
+        match self.design.kind {
+            DesignKind::Random => "random",
+            DesignKind::Lhs => "lhs",
+            DesignKind::Sobol { .. } => "sobol",
+            DesignKind::Saltelli { .. } => "saltelli",
+            DesignKind::Morris { .. } => "morris",
+        }
     }
 }
 
@@ -100,17 +106,6 @@ pub fn dist_text(dist: &Dist) -> String {
         Dist::Triangular { min, mode, max } => format!("{min}, mode {mode}, {max}"),
     };
     format!("{}({args})", dist.name())
-}
-
-/// The name of `kind` in grid files.
-pub fn kind_name(kind: DesignKind) -> &'static str {
-    match kind {
-        DesignKind::Random => "random",
-        DesignKind::Lhs => "lhs",
-        DesignKind::Sobol { .. } => "sobol",
-        DesignKind::Saltelli { .. } => "saltelli",
-        DesignKind::Morris { .. } => "morris",
-    }
 }
 
 /// One parameter given as a distribution, validated.

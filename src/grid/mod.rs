@@ -180,12 +180,6 @@ impl Grid {
         }
     }
 
-    /// The number of the design point of run `run` (the `sample` column);
-    /// 0 without a design.
-    pub fn sample_of_run(&self, run: u64) -> u64 {
-        self.design.as_ref().map_or(0, |d| run % d.points)
-    }
-
     /// The slow parameters of the runs from `run` on (see [`Runs`]).
     pub fn runs_from(&self, run: u64) -> Runs<'_> {
         Runs::new(self, run)
@@ -461,7 +455,7 @@ mod validate;
 
 pub use axes::{MAX_AXIS_VALUES, linspace};
 pub use count::{CountError, parse_count};
-pub use design::{Sampled, describe, dist_text, kind_name};
+pub use design::{Sampled, describe, dist_text};
 use diagnostics::{Errors, Source};
 pub use diagnostics::{key_at, line_col};
 use validate::validate;

@@ -635,12 +635,24 @@ pub fn encode_points(
         page.extend_from_slice(&[0; MINIBLOCKS as usize]); // all residuals are 0 bits wide
     }
     let last = start + rows.saturating_sub(1);
-    let statistics: Statistics =
-        ValueStatistics::<i64>::new(Some(start as i64), Some(last as i64), None, Some(0), false)
-            .with_backwards_compatible_min_max(false)
-            .into();
+    delta_chunk(descr, codec, &page, rows, Some((start, last)))
+}
+
+/// The column chunk of one `DELTA_BINARY_PACKED` page of `rows` uint64
+/// values, with their range as its statistics.
+fn delta_chunk(
+    descr: ColumnDescPtr,
+    codec: Compression,
+    page: &[u8],
+    rows: u64,
+    range: Option<(u64, u64)>,
+) -> EncodedChunk {
+    let (min, max) = (range.map(|r| r.0 as i64), range.map(|r| r.1 as i64));
+    let statistics: Statistics = ValueStatistics::<i64>::new(min, max, None, Some(0), false)
+        .with_backwards_compatible_min_max(false)
+        .into();
     let mut b = ChunkBuilder::new(descr, codec);
-    b.data(&page, rows as u32, Encoding::DELTA_BINARY_PACKED);
+    b.data(page, rows as u32, Encoding::DELTA_BINARY_PACKED);
     b.finish(
         rows,
         vec![Encoding::DELTA_BINARY_PACKED, Encoding::RLE],
@@ -724,22 +736,7 @@ pub fn encode_u64_runs(
             }
         }
     }
-    let statistics: Statistics = ValueStatistics::<i64>::new(
-        (rows > 0).then_some(min as i64),
-        (rows > 0).then_some(max as i64),
-        None,
-        Some(0),
-        false,
-    )
-    .with_backwards_compatible_min_max(false)
-    .into();
-    let mut b = ChunkBuilder::new(descr, codec);
-    b.data(&page, rows as u32, Encoding::DELTA_BINARY_PACKED);
-    b.finish(
-        rows,
-        vec![Encoding::DELTA_BINARY_PACKED, Encoding::RLE],
-        statistics,
-    )
+    delta_chunk(descr, codec, &page, rows, (rows > 0).then_some((min, max)))
 }
 
 /// The fastest axis `axis` for the points `start..start + rows`: row `p` holds
