@@ -23,8 +23,6 @@ pub mod exit {
     pub const IO_ERR: i32 = 74;
 }
 
-pub use crate::columns::si_bytes;
-
 /// Every failure of a sweep, each mapping to one exit code.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -239,7 +237,7 @@ mod tests {
             (u64::MAX, "18.4 EB"),
         ];
         for (n, text) in cases {
-            assert_eq!(si_bytes(n), text, "{n}");
+            assert_eq!(crate::columns::si_bytes(n), text, "{n}");
         }
     }
 }

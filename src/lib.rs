@@ -41,6 +41,7 @@
 #[doc(hidden)]
 pub mod cli;
 pub mod grid;
+#[cfg(feature = "internals")]
 #[doc(hidden)]
 pub mod internals;
 pub mod models;
@@ -55,6 +56,7 @@ mod error;
 mod output;
 mod sensitivity;
 mod table;
+#[cfg(feature = "cli")]
 mod view;
 mod write;
 

@@ -98,7 +98,7 @@ fn rate(per_sec: f64) -> String {
 
 /// A size in bytes with SI prefixes: `950 B`, `7.41 kB`, `138 MB`.
 pub(super) fn bytes(n: u64) -> String {
-    crate::error::si_bytes(n)
+    crate::columns::si_bytes(n)
 }
 
 /// `x` scaled to below 1000 with its SI prefix: whole below 1000 and from

@@ -17,7 +17,9 @@ use crate::physics::time;
 pub use crate::table::{Buffer, Chunk};
 use rayon::prelude::*;
 
-/// A chunk with every column at one value per row (see [`Rows::of`]).
+/// A chunk with every column at one value per row (see [`Rows::of`]): the
+/// integration tests' view of a chunk.
+#[cfg(feature = "internals")]
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Rows {
     /// `point` column.
@@ -30,6 +32,7 @@ pub struct Rows {
     pub class: Vec<i8>,
 }
 
+#[cfg(feature = "internals")]
 impl Rows {
     /// `chunk`'s rows with every column at one value per row.
     pub fn of(chunk: &Chunk, grid: &Grid) -> Rows {
@@ -197,6 +200,7 @@ impl<'g> Kernel<'g> {
     }
 
     /// Points `start..end` with every column at one value per row.
+    #[cfg(feature = "internals")]
     pub fn rows(&self, start: u64, end: u64) -> Rows {
         Rows::of(&self.evaluate(start, end), self.grid)
     }

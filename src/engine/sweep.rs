@@ -113,7 +113,9 @@ pub const WINDOW_PER_THREAD: usize = 2;
 /// Evaluates every row of `grid` and hands the chunks to `consume` in point
 /// order, computing the chunks ahead in parallel while `consume` runs. Chunk
 /// buffers are reused, so memory stays at a fixed window of chunks whatever
-/// the number of rows.
+/// the number of rows. (The benches' entry point; the writers stage their
+/// own work through [`for_each_chunk_staged`].)
+#[cfg(feature = "internals")]
 pub fn for_each_chunk<E>(
     grid: &Grid,
     mut consume: impl FnMut(&mut Chunk) -> Result<(), E>,
@@ -222,6 +224,7 @@ fn receive<T>(rx: &mpsc::Receiver<T>) -> T {
 
 /// The same chunks as [`for_each_chunk`], one after another on the calling thread: the
 /// reference the parallel path is tested against.
+#[cfg(feature = "internals")]
 pub fn for_each_chunk_sequential<E>(
     grid: &Grid,
     mut consume: impl FnMut(&mut Chunk) -> Result<(), E>,

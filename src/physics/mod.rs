@@ -4,12 +4,19 @@
 //!
 //! [`sdof`], the single oscillator's closed forms, is the API; the exact
 //! time-domain metrics (`time`) and the chains on faer (`chain`) are
-//! reachable for the project's own tests and benches only.
+//! reachable (with the `internals` feature) for the project's own tests
+//! and benches only.
 
 pub(crate) mod atan;
+#[cfg(feature = "internals")]
 #[doc(hidden)]
 pub mod chain;
+#[cfg(not(feature = "internals"))]
+pub(crate) mod chain;
 pub mod sdof;
 pub(crate) mod sincos;
+#[cfg(feature = "internals")]
 #[doc(hidden)]
 pub mod time;
+#[cfg(not(feature = "internals"))]
+pub(crate) mod time;

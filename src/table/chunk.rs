@@ -8,6 +8,7 @@
 
 use std::ops::Range;
 
+#[cfg(feature = "internals")]
 use crate::columns::Metric;
 
 /// Rows `start..start + len` of a sweep, in run form.
@@ -41,11 +42,13 @@ impl Chunk {
     }
 
     /// Whether the chunk has no rows.
+    #[cfg(feature = "internals")]
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
 
     /// The buffer of `metric` (per run or per row, see [`Chunk::metrics`]).
+    #[cfg(feature = "internals")]
     pub fn metric(&self, metric: Metric) -> &[f64] {
         &self.metrics[metric as usize]
     }

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use super::select::Curve;
 use super::table::ViewError;
 
-#[cfg(feature = "plot")]
+#[cfg(all(feature = "plot", feature = "internals"))]
 pub use super::draw::register_font;
 
 /// Colours of the curves, in order (matplotlib's tab10), as (r, g, b).

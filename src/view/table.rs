@@ -110,6 +110,7 @@ impl Values {
     }
 
     /// Whether it has no rows.
+    #[cfg(feature = "internals")]
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
