@@ -19,7 +19,6 @@ pub mod table {
 }
 
 /// `plot` and `inspect` (`crate::view`).
-#[cfg(feature = "cli")]
 pub mod view {
     pub use crate::view::*;
 }

@@ -19,7 +19,9 @@
 //! - the closed forms of one oscillator: [`physics::sdof`], with
 //!   [`DampingClass`];
 //! - sensitivity indices of a sample's outputs: [`sobol`] and [`morris`]
-//!   (SALib's estimators, pure functions on slices), with [`Bootstrap`].
+//!   (SALib's estimators, pure functions on slices), with [`Bootstrap`];
+//!   of a saltelli or morris sweep's file or dataset directory: [`indices`]
+//!   (the `sensitivity` command).
 //!
 //! ```
 //! let grid = msd_sweep::Grid::from_toml_str(
@@ -56,14 +58,13 @@ mod error;
 mod output;
 mod sensitivity;
 mod table;
-#[cfg(feature = "cli")]
 mod view;
 mod write;
 
 pub use batches::{RecordBatches, record_batches};
-pub use columns::ColumnInfo;
+pub use columns::{ColumnInfo, Group};
 pub use design::{Design, DesignKind, Dist, MAX_SOBOL_DIMS, normal_cdf, normal_quantile};
-pub use engine::cube::{Axis, Cube, CubeError, evaluate, evaluate_with_limit};
+pub use engine::cube::{Axis, Cube, CubeColumn, CubeError, evaluate, evaluate_with_limit};
 pub use error::{Error, GridError, GridErrors, LoadError, TargetError, exit};
 pub use grid::Grid;
 pub use output::SinkError;
@@ -71,6 +72,10 @@ pub use output::commit::remove_temp_files_on_signals;
 pub use physics::sdof::DampingClass;
 pub use sensitivity::{Bootstrap, MorrisIndices, SensitivityError, SobolIndices, morris, sobol};
 pub use shard::status::{DatasetStatus, dataset_status};
+pub use view::indices::{
+    Indices, Method as IndexMethod, Request as IndicesRequest, Row as IndicesRow, indices,
+};
+pub use view::table::ViewError;
 pub use write::estimate::SizeEstimate;
 pub use write::{
     Phase, Summary, WriteOptions, check_options, check_outputs, estimated_size, output_path,

@@ -94,9 +94,12 @@ pub enum CubeError {
     },
 }
 
+/// One column of a [`Cube`], owned (see [`Cube::into_columns`]).
 #[derive(Clone, Debug)]
-enum Data {
+pub enum CubeColumn {
+    /// A float column (a null is NaN).
     Float(ArrayD<f64>),
+    /// The damping class column.
     Class(ArrayD<DampingClass>),
 }
 
@@ -104,7 +107,7 @@ enum Data {
 #[derive(Clone, Debug)]
 pub struct Cube {
     axes: Vec<Axis>,
-    columns: BTreeMap<&'static str, Data>,
+    columns: BTreeMap<&'static str, CubeColumn>,
     order: Vec<&'static str>,
 }
 
@@ -122,8 +125,8 @@ impl Cube {
     /// The float column `name` (a null is NaN).
     pub fn column(&self, name: &str) -> Result<ArrayViewD<'_, f64>, CubeError> {
         match self.get(name)? {
-            Data::Float(a) => Ok(a.view()),
-            Data::Class(_) => Err(CubeError::WrongKind {
+            CubeColumn::Float(a) => Ok(a.view()),
+            CubeColumn::Class(_) => Err(CubeError::WrongKind {
                 name: name.into(),
                 what: "a damping class: use Cube::classes",
             }),
@@ -133,15 +136,35 @@ impl Cube {
     /// The damping class column `name`.
     pub fn classes(&self, name: &str) -> Result<ArrayViewD<'_, DampingClass>, CubeError> {
         match self.get(name)? {
-            Data::Class(a) => Ok(a.view()),
-            Data::Float(_) => Err(CubeError::WrongKind {
+            CubeColumn::Class(a) => Ok(a.view()),
+            CubeColumn::Float(_) => Err(CubeError::WrongKind {
                 name: name.into(),
                 what: "a float column: use Cube::column",
             }),
         }
     }
 
-    fn get(&self, name: &str) -> Result<&Data, CubeError> {
+    /// The axes and every column, in the file's order, moved out of the
+    /// cube without a copy (for a caller that hands the arrays on, as the
+    /// Python package does to numpy).
+    ///
+    /// ```
+    /// let grid = msd_sweep::Grid::from_toml_str("[parameters]\nm = 1.0\nk = 4.0\nc = 0.2\nwf = [1.0, 2.0]\n")?;
+    /// let (axes, columns) = msd_sweep::evaluate(&grid).unwrap().into_columns();
+    /// assert_eq!(axes[0].name, "wf");
+    /// assert!(matches!(columns[0], ("wn", msd_sweep::CubeColumn::Float(_))));
+    /// # Ok::<(), msd_sweep::GridErrors>(())
+    /// ```
+    pub fn into_columns(mut self) -> (Vec<Axis>, Vec<(&'static str, CubeColumn)>) {
+        let columns = self
+            .order
+            .iter()
+            .map(|&name| (name, self.columns.remove(name).expect("a listed column")))
+            .collect();
+        (self.axes, columns)
+    }
+
+    fn get(&self, name: &str) -> Result<&CubeColumn, CubeError> {
         self.columns
             .get(name)
             .ok_or_else(|| CubeError::UnknownColumn {
@@ -181,9 +204,9 @@ pub fn evaluate_with_limit(grid: &Grid, limit: u64) -> Result<Cube, CubeError> {
     let mut columns = BTreeMap::new();
     for spec in &specs {
         let data = if spec.kind == Kind::Category {
-            Data::Class(array_of(&shape, classes.next().expect("a class column")))
+            CubeColumn::Class(array_of(&shape, classes.next().expect("a class column")))
         } else {
-            Data::Float(array_of(&shape, floats.next().expect("a float column")))
+            CubeColumn::Float(array_of(&shape, floats.next().expect("a float column")))
         };
         columns.insert(spec.name, data);
     }

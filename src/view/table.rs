@@ -6,13 +6,20 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+#[cfg(feature = "cli")]
+use arrow_array::Array;
+use arrow_array::RecordBatch;
+#[cfg(feature = "cli")]
 use arrow_array::cast::AsArray;
+#[cfg(feature = "cli")]
 use arrow_array::types::{Float64Type, UInt64Type};
-use arrow_array::{Array, RecordBatch};
-use arrow_schema::{DataType, SchemaRef};
+#[cfg(feature = "cli")]
+use arrow_schema::DataType;
+use arrow_schema::SchemaRef;
 use parquet::arrow::ProjectionMask;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::file::metadata::ParquetMetaData;
+#[cfg(feature = "cli")]
 use parquet::file::statistics::Statistics;
 
 use crate::table::META_GRID;
@@ -90,6 +97,7 @@ pub struct Table {
     pub schema: SchemaRef,
 }
 
+#[cfg(feature = "cli")]
 /// One column's values: numbers (nulls as NaN) or categories.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Values {
@@ -100,6 +108,7 @@ pub enum Values {
     Cat(Vec<u32>, Vec<String>),
 }
 
+#[cfg(feature = "cli")]
 impl Values {
     /// Rows.
     pub fn len(&self) -> usize {
@@ -136,6 +145,7 @@ impl Values {
     }
 }
 
+#[cfg(feature = "cli")]
 /// A number as short as it reads back the same (`0.5`, `1e-6`).
 pub fn format_number(v: f64) -> String {
     if v.is_nan() {
@@ -146,6 +156,7 @@ pub fn format_number(v: f64) -> String {
     if e.len() < s.len() { e } else { s }
 }
 
+#[cfg(feature = "cli")]
 /// One `--where` condition: a column and the value wanted (a number, or a
 /// category's name).
 #[derive(Clone, Debug, PartialEq)]
@@ -156,6 +167,7 @@ pub struct Cond {
     pub value: String,
 }
 
+#[cfg(feature = "cli")]
 /// Parses a `--where` into conditions: `COLUMN=VALUE` pairs separated by
 /// commas, where a bare value after a comma is one more value of the column
 /// before it. `"c=0.1,0.3,k=1"` is c in {0.1, 0.3} and k = 1; the
@@ -258,6 +270,7 @@ impl Table {
             })
     }
 
+    #[cfg(feature = "cli")]
     /// A column's unit, from its field's metadata (`""` when none).
     pub fn unit(&self, name: &str) -> String {
         self.schema
@@ -283,6 +296,7 @@ impl Table {
             .sum()
     }
 
+    #[cfg(feature = "cli")]
     /// Columns `names` (each once), of the rows that `keep` holds, reading
     /// only the row groups whose statistics allow the ranges in `bounds`
     /// (column, inclusive min and max).
@@ -386,6 +400,7 @@ fn batches(
     }))
 }
 
+#[cfg(feature = "cli")]
 /// Appends `batch`'s columns (projected, so looked up by name) to `out`.
 fn append(batch: &RecordBatch, names: &[String], out: &mut [Values]) {
     for (name, values) in names.iter().zip(out.iter_mut()) {
@@ -439,6 +454,7 @@ fn append(batch: &RecordBatch, names: &[String], out: &mut [Values]) {
     }
 }
 
+#[cfg(feature = "cli")]
 /// Other numeric types (a file msd-sweep did not write) as f64.
 fn arrow_cast_f64(col: &dyn Array) -> Vec<f64> {
     use arrow_array::types::*;

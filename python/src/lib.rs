@@ -1,0 +1,501 @@
+//! `msd_sweep._native`: the engine of msd-sweep for Python.
+//!
+//! A thin layer over the library's facade. Tables leave as Arrow through
+//! the C data interface (arrow's own pyarrow bridge), so pyarrow, polars
+//! and DuckDB get the engine's buffers without a copy; cubes leave as numpy
+//! arrays that own the engine's ndarray storage. The engine runs with the
+//! GIL released, and the calls that take long check for signals between
+//! chunks, so Ctrl-C raises `KeyboardInterrupt` promptly. The Python layer
+//! (`msd_sweep/__init__.py`) turns grids given as dicts into TOML and
+//! documents the API.
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, sync_channel};
+use std::time::Duration;
+
+use arrow_array::{RecordBatch, RecordBatchReader};
+use arrow_pyarrow::{IntoPyArrow, Table};
+use arrow_schema::{ArrowError, SchemaRef};
+use msd_sweep::{CubeColumn, Grid, WriteOptions};
+use numpy::{IntoPyArray, PyArrayDyn};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyFileExistsError, PyMemoryError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+create_exception!(
+    _native,
+    GridError,
+    PyValueError,
+    "An invalid grid: `.errors` lists every problem (line, column, key, message, hint)."
+);
+create_exception!(
+    _native,
+    OutputExistsError,
+    PyFileExistsError,
+    "The output exists; pass overwrite=True to replace it."
+);
+create_exception!(
+    _native,
+    SweepError,
+    PyRuntimeError,
+    "A sweep that could not be done as asked; `.exit_code` is the command's exit code."
+);
+
+/// How often a long call wakes to check for signals.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// Record batches computed ahead of the consumer: bounded memory for
+/// `batches()`, and the engine busy while Python takes one.
+const AHEAD: usize = 2;
+
+/// A grid from a path or from TOML text, and the path when there is one.
+fn load(source: &str, is_path: bool) -> PyResult<(Grid, Option<PathBuf>)> {
+    if is_path {
+        let path = PathBuf::from(source);
+        match msd_sweep::grid::load(&path, msd_sweep::grid::Limits::default()) {
+            Ok(grid) => Ok((grid, Some(path))),
+            Err(e) => Err(sweep_error(msd_sweep::Error::from(e))),
+        }
+    } else {
+        Grid::from_toml_str(source)
+            .map(|g| (g, None))
+            .map_err(|errors| grid_error("invalid grid", &errors))
+    }
+}
+
+/// `GridError` with every problem in `.errors`.
+fn grid_error(what: &str, errors: &msd_sweep::GridErrors) -> PyErr {
+    Python::attach(|py| {
+        let err = GridError::new_err(format!("{what}:\n{errors}"));
+        let list = PyList::empty(py);
+        for e in errors.errors() {
+            let d = PyDict::new(py);
+            let set = || -> PyResult<()> {
+                d.set_item("line", e.line)?;
+                d.set_item("column", e.column)?;
+                d.set_item("key", &e.key)?;
+                d.set_item("message", &e.message)?;
+                d.set_item("hint", &e.hint)?;
+                list.append(d.clone())
+            };
+            if let Err(e) = set() {
+                return e;
+            }
+        }
+        match err.value(py).setattr("errors", list) {
+            Ok(()) => err,
+            Err(e) => e,
+        }
+    })
+}
+
+/// The Python exception of a library error: `GridError`, `OutputExistsError`,
+/// `OSError` with errno and filename where an I/O error is the cause, else
+/// `SweepError` with the command's exit code.
+fn sweep_error(e: msd_sweep::Error) -> PyErr {
+    use msd_sweep::Error as E;
+    match &e {
+        E::Grid { path, errors } => {
+            return grid_error(&format!("invalid grid file {}", path.display()), errors);
+        }
+        E::OutputExists(path) => {
+            return OutputExistsError::new_err(format!(
+                "output {} already exists; pass overwrite=True to replace it",
+                path.display()
+            ));
+        }
+        _ => {}
+    }
+    let path = match &e {
+        E::GridNotFound { path, .. }
+        | E::CannotCreate { path, .. }
+        | E::DatasetRead { path, .. }
+        | E::Write { path, .. } => Some(path.clone()),
+        _ => None,
+    };
+    if let Some(errno) = io_errno(&e) {
+        let filename = path.map(|p| p.display().to_string());
+        return PyOSError::new_err((errno, e.to_string(), filename));
+    }
+    let code = e.exit_code();
+    Python::attach(|py| {
+        let err = SweepError::new_err(e.to_string());
+        match err.value(py).setattr("exit_code", code) {
+            Ok(()) => err,
+            Err(e) => e,
+        }
+    })
+}
+
+/// The OS error code of the first I/O error in `e`'s chain of sources.
+fn io_errno(e: &(dyn std::error::Error + 'static)) -> Option<i32> {
+    let mut cur: Option<&(dyn std::error::Error + 'static)> = Some(e);
+    while let Some(err) = cur {
+        if let Some(io) = err.downcast_ref::<std::io::Error>() {
+            return io.raw_os_error();
+        }
+        cur = err.source();
+    }
+    None
+}
+
+/// Runs `f` on a pool of `threads` workers, or on the global pool.
+fn on_pool<R: Send>(threads: Option<usize>, f: impl FnOnce() -> R + Send) -> PyResult<R> {
+    match threads {
+        None => Ok(f()),
+        Some(0) => Err(PyValueError::new_err(
+            "threads=0: give at least 1 worker thread, or None for one per core",
+        )),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map(|pool| pool.install(f))
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start {n} threads: {e}"))),
+    }
+}
+
+/// The indices of `columns` in `schema`, or every column; an unknown name
+/// is a `ValueError` that lists the table's columns.
+fn projection(schema: &SchemaRef, columns: Option<Vec<String>>) -> PyResult<Option<Vec<usize>>> {
+    let Some(columns) = columns else {
+        return Ok(None);
+    };
+    columns
+        .iter()
+        .map(|name| {
+            schema.index_of(name).map_err(|_| {
+                let known: Vec<&str> = schema.fields().iter().map(|f| f.name().as_str()).collect();
+                PyValueError::new_err(format!(
+                    "no column {name:?} in this table; its columns are {}",
+                    known.join(", ")
+                ))
+            })
+        })
+        .collect::<PyResult<Vec<usize>>>()
+        .map(Some)
+}
+
+fn project(batch: RecordBatch, indices: &Option<Vec<usize>>) -> RecordBatch {
+    match indices {
+        None => batch,
+        Some(ix) => batch
+            .project(ix)
+            .expect("indices checked against the schema"),
+    }
+}
+
+/// A producer thread that evaluates `grid` into record batches in row
+/// order and sends them, at most [`AHEAD`] ahead, until the receiver is
+/// dropped. Returns the table's schema and the receiving end.
+fn spawn_batches(
+    grid: Grid,
+    indices: Option<Vec<usize>>,
+    threads: Option<usize>,
+) -> PyResult<(SchemaRef, Receiver<RecordBatch>)> {
+    let schema = msd_sweep::record_batches(&grid).schema();
+    let schema = match &indices {
+        None => schema,
+        Some(ix) => std::sync::Arc::new(schema.project(ix).expect("checked indices")),
+    };
+    let pool = match threads {
+        None => None,
+        Some(n) => Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| PyRuntimeError::new_err(format!("cannot start {n} threads: {e}")))?,
+        ),
+    };
+    let (tx, rx): (SyncSender<RecordBatch>, _) = sync_channel(AHEAD);
+    std::thread::Builder::new()
+        .name("msd-sweep-batches".into())
+        .spawn(move || {
+            let produce = || {
+                for batch in msd_sweep::record_batches(&grid) {
+                    if tx.send(project(batch, &indices)).is_err() {
+                        return; // the consumer is gone: stop computing
+                    }
+                }
+            };
+            match pool {
+                Some(pool) => pool.install(produce),
+                None => produce(),
+            }
+        })
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start the producer thread: {e}")))?;
+    Ok((schema, rx))
+}
+
+/// The batches of a producer as an Arrow reader, for pyarrow's
+/// `RecordBatchReader` (through the C stream interface).
+struct Stream {
+    schema: SchemaRef,
+    rx: Receiver<RecordBatch>,
+}
+
+impl Iterator for Stream {
+    type Item = Result<RecordBatch, ArrowError>;
+    fn next(&mut self) -> Option<Self::Item> {
+        self.rx.recv().ok().map(Ok)
+    }
+}
+
+impl RecordBatchReader for Stream {
+    fn schema(&self) -> SchemaRef {
+        self.schema.clone()
+    }
+}
+
+/// Grids of at most this many rows are evaluated on the calling thread:
+/// one chunk, where a producer thread would only add its start-up.
+const INLINE_ROWS: u64 = 4096;
+
+/// The metric table of a grid as a `pyarrow.Table`.
+#[pyfunction]
+#[pyo3(signature = (source, is_path, columns=None, threads=None))]
+fn evaluate<'py>(
+    py: Python<'py>,
+    source: &str,
+    is_path: bool,
+    columns: Option<Vec<String>>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (grid, _) = load(source, is_path)?;
+    let full = msd_sweep::record_batches(&grid).schema();
+    let indices = projection(&full, columns)?;
+    let (schema, batches) = if grid.rows <= INLINE_ROWS {
+        let batches = py.detach(|| {
+            on_pool(threads, || {
+                msd_sweep::record_batches(&grid)
+                    .map(|b| project(b, &indices))
+                    .collect::<Vec<_>>()
+            })
+        })?;
+        let schema = match &indices {
+            None => full,
+            Some(ix) => std::sync::Arc::new(full.project(ix).expect("checked indices")),
+        };
+        (schema, batches)
+    } else {
+        let (schema, mut rx) = spawn_batches(grid, indices, threads)?;
+        let mut batches = Vec::new();
+        loop {
+            // The receiver goes into the GIL-free wait and comes back out.
+            let received;
+            (received, rx) = py.detach(move || (rx.recv_timeout(SIGNAL_POLL), rx));
+            match received {
+                Ok(batch) => batches.push(batch),
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => break,
+            }
+            // Between chunks: a Ctrl-C raises here, and dropping `rx` stops
+            // the producer after the chunks it has in hand.
+            py.check_signals()?;
+        }
+        (schema, batches)
+    };
+    Table::try_new(batches, schema)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?
+        .into_pyarrow(py)
+}
+
+/// The metric table as a `pyarrow.RecordBatchReader`, streamed in row order.
+#[pyfunction]
+#[pyo3(signature = (source, is_path, columns=None, threads=None))]
+fn batches<'py>(
+    py: Python<'py>,
+    source: &str,
+    is_path: bool,
+    columns: Option<Vec<String>>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (grid, _) = load(source, is_path)?;
+    let indices = projection(&msd_sweep::record_batches(&grid).schema(), columns)?;
+    let (schema, rx) = spawn_batches(grid, indices, threads)?;
+    let reader: Box<dyn RecordBatchReader + Send> = Box::new(Stream { schema, rx });
+    reader.into_pyarrow(py)
+}
+
+/// The cube: `(axes, columns)`, each a list of `(name, numpy array)`; the
+/// damping class comes as its int8 codes (see `DAMPING_CLASSES`).
+#[pyfunction]
+#[pyo3(signature = (source, is_path, threads=None, limit=None))]
+fn cube<'py>(
+    py: Python<'py>,
+    source: &str,
+    is_path: bool,
+    threads: Option<usize>,
+    limit: Option<u64>,
+) -> PyResult<(Bound<'py, PyList>, Bound<'py, PyList>)> {
+    let (grid, _) = load(source, is_path)?;
+    let cube = py
+        .detach(|| {
+            on_pool(threads, || match limit {
+                Some(limit) => msd_sweep::evaluate_with_limit(&grid, limit),
+                None => msd_sweep::evaluate(&grid),
+            })
+        })?
+        .map_err(|e| match e {
+            msd_sweep::CubeError::TooLarge { .. } => PyMemoryError::new_err(e.to_string()),
+            other => PyValueError::new_err(other.to_string()),
+        })?;
+    let (axes, columns) = cube.into_columns();
+    let out_axes = PyList::empty(py);
+    for axis in axes {
+        out_axes.append((axis.name, axis.values.into_pyarray(py)))?;
+    }
+    let out_cols = PyList::empty(py);
+    for (name, col) in columns {
+        let array: Bound<'py, PyAny> = match col {
+            CubeColumn::Float(a) => a.into_pyarray(py).into_any(),
+            CubeColumn::Class(a) => {
+                let codes: Bound<'py, PyArrayDyn<i8>> = a.mapv(|c| c as u8 as i8).into_pyarray(py);
+                codes.into_any()
+            }
+        };
+        out_cols.append((name, array))?;
+    }
+    Ok((out_axes, out_cols))
+}
+
+/// The names of the damping classes, indexed by the cube's codes.
+fn damping_classes() -> Vec<&'static str> {
+    msd_sweep::DampingClass::NAMES.to_vec()
+}
+
+/// The command's run: writes the grid's tables and returns the summary.
+#[pyfunction]
+#[pyo3(signature = (source, is_path, output=None, overwrite=false, threads=None, shard=None))]
+fn write<'py>(
+    py: Python<'py>,
+    source: &str,
+    is_path: bool,
+    output: Option<PathBuf>,
+    overwrite: bool,
+    threads: Option<usize>,
+    shard: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (grid, grid_path) = load(source, is_path)?;
+    let shard = shard
+        .map(msd_sweep::shard::Shard::parse)
+        .transpose()
+        .map_err(PyValueError::new_err)?;
+    let options = WriteOptions {
+        output,
+        grid_path,
+        overwrite,
+        shard,
+        ..Default::default()
+    };
+    let summary = py
+        .detach(|| on_pool(threads, || msd_sweep::write(&grid, &options, |_, _| {})))?
+        .map_err(sweep_error)?;
+    let d = PyDict::new(py);
+    d.set_item("path", summary.path.display().to_string())?;
+    d.set_item("rows", summary.rows)?;
+    match summary.trajectory {
+        Some((path, rows)) => {
+            d.set_item("trajectory_path", path.display().to_string())?;
+            d.set_item("trajectory_rows", rows)?;
+        }
+        None => {
+            d.set_item("trajectory_path", py.None())?;
+            d.set_item("trajectory_rows", py.None())?;
+        }
+    }
+    d.set_item("skipped", summary.skipped)?;
+    Ok(d)
+}
+
+/// Sensitivity indices of a saltelli or morris sweep's file or dataset
+/// directory, as a `pyarrow.Table` (the `sensitivity` command's table).
+#[pyfunction]
+#[pyo3(signature = (path, columns=None, resamples=100, conf=0.95, seed=0, fill=None))]
+fn sensitivity<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    columns: Option<Vec<String>>,
+    resamples: usize,
+    conf: f64,
+    seed: u64,
+    fill: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let request = msd_sweep::IndicesRequest {
+        columns: columns.unwrap_or_default(),
+        resamples,
+        conf,
+        seed,
+        fill,
+        ..Default::default()
+    };
+    let indices = py
+        .detach(|| msd_sweep::indices(Path::new(&path), &request))
+        .map_err(|e| view_error(&path, e))?;
+    let batch = indices.record_batch();
+    let schema = batch.schema();
+    Table::try_new(vec![batch], schema)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?
+        .into_pyarrow(py)
+}
+
+/// A reading error: `OSError` for a file that cannot be read, else
+/// `ValueError` (a table that is not a design's, a bad column).
+fn view_error(path: &Path, e: msd_sweep::ViewError) -> PyErr {
+    match io_errno(&e) {
+        Some(errno) => PyOSError::new_err((errno, e.to_string(), path.display().to_string())),
+        None => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// Every model: its name, summary, parameters and output columns.
+#[pyfunction]
+fn models(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let out = PyList::empty(py);
+    for model in msd_sweep::models::Model::ALL {
+        let def = model.def();
+        let d = PyDict::new(py);
+        d.set_item("name", model.name())?;
+        d.set_item("summary", def.summary)?;
+        let params = PyList::empty(py);
+        for p in def.parameters {
+            let pd = PyDict::new(py);
+            pd.set_item("name", p.name)?;
+            pd.set_item("unit", p.unit)?;
+            pd.set_item("default", p.default)?;
+            pd.set_item("doc", p.doc)?;
+            params.append(pd)?;
+        }
+        d.set_item("parameters", params)?;
+        let cols = PyList::empty(py);
+        for c in def.output_columns(&msd_sweep::Group::ALL, |_| false) {
+            let cd = PyDict::new(py);
+            cd.set_item("name", c.name)?;
+            cd.set_item("type", c.type_name)?;
+            cd.set_item("unit", c.unit)?;
+            cd.set_item("doc", c.doc)?;
+            cols.append(cd)?;
+        }
+        d.set_item("columns", cols)?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// The native module.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_function(wrap_pyfunction!(evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(batches, m)?)?;
+    m.add_function(wrap_pyfunction!(cube, m)?)?;
+    m.add_function(wrap_pyfunction!(write, m)?)?;
+    m.add_function(wrap_pyfunction!(sensitivity, m)?)?;
+    m.add_function(wrap_pyfunction!(models, m)?)?;
+    m.add("GridError", py.get_type::<GridError>())?;
+    m.add("OutputExistsError", py.get_type::<OutputExistsError>())?;
+    m.add("SweepError", py.get_type::<SweepError>())?;
+    m.add("DAMPING_CLASSES", damping_classes())?;
+    m.add("VERSION", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,58 @@
+"""What needs a process of its own: memory peaks and Ctrl-C."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+
+from conftest import ROOT
+
+PEAK = """
+import resource, sys
+import msd_sweep, pyarrow
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+t = msd_sweep.evaluate(sys.argv[1])
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+print(t.nbytes, before, peak)
+"""
+
+
+def test_evaluate_peaks_at_little_more_than_the_table() -> None:
+    grid = ROOT / "benches" / "compare" / "peers" / "bench16m.toml"
+    done = subprocess.run(
+        [sys.executable, "-c", PEAK, str(grid)], capture_output=True, text=True, check=True
+    )
+    nbytes, before, peak = map(int, done.stdout.split())
+    assert nbytes > 1_000_000_000  # 16 M rows: the table is large
+    assert peak - before <= 1.3 * nbytes, (peak - before) / nbytes
+
+
+INTERRUPTED = """
+import sys, time
+import msd_sweep
+grid = "[parameters]\\nm = 1.0\\nk = { start = 1.0, stop = 4.0, num = 20000 }\\nc = 0.2\\nwf = { start = 0.1, stop = 3.0, num = 10000 }\\n"
+print("started", flush=True)
+try:
+    msd_sweep.evaluate(grid, columns=["amplitude"])
+    print("completed", flush=True)
+except KeyboardInterrupt:
+    print("interrupted", time.monotonic(), flush=True)
+"""
+
+
+def test_ctrl_c_raises_keyboard_interrupt_between_chunks() -> None:
+    child = subprocess.Popen(
+        [sys.executable, "-c", INTERRUPTED], stdout=subprocess.PIPE, text=True
+    )
+    assert child.stdout is not None
+    assert child.stdout.readline().strip() == "started"
+    time.sleep(1.0)  # inside the engine by now: 2e8 rows take far longer
+    sent = time.monotonic()
+    child.send_signal(signal.SIGINT)
+    out, _ = child.communicate(timeout=60)
+    words = out.split()
+    assert words[0] == "interrupted", out
+    # Generous: the bound is a fraction of a second, the machines are shared.
+    assert float(words[1]) - sent < 5.0
