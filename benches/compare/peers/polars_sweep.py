@@ -9,6 +9,7 @@ arithmetic, the metrics polars expressions, and the query streamed to Parquet wi
 `sink_parquet` (zstd level 1, row groups of 2^20 rows).
 
 Usage: python polars_sweep.py GRID.toml OUT.parquet
+       python polars_sweep.py GRID.toml -     (in memory: collect, no file)
 """
 import math, sys, time
 import polars as pl
@@ -44,5 +45,9 @@ lf = lf.with_columns(
     amplification=k / den,
     transmissibility=(k**2 + (c * wf) ** 2).sqrt() / den,
 )
-lf.sink_parquet(sys.argv[2], compression="zstd", compression_level=1, row_group_size=1 << 20)
-print(f"polars wall {time.perf_counter() - t0:.3f}s")
+if sys.argv[2] == "-":
+    df = lf.collect()
+    print(f"polars collect {time.perf_counter() - t0:.3f}s rows {df.height}")
+else:
+    lf.sink_parquet(sys.argv[2], compression="zstd", compression_level=1, row_group_size=1 << 20)
+    print(f"polars wall {time.perf_counter() - t0:.3f}s")
