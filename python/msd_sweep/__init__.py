@@ -166,13 +166,21 @@ class Cube:
 
     ``axes`` maps each swept axis (more than one value), slowest first, to
     its values; every array in ``data`` has the shape of the axes' lengths.
-    A null is NaN; a damping class column (``damping_class``, a chain's
-    ``damping_class_r``) holds the class names as numpy strings.
+    A null is NaN. A damping class column (``damping_class``, a chain's
+    ``damping_class_r``) holds int8 codes, whose names are
+    ``categories[name]`` (``names(column)`` gives them as strings): one
+    byte a row, where the names would take 68.
     """
 
     axes: Dict[str, np.ndarray]
     data: Dict[str, np.ndarray]
     units: Dict[str, str]
+    categories: Dict[str, List[str]]
+
+    def names(self, name: str) -> np.ndarray:
+        """A damping class column's values as names (numpy strings)."""
+        names: np.ndarray = np.asarray(self.categories[name])[self.data[name]]
+        return names
 
     @property
     def dims(self) -> Tuple[str, ...]:
@@ -214,20 +222,22 @@ def cube(grid: GridLike, *, threads: Optional[int] = None, limit: Optional[int] 
     """
     source, is_path = _source(grid)
     axes, columns = _native.cube(source, is_path, threads, limit)
-    names = np.asarray(_native.DAMPING_CLASSES)
-    data: Dict[str, np.ndarray] = {}
-    for name, array in columns:
-        data[name] = names[array] if array.dtype == np.int8 else array
+    data: Dict[str, np.ndarray] = dict(columns)
+    categories = {
+        name: list(_native.DAMPING_CLASSES) for name, a in data.items() if a.dtype == np.int8
+    }
     all_units = _units()
     units = {n: all_units.get(n, "") for n in [a for a, _ in axes] + list(data)}
-    return Cube(axes=dict(axes), data=data, units=units)
+    return Cube(axes=dict(axes), data=data, units=units, categories=categories)
 
 
 def to_xarray(grid: GridLike, *, threads: Optional[int] = None, limit: Optional[int] = None) -> "xarray.Dataset":
     """Evaluate ``grid`` into an ``xarray.Dataset``.
 
     Every metric is a variable over the swept axes as named coordinates,
-    with its unit in ``attrs["units"]``. Needs xarray, imported only here.
+    with its unit in ``attrs["units"]``; a damping class is int8 codes with
+    CF's ``flag_values`` and ``flag_meanings``. Needs xarray, imported only
+    here.
     """
     import xarray as xr
 
@@ -236,10 +246,16 @@ def to_xarray(grid: GridLike, *, threads: Optional[int] = None, limit: Optional[
         name: xr.Variable(name, values, attrs={"units": c.units.get(name, "")})
         for name, values in c.axes.items()
     }
-    data_vars = {
-        name: xr.Variable(c.dims, array, attrs={"units": c.units.get(name, "")})
-        for name, array in c.data.items()
-    }
+    data_vars = {}
+    for name, array in c.data.items():
+        attrs: Dict[str, Any] = {"units": c.units.get(name, "")}
+        if name in c.categories:
+            # CF's convention for a coded category (flag_values, flag_meanings).
+            attrs = {
+                "flag_values": np.arange(len(c.categories[name]), dtype=np.int8),
+                "flag_meanings": " ".join(c.categories[name]),
+            }
+        data_vars[name] = xr.Variable(c.dims, array, attrs=attrs)
     return xr.Dataset(data_vars=data_vars, coords=coords)
 
 

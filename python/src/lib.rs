@@ -13,8 +13,8 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, sync_channel};
 use std::time::Duration;
 
-use arrow_array::{RecordBatch, RecordBatchReader};
-use arrow_pyarrow::{IntoPyArrow, Table};
+use arrow_array::{RecordBatch, RecordBatchIterator, RecordBatchReader};
+use arrow_pyarrow::IntoPyArrow;
 use arrow_schema::{ArrowError, SchemaRef};
 use msd_sweep::{CubeColumn, Grid, WriteOptions};
 use numpy::{IntoPyArray, PyArrayDyn};
@@ -262,14 +262,13 @@ fn evaluate<'py>(
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (grid, _) = load(source, is_path)?;
-    let full = msd_sweep::record_batches(&grid).schema();
+    let stream = msd_sweep::record_batches(&grid);
+    let full = stream.schema();
     let indices = projection(&full, columns)?;
     let (schema, batches) = if grid.rows <= INLINE_ROWS {
         let batches = py.detach(|| {
             on_pool(threads, || {
-                msd_sweep::record_batches(&grid)
-                    .map(|b| project(b, &indices))
-                    .collect::<Vec<_>>()
+                stream.map(|b| project(b, &indices)).collect::<Vec<_>>()
             })
         })?;
         let schema = match &indices {
@@ -295,9 +294,22 @@ fn evaluate<'py>(
         }
         (schema, batches)
     };
-    Table::try_new(batches, schema)
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?
-        .into_pyarrow(py)
+    into_table(py, batches, schema)
+}
+
+/// `batches` as a `pyarrow.Table`, through one C stream: its schema is
+/// imported once, where a table built batch by batch imports it per batch
+/// (a third of a one-row call's cost).
+fn into_table(
+    py: Python<'_>,
+    batches: Vec<RecordBatch>,
+    schema: SchemaRef,
+) -> PyResult<Bound<'_, PyAny>> {
+    let reader: Box<dyn RecordBatchReader + Send> = Box::new(RecordBatchIterator::new(
+        batches.into_iter().map(Ok),
+        schema,
+    ));
+    reader.into_pyarrow(py)?.call_method0("read_all")
 }
 
 /// The metric table as a `pyarrow.RecordBatchReader`, streamed in row order.
@@ -434,9 +446,7 @@ fn sensitivity<'py>(
         .map_err(|e| view_error(&path, e))?;
     let batch = indices.record_batch();
     let schema = batch.schema();
-    Table::try_new(vec![batch], schema)
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?
-        .into_pyarrow(py)
+    into_table(py, vec![batch], schema)
 }
 
 /// A reading error: `OSError` for a file that cannot be read, else

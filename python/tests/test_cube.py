@@ -35,7 +35,8 @@ def test_the_cube_is_the_table_reshaped(grid: str) -> None:
         col = table.column(name)
         if pa.types.is_dictionary(col.type):
             expected = np.asarray(col.to_pylist()).reshape(cube.shape)
-            assert np.array_equal(array, expected)
+            assert array.dtype == np.int8
+            assert np.array_equal(cube.names(name), expected)
         else:
             expected = col.to_numpy(zero_copy_only=False).astype(float).reshape(cube.shape)
             np.testing.assert_array_equal(array, expected, err_msg=name)
@@ -57,6 +58,9 @@ def test_to_xarray_names_the_axes_and_carries_the_units() -> None:
     assert ds["c"].attrs["units"] == "N·s/m"
     np.testing.assert_array_equal(ds["c"].values, [0.1, 0.4, 2.0, 4.0])
     np.testing.assert_array_equal(ds["phase"].values, cube["phase"])
+    classes = ds["damping_class"]
+    assert classes.attrs["flag_meanings"].split()[2] == "critically_damped"
+    assert list(np.unique(classes.sel(c=4.0).values)) == [2]  # c = 2 sqrt(km)
     peak = ds["amplitude"].sel(c=0.1).max().item()
     assert peak == pytest.approx(float(np.nanmax(cube["amplitude"][0])))
 
