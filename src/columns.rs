@@ -697,7 +697,7 @@ pub struct ModelDef {
     pub summary: &'static str,
     /// Parameters in row order, slowest to fastest axis.
     pub parameters: &'static [ParameterSpec],
-    /// The metrics this model shows, in [`METRICS`] order.
+    /// The metrics this model shows, in `METRICS` order.
     pub metrics: &'static [MetricView],
     /// The trajectory table's columns after `t`.
     pub trajectory: &'static [TrajectoryColumn],
@@ -710,7 +710,7 @@ pub struct ModelDef {
     /// row's slow parameters. `None` for the chain itself and the oscillators.
     pub to_chain: Option<ToChain>,
     /// Number of chunk buffers the kernel fills (one past the largest
-    /// [`MetricView::slot`]).
+    /// `MetricView::slot`).
     pub slots: usize,
     /// Whether the time-domain groups (`transient`, `step`) and the
     /// trajectory table exist for this model.
@@ -853,7 +853,7 @@ impl ModelDef {
     }
 
     /// Every column of the trajectory table, in file order: `point`, the
-    /// parameter columns (as [`ModelDef::parameter_columns`]), [`T`], the
+    /// parameter columns (as [`ModelDef::parameter_columns`]), `T` (the time column), the
     /// model's time-domain columns.
     pub fn trajectory_columns(&self, aliased: impl Fn(usize) -> bool) -> Vec<ColumnInfo> {
         let mut cols = vec![POINT];

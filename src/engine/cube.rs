@@ -175,7 +175,8 @@ impl Cube {
 }
 
 /// Evaluates every row of `grid` into a [`Cube`], in parallel, refusing
-/// grids whose arrays exceed [`DEFAULT_LIMIT`].
+/// grids whose arrays exceed 1 GiB (`DEFAULT_LIMIT`; see
+/// [`evaluate_with_limit`]).
 pub fn evaluate(grid: &Grid) -> Result<Cube, CubeError> {
     evaluate_with_limit(grid, DEFAULT_LIMIT)
 }

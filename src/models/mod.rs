@@ -13,7 +13,10 @@ pub mod electrical;
 pub mod mechanical;
 pub mod quarter_car;
 
-use crate::columns::{AxesProblem, ModelDef};
+use crate::columns::AxesProblem;
+/// The registry's description of a model and of its parameters, for
+/// introspection (see [`Model::def`]).
+pub use crate::columns::{ModelDef, ParameterSpec};
 
 /// Which physical system a grid sweeps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
