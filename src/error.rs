@@ -21,6 +21,8 @@ pub mod exit {
     pub const CANT_CREATE: i32 = 73;
     /// An I/O error while writing.
     pub const IO_ERR: i32 = 74;
+    /// Interrupted (SIGINT, or a stop request) before the output was complete.
+    pub const INTERRUPTED: i32 = 130;
 }
 
 /// Every failure of a sweep, each mapping to one exit code.
@@ -112,6 +114,10 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// The run was stopped on request ([`crate::WriteOptions::stop`]) before
+    /// it finished: its temporary files are removed, nothing was written.
+    #[error("the sweep was stopped before it finished; nothing was written")]
+    Interrupted,
     /// Writing failed part-way; nothing was left under the final name.
     #[error("error while writing {}: {source}", .path.display())]
     Write {
@@ -156,6 +162,7 @@ impl Error {
             Error::TrajectoryOutputWithoutTable(_) | Error::Shard(_) => exit::USAGE,
             Error::DatasetNotDirectory(_) | Error::ForeignPart { .. } => exit::CANT_CREATE,
             Error::Write { .. } | Error::DatasetRead { .. } => exit::IO_ERR,
+            Error::Interrupted => exit::INTERRUPTED,
         }
     }
 }

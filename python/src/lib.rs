@@ -10,6 +10,8 @@
 //! documents the API.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, sync_channel};
 use std::time::Duration;
 
@@ -393,16 +395,46 @@ fn write<'py>(
         .map(msd_sweep::shard::Shard::parse)
         .transpose()
         .map_err(PyValueError::new_err)?;
+    let stop = Arc::new(AtomicBool::new(false));
     let options = WriteOptions {
         output,
         grid_path,
         overwrite,
         shard,
+        stop: Some(stop.clone()),
         ..Default::default()
     };
-    let summary = py
-        .detach(|| on_pool(threads, || msd_sweep::write(&grid, &options, |_, _| {})))?
-        .map_err(sweep_error)?;
+    if threads == Some(0) {
+        on_pool(threads, || ())?; // the same ValueError as the other calls
+    }
+    // The run goes to a thread of its own, so that this one can take a
+    // Ctrl-C: it asks the run to stop, waits until its temporary files are
+    // gone, and raises KeyboardInterrupt.
+    let (tx, mut rx) = sync_channel(1);
+    let run = std::thread::Builder::new()
+        .name("msd-sweep-write".into())
+        .spawn(move || {
+            let done = on_pool(threads, || msd_sweep::write(&grid, &options, |_, _| {}));
+            let _ = tx.send(done);
+        })
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start the writer thread: {e}")))?;
+    let done = loop {
+        let received;
+        (received, rx) = py.detach(move || (rx.recv_timeout(SIGNAL_POLL), rx));
+        match received {
+            Ok(done) => break done,
+            Err(RecvTimeoutError::Timeout) => {}
+            Err(RecvTimeoutError::Disconnected) => {
+                return Err(PyRuntimeError::new_err("the writer thread panicked"));
+            }
+        }
+        if let Err(interrupt) = py.check_signals() {
+            stop.store(true, Ordering::Relaxed);
+            py.detach(move || run.join()).ok();
+            return Err(interrupt);
+        }
+    };
+    let summary = done?.map_err(sweep_error)?;
     let d = PyDict::new(py);
     d.set_item("path", summary.path.display().to_string())?;
     d.set_item("rows", summary.rows)?;

@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 from conftest import ROOT
 
@@ -56,3 +57,33 @@ def test_ctrl_c_raises_keyboard_interrupt_between_chunks() -> None:
     assert words[0] == "interrupted", out
     # Generous: the bound is a fraction of a second, the machines are shared.
     assert float(words[1]) - sent < 5.0
+
+
+WRITE_INTERRUPTED = """
+import os, sys, time
+import msd_sweep
+grid = "[parameters]\\nm = 1.0\\nk = { start = 1.0, stop = 4.0, num = 10000 }\\nc = 0.2\\nwf = { start = 0.1, stop = 3.0, num = 10000 }\\n"
+print("started", flush=True)
+try:
+    msd_sweep.write(grid, sys.argv[1])
+    print("completed", flush=True)
+except KeyboardInterrupt:
+    print("interrupted", time.monotonic(), len(os.listdir(os.path.dirname(sys.argv[1]))), flush=True)
+"""
+
+
+def test_ctrl_c_stops_write_and_leaves_nothing(tmp_path: Path) -> None:
+    out = tmp_path / "big.parquet"
+    child = subprocess.Popen(
+        [sys.executable, "-c", WRITE_INTERRUPTED, str(out)], stdout=subprocess.PIPE, text=True
+    )
+    assert child.stdout is not None
+    assert child.stdout.readline().strip() == "started"
+    time.sleep(1.0)
+    sent = time.monotonic()
+    child.send_signal(signal.SIGINT)
+    out_text, _ = child.communicate(timeout=120)
+    words = out_text.split()
+    assert words[0] == "interrupted", out_text
+    assert float(words[1]) - sent < 5.0
+    assert words[2] == "0"  # no output, no temporary file

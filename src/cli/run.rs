@@ -158,6 +158,7 @@ fn sweep(args: RunArgs) -> Result<(), Failure> {
         overwrite: args.overwrite,
         buffered_io: args.buffered_io,
         shard,
+        stop: None,
     };
     if args.dry_run {
         crate::check_options(&grid, &options)?;

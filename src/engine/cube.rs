@@ -234,7 +234,10 @@ fn fill(grid: &Grid, specs: &[MetricSpec], rows: usize) -> (Vec<Vec<f64>>, Vec<V
     let step = chunk_rows(grid).max(grid.inner_len());
     let (class_specs, float_specs): (Vec<&MetricSpec>, Vec<&MetricSpec>) =
         specs.iter().partition(|s| s.kind == Kind::Category);
-    let mut floats: Vec<Vec<f64>> = float_specs.iter().map(|_| vec![0.0; rows]).collect();
+    let mut floats: Vec<Vec<f64>> = float_specs
+        .iter()
+        .map(|_| huge_pages(vec![0.0; rows]))
+        .collect();
     let mut classes: Vec<Vec<DampingClass>> = class_specs
         .iter()
         .map(|_| vec![DampingClass::Undamped; rows])
@@ -273,6 +276,31 @@ fn fill(grid: &Grid, specs: &[MetricSpec], rows: usize) -> (Vec<Vec<f64>>, Vec<V
             }
         });
     (floats, classes)
+}
+
+/// `v`, a zeroed column not touched yet, with the kernel asked to back it
+/// with transparent huge pages where it allows them: a column of 16 M rows
+/// then faults in 64 pages of 2 MiB instead of 32 768 of 4 KiB, which was
+/// half of a cube's time. Only advice: the values are the same either way.
+fn huge_pages<T>(v: Vec<T>) -> Vec<T> {
+    #[cfg(target_os = "linux")]
+    {
+        const PAGE: usize = 4096;
+        let bytes = std::mem::size_of_val(v.as_slice());
+        let start = v.as_ptr() as usize;
+        let first = start.next_multiple_of(PAGE);
+        let end = (start + bytes) / PAGE * PAGE;
+        if end > first + (2 << 20) {
+            // SAFETY: [first, end) is page-aligned and lies inside `v`'s
+            // allocation, which outlives the call; MADV_HUGEPAGE changes how
+            // the kernel backs those pages, never their contents, and its
+            // failure (a kernel without THP) is harmless, so it is ignored.
+            unsafe {
+                libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
+    v
 }
 
 /// `out` (a chunk's rows) from `buf`: one value per row, or one per run

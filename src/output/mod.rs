@@ -56,6 +56,9 @@ pub enum SinkError {
     /// The file writer thread panicked.
     #[error("the file writer thread panicked")]
     WriterPanicked,
+    /// The caller asked the run to stop ([`crate::WriteOptions::stop`]).
+    #[error("stopped on request")]
+    Stopped,
 }
 
 impl From<io::Error> for SinkError {

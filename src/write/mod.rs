@@ -18,6 +18,8 @@ mod tests;
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::engine;
 use crate::error::Error;
@@ -48,6 +50,11 @@ pub struct WriteOptions {
     /// Evaluate only this shard, into its part of the dataset directory
     /// ([`shard::dataset_dir`]).
     pub shard: Option<Shard>,
+    /// A stop request, checked between chunks: once it is true the run
+    /// ends with [`Error::Interrupted`], its temporary files removed and
+    /// nothing under the output's name (for a caller that handles its own
+    /// signals, as the Python package does with Ctrl-C).
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 /// What a finished sweep wrote.
@@ -170,7 +177,7 @@ pub fn write(
         None => {
             check_outputs(grid, options)?;
             let tables = whole_tables(grid, options);
-            pipeline(grid, &tables, options.buffered_io, progress)?;
+            pipeline(grid, &tables, options, progress)?;
             Ok(tables.summary)
         }
         Some(shard) => {
@@ -178,7 +185,7 @@ pub fn write(
             match shard_tables(grid, options, shard)? {
                 ShardPlan::Complete(summary) => Ok(summary),
                 ShardPlan::Write(grid, tables) => {
-                    pipeline(&grid, &tables, options.buffered_io, progress)?;
+                    pipeline(&grid, &tables, options, progress)?;
                     Ok(tables.summary)
                 }
             }
@@ -335,11 +342,17 @@ fn shard_tables(grid: &Grid, options: &WriteOptions, shard: Shard) -> Result<Sha
 fn pipeline(
     grid: &Grid,
     tables: &Tables,
-    buffered_io: bool,
+    options: &WriteOptions,
     mut progress: impl FnMut(Phase, u64) + Send,
 ) -> Result<(), Error> {
+    let stopped = || {
+        options
+            .stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::Relaxed))
+    };
     let (path, layout) = &tables.metrics;
-    let mut sink = output::sink::ParquetSink::create(path, layout, !buffered_io)
+    let mut sink = output::sink::ParquetSink::create(path, layout, !options.buffered_io)
         .map_err(|e| sink_error(path, e))?;
     let mut done = 0;
     let pages = sink.page_encoder();
@@ -348,6 +361,9 @@ fn pipeline(
         tables.points.clone(),
         |chunk, p| pages.encode(chunk, p),
         |chunk, p| {
+            if stopped() {
+                return Err(output::SinkError::Stopped);
+            }
             sink.write(chunk, p)?;
             done += chunk.len() as u64;
             progress(Phase::Metrics, done);
@@ -360,7 +376,7 @@ fn pipeline(
         let points = tables.points.clone();
         let progress = |done| progress(Phase::Trajectory, done);
         sealed.push(
-            write_trajectory(grid, t, layout, points, tp, progress)
+            write_trajectory(grid, t, layout, points, tp, progress, &stopped)
                 .map_err(|e| sink_error(tp, e))?,
         );
     }
@@ -378,11 +394,15 @@ fn write_trajectory(
     points: Range<u64>,
     path: &Path,
     mut progress: impl FnMut(u64),
+    stopped: &dyn Fn() -> bool,
 ) -> Result<output::commit::Sealed, output::SinkError> {
     let mut writer = output::trajectory::TrajectoryWriter::create(path, layout)?;
     let (mut done, nt) = (0, traj.t.len() as u64);
     progress(done);
     for points in engine::trajectory::batches(traj, points) {
+        if stopped() {
+            return Err(output::SinkError::Stopped);
+        }
         done += (points.end - points.start) * nt;
         writer.write(engine::trajectory::evaluate(grid, traj, points))?;
         progress(done);
@@ -408,6 +428,7 @@ fn same_file_name(a: &Path, b: &Path) -> bool {
 
 fn sink_error(path: &Path, e: output::SinkError) -> Error {
     match e {
+        output::SinkError::Stopped => Error::Interrupted,
         output::SinkError::Create(source) => Error::CannotCreate {
             path: path.to_owned(),
             source,

@@ -12,7 +12,7 @@ use msd_sweep::grid::{Limits, parse};
 use msd_sweep::internals::columns::Metric;
 use msd_sweep::internals::engine::kernel::Kernel;
 use msd_sweep::internals::table::{META_GRID, META_VERSION};
-use msd_sweep::{Grid, WriteOptions};
+use msd_sweep::{Grid, Phase, WriteOptions};
 use parquet::arrow::arrow_reader::{
     ArrowReaderOptions, ParquetRecordBatchReaderBuilder, RowSelection, RowSelector,
 };
@@ -335,4 +335,66 @@ fn grid_text_and_version_are_in_the_embedded_arrow_schema_and_once_in_the_key_va
         }
         assert_eq!(counts.len(), 3, "{table}: {counts:?}");
     }
+}
+
+#[test]
+fn a_stop_request_ends_the_run_with_nothing_written() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    // With a trajectory table, so that a stop in either phase is checked.
+    let g = Grid::from_toml_str(
+        "[parameters]\nm = 1.0\nk = { start = 1.0, stop = 4.0, num = 400 }\nc = 0.2\n\
+         wf = { start = 0.1, stop = 3.0, num = 400 }\n\
+         [trajectory]\nt = { start = 0.0, stop = 1.0, num = 4 }\n",
+    )
+    .unwrap();
+    // Stop before the start, after the metrics table's first and third
+    // chunks, and as the trajectory table starts: each ends the run at once
+    // (no chunk is written after the request) and leaves nothing.
+    let metrics_chunks = g.rows.div_ceil(32_768);
+    assert!(metrics_chunks > 3);
+    for (stop_after, phase) in [
+        (0, Phase::Metrics),
+        (1, Phase::Metrics),
+        (3, Phase::Metrics),
+        (1, Phase::Trajectory),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.parquet");
+        let stop = Arc::new(AtomicBool::new(stop_after == 0));
+        let options = WriteOptions {
+            output: Some(path.clone()),
+            stop: Some(stop.clone()),
+            ..Default::default()
+        };
+        let (mut calls, mut after) = (0, 0);
+        let err = msd_sweep::write(&g, &options, |p, _| {
+            if stop.load(Ordering::Relaxed) {
+                after += 1;
+            }
+            if p == phase {
+                calls += 1;
+                if calls == stop_after {
+                    stop.store(true, Ordering::Relaxed);
+                }
+            }
+        })
+        .unwrap_err();
+        assert!(matches!(err, msd_sweep::Error::Interrupted), "{err}");
+        assert_eq!(err.exit_code(), 130);
+        assert_eq!(after, 0, "{phase:?} {stop_after}: calls after the stop");
+        let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert!(left.is_empty(), "stop after {stop_after}: {left:?} left");
+    }
+    // Never set, the same options write the file.
+    let dir = tempfile::tempdir().unwrap();
+    let options = WriteOptions {
+        output: Some(dir.path().join("out.parquet")),
+        stop: Some(Arc::new(AtomicBool::new(false))),
+        ..Default::default()
+    };
+    assert_eq!(
+        msd_sweep::write(&g, &options, |_, _| {}).unwrap().rows,
+        g.rows
+    );
 }
