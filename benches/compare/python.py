@@ -60,12 +60,19 @@ with tempfile.TemporaryDirectory() as d:
 print(f"cube      {rows} rows  {t_cube:.3f} s  numba kernel {t_numba:.3f} s  ratio {t_numba / t_cube:.1f}x")
 
 tiny = "[parameters]\nm = 1.0\nk = 4.0\nc = 0.2\nwf = 1.0\n"
-for _ in range(200):
-    msd_sweep.evaluate(tiny)
-samples = []
-for _ in range(20):
-    t0 = time.perf_counter()
+
+
+def per_call(**kwargs: object) -> float:
     for _ in range(200):
-        msd_sweep.evaluate(tiny)
-    samples.append((time.perf_counter() - t0) / 200)
-print(f"one-row evaluate: median {statistics.median(samples) * 1e6:.1f} us per call")
+        msd_sweep.evaluate(tiny, **kwargs)  # type: ignore[arg-type]
+    samples = []
+    for _ in range(20):
+        t0 = time.perf_counter()
+        for _ in range(200):
+            msd_sweep.evaluate(tiny, **kwargs)  # type: ignore[arg-type]
+        samples.append((time.perf_counter() - t0) / 200)
+    return statistics.median(samples) * 1e6
+
+
+print(f"one-row evaluate: median {per_call():.1f} us per call (25 columns), "
+      f"{per_call(columns=['amplitude']):.1f} us with one column")
