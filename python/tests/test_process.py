@@ -30,6 +30,30 @@ def test_evaluate_peaks_at_little_more_than_the_table() -> None:
     assert peak - before <= 1.3 * nbytes, (peak - before) / nbytes
 
 
+STREAMED = """
+import resource, sys
+import msd_sweep
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+rows = nbytes = 0
+for batch in msd_sweep.batches(sys.argv[1]):
+    rows += batch.num_rows
+    nbytes += batch.nbytes
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+print(rows, nbytes, peak - before)
+"""
+
+
+def test_batches_stream_in_bounded_memory() -> None:
+    grid = ROOT / "benches" / "compare" / "peers" / "bench16m.toml"
+    done = subprocess.run(
+        [sys.executable, "-c", STREAMED, str(grid)], capture_output=True, text=True, check=True
+    )
+    rows, nbytes, grown = map(int, done.stdout.split())
+    assert rows == 16_000_000
+    # A few batches in flight (about 6 MB each), not the 3 GB table.
+    assert grown < 0.05 * nbytes, (grown, nbytes)
+
+
 INTERRUPTED = """
 import sys, time
 import msd_sweep
