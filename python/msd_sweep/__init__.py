@@ -15,7 +15,9 @@ by exact closed forms, in parallel. This package calls the engine in-process:
 - :func:`models` lists each model's parameters and columns.
 
 A grid is what ``msd-sweep`` reads: a path to a grid file, TOML text, or a
-``dict`` with the grid file's structure. The guide is docs/python.md.
+``dict`` with the grid file's structure (a ``str`` with a newline is TOML;
+a one-line ``str`` is a path when it names a file or has no ``=``). The
+guide is docs/python.md.
 """
 
 from __future__ import annotations
@@ -62,18 +64,35 @@ def _source(grid: GridLike) -> Tuple[str, bool]:
     if isinstance(grid, os.PathLike):
         return os.fspath(grid), True
     if isinstance(grid, str):
-        # TOML has a key = value or a [table]; a path has neither a newline
-        # nor an equals sign in practice.
-        if "\n" in grid or "=" in grid:
+        # A grid's TOML has lines; a one-line string is a path when it names
+        # a file (even `runs/k=1/grid.toml`), and TOML when it has a `=`.
+        if "\n" in grid:
             return grid, False
-        return grid, True
+        if os.path.exists(grid) or "=" not in grid:
+            return grid, True
+        return grid, False
     raise TypeError(
         f"grid must be a path, TOML text or a dict, not {type(grid).__name__}"
     )
 
 
+def _toml_string(text: str) -> str:
+    """A TOML basic string: quotes, backslashes and control characters escaped."""
+    out = []
+    for ch in text:
+        if ch in ('"', "\\"):
+            out.append("\\" + ch)
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04x}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
 def _toml_value(v: Any, key: str) -> str:
-    if isinstance(v, bool):
+    if isinstance(v, np.ndarray) and v.ndim == 0:
+        v = v.item()
+    if isinstance(v, (bool, np.bool_)):
         return "true" if v else "false"
     if isinstance(v, (int, np.integer)):
         return str(int(v))
@@ -85,7 +104,7 @@ def _toml_value(v: Any, key: str) -> str:
             return "inf" if f > 0 else "-inf"
         return repr(f)
     if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+        return _toml_string(v)
     if isinstance(v, Mapping):
         return "{ " + ", ".join(f"{_bare(k)} = {_toml_value(x, k)}" for k, x in v.items()) + " }"
     if isinstance(v, (list, tuple, np.ndarray)):
@@ -93,10 +112,14 @@ def _toml_value(v: Any, key: str) -> str:
     raise TypeError(f"grid key {key!r}: {type(v).__name__} is not a TOML value")
 
 
+_BARE = set("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-")
+
+
 def _bare(key: str) -> str:
-    if key and all(c.isalnum() or c in "_-" for c in key):
+    """A key as TOML writes it: bare when it is ASCII letters, digits, _ and -."""
+    if key and set(key) <= _BARE:
         return key
-    return _toml_value(key, key)
+    return _toml_string(key)
 
 
 def _toml(grid: Mapping[str, Any]) -> str:
@@ -113,6 +136,12 @@ def _toml(grid: Mapping[str, Any]) -> str:
         for key, value in table.items():
             lines.append(f"{_bare(key)} = {_toml_value(value, key)}")
     return "\n".join(lines) + "\n"
+
+
+def _columns(columns: Optional[Sequence[str]]) -> Optional[List[str]]:
+    if isinstance(columns, str):
+        raise TypeError(f"columns must be a list of names, not the string {columns!r}")
+    return None if columns is None else list(columns)
 
 
 def evaluate(
@@ -136,8 +165,7 @@ def evaluate(
     file that cannot be read, ``ValueError`` for an unknown column.
     """
     source, is_path = _source(grid)
-    cols = None if columns is None else list(columns)
-    table: "pyarrow.Table" = _native.evaluate(source, is_path, cols, threads)
+    table: "pyarrow.Table" = _native.evaluate(source, is_path, _columns(columns), threads)
     return table
 
 
@@ -150,13 +178,14 @@ def batches(
     """Stream the metric table of ``grid`` as a ``pyarrow.RecordBatchReader``.
 
     Batches come in row order (32 768 rows each, 4 096 with a time-domain
-    group), computed by a background thread at most two batches ahead, so
-    memory stays bounded for sweeps larger than RAM. Concatenated, they are
-    :func:`evaluate`'s table.
+    group), computed by a background thread a window ahead (two batches
+    per worker thread, and two more waiting), so memory stays bounded for
+    sweeps larger than RAM. Concatenated, they are :func:`evaluate`'s
+    table. A failure in the engine is raised by the reader, never read as
+    the end of the stream.
     """
     source, is_path = _source(grid)
-    cols = None if columns is None else list(columns)
-    reader: "pyarrow.RecordBatchReader" = _native.batches(source, is_path, cols, threads)
+    reader: "pyarrow.RecordBatchReader" = _native.batches(source, is_path, _columns(columns), threads)
     return reader
 
 
@@ -277,7 +306,10 @@ def write(
     Raises :class:`OutputExistsError` when the output exists and
     ``overwrite`` is false, ``OSError`` (with ``errno``) for an I/O error,
     :class:`SweepError` (with the command's ``exit_code``) otherwise. The
-    output appears only when it is complete.
+    output appears only when it is complete. Ctrl-C stops the run between
+    chunks and raises ``KeyboardInterrupt`` once its temporary files are
+    gone; one that comes after the last chunk is too late to stop the
+    commit, and is raised over a complete output.
     """
     source, is_path = _source(grid)
     out = None if output is None else os.fspath(output)
@@ -303,8 +335,9 @@ def sensitivity(
     intervals (``resamples`` resamples at level ``conf``, seeded by
     ``seed``). ``fill`` replaces nulls; without it a null is an error.
     """
-    cols = None if columns is None else list(columns)
-    table: "pyarrow.Table" = _native.sensitivity(os.fspath(path), cols, resamples, conf, seed, fill)
+    table: "pyarrow.Table" = _native.sensitivity(
+        os.fspath(path), _columns(columns), resamples, conf, seed, fill
+    )
     return table
 
 

@@ -142,18 +142,41 @@ fn io_errno(e: &(dyn std::error::Error + 'static)) -> Option<i32> {
     None
 }
 
-/// Runs `f` on a pool of `threads` workers, or on the global pool.
-fn on_pool<R: Send>(threads: Option<usize>, f: impl FnOnce() -> R + Send) -> PyResult<R> {
+/// A pool of `threads` workers, or `None` for the global pool; 0 workers
+/// is a `ValueError` (rayon would read it as one per core).
+fn pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
     match threads {
-        None => Ok(f()),
+        None => Ok(None),
         Some(0) => Err(PyValueError::new_err(
             "threads=0: give at least 1 worker thread, or None for one per core",
         )),
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
-            .map(|pool| pool.install(f))
+            .map(Some)
             .map_err(|e| PyRuntimeError::new_err(format!("cannot start {n} threads: {e}"))),
+    }
+}
+
+/// Runs `f` on a pool of `threads` workers, or on the global pool.
+fn on_pool<R: Send>(threads: Option<usize>, f: impl FnOnce() -> R + Send) -> PyResult<R> {
+    Ok(match pool(threads)? {
+        None => f(),
+        Some(pool) => pool.install(f),
+    })
+}
+
+/// What a producer thread sends: a batch, or why it stopped before the end
+/// (a panic in the engine), so that a failure is never read as the end.
+type Message = Result<RecordBatch, String>;
+
+/// A panic's message.
+fn panic_text(panic: Box<dyn std::any::Any + Send>) -> String {
+    match panic.downcast::<String>() {
+        Ok(s) => *s,
+        Err(p) => p
+            .downcast_ref::<&str>()
+            .map_or_else(|| "a panic".to_owned(), |s| (*s).to_owned()),
     }
 }
 
@@ -194,30 +217,28 @@ fn spawn_batches(
     grid: Grid,
     indices: Option<Vec<usize>>,
     threads: Option<usize>,
-) -> PyResult<(SchemaRef, Receiver<RecordBatch>)> {
+) -> PyResult<(SchemaRef, Receiver<Message>)> {
     let schema = msd_sweep::record_batches(&grid).schema();
     let schema = match &indices {
         None => schema,
         Some(ix) => std::sync::Arc::new(schema.project(ix).expect("checked indices")),
     };
-    let pool = match threads {
-        None => None,
-        Some(n) => Some(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|e| PyRuntimeError::new_err(format!("cannot start {n} threads: {e}")))?,
-        ),
-    };
-    let (tx, rx): (SyncSender<RecordBatch>, _) = sync_channel(AHEAD);
+    let pool = pool(threads)?;
+    let (tx, rx): (SyncSender<Message>, _) = sync_channel(AHEAD);
     std::thread::Builder::new()
         .name("msd-sweep-batches".into())
         .spawn(move || {
             let produce = || {
-                for batch in msd_sweep::record_batches(&grid) {
-                    if tx.send(project(batch, &indices)).is_err() {
-                        return; // the consumer is gone: stop computing
+                let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    for (i, batch) in msd_sweep::record_batches(&grid).enumerate() {
+                        injected_fault(i);
+                        if tx.send(Ok(project(batch, &indices))).is_err() {
+                            return; // the consumer is gone: stop computing
+                        }
                     }
+                }));
+                if let Err(panic) = run {
+                    let _ = tx.send(Err(format!("the engine failed: {}", panic_text(panic))));
                 }
             };
             match pool {
@@ -229,17 +250,35 @@ fn spawn_batches(
     Ok((schema, rx))
 }
 
+/// Fault injection for the tests, in debug builds only: the producer
+/// panics before batch `i` when `MSD_SWEEP_TEST_PANIC_AFTER` is `i`.
+#[cfg(debug_assertions)]
+fn injected_fault(i: usize) {
+    let at = std::env::var("MSD_SWEEP_TEST_PANIC_AFTER").ok();
+    assert!(
+        at.and_then(|n| n.parse().ok()) != Some(i),
+        "injected after {i} batches"
+    );
+}
+
+#[cfg(not(debug_assertions))]
+fn injected_fault(_: usize) {}
+
 /// The batches of a producer as an Arrow reader, for pyarrow's
 /// `RecordBatchReader` (through the C stream interface).
 struct Stream {
     schema: SchemaRef,
-    rx: Receiver<RecordBatch>,
+    rx: Receiver<Message>,
 }
 
 impl Iterator for Stream {
     type Item = Result<RecordBatch, ArrowError>;
     fn next(&mut self) -> Option<Self::Item> {
-        self.rx.recv().ok().map(Ok)
+        match self.rx.recv() {
+            Ok(Ok(batch)) => Some(Ok(batch)),
+            Ok(Err(why)) => Some(Err(ArrowError::ExternalError(why.into()))),
+            Err(_) => None, // the producer finished
+        }
     }
 }
 
@@ -286,9 +325,10 @@ fn evaluate<'py>(
             let received;
             (received, rx) = py.detach(move || (rx.recv_timeout(SIGNAL_POLL), rx));
             match received {
-                Ok(batch) => batches.push(batch),
+                Ok(Ok(batch)) => batches.push(batch),
+                Ok(Err(why)) => return Err(PyRuntimeError::new_err(why)),
                 Err(RecvTimeoutError::Timeout) => {}
-                Err(RecvTimeoutError::Disconnected) => break,
+                Err(RecvTimeoutError::Disconnected) => break, // the end
             }
             // Between chunks: a Ctrl-C raises here, and dropping `rx` stops
             // the producer after the chunks it has in hand.
@@ -404,9 +444,7 @@ fn write<'py>(
         stop: Some(stop.clone()),
         ..Default::default()
     };
-    if threads == Some(0) {
-        on_pool(threads, || ())?; // the same ValueError as the other calls
-    }
+    pool(threads)?; // threads=0: the same ValueError as the other calls
     // The run goes to a thread of its own, so that this one can take a
     // Ctrl-C: it asks the run to stop, waits until its temporary files are
     // gone, and raises KeyboardInterrupt.
@@ -473,6 +511,14 @@ fn sensitivity<'py>(
         fill,
         ..Default::default()
     };
+    if let Err(e) = std::fs::metadata(&path) {
+        let errno = e.raw_os_error().unwrap_or(0);
+        return Err(PyOSError::new_err((
+            errno,
+            e.to_string(),
+            path.display().to_string(),
+        )));
+    }
     let indices = py
         .detach(|| msd_sweep::indices(Path::new(&path), &request))
         .map_err(|e| view_error(&path, e))?;

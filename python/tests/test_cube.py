@@ -46,7 +46,9 @@ def test_the_cubes_arrays_own_the_engines_memory() -> None:
     cube = msd_sweep.cube(small_grid())
     a = cube["amplitude"]
     assert a.flags.c_contiguous and a.flags.writeable
-    assert a.base is not None  # the engine's storage, not a numpy copy
+    # The engine's storage, owned through rust-numpy's container: a numpy
+    # copy would own its data (base None) or view another ndarray.
+    assert type(a.base).__name__ == "PySliceContainer"
 
 
 def test_to_xarray_names_the_axes_and_carries_the_units() -> None:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import errno
 import json
+import subprocess
+import sys
 import os
 from pathlib import Path
 
@@ -122,3 +124,56 @@ def test_models_list_parameters_and_columns_with_units() -> None:
     assert cols["damping_class"]["type"].startswith("dictionary")
     assert [c["name"] for c in mech["columns"]][:2] == ["point", "m"]
     assert "wd" in cols and cols["wd"]["doc"]
+
+
+FAILING = """
+import os, sys
+import msd_sweep
+grid = "[parameters]\\nm = 1.0\\nk = { start = 1.0, stop = 4.0, num = 100 }\\nc = 0.2\\nwf = { start = 0.1, stop = 3.0, num = 1000 }\\n"
+for call in (lambda: msd_sweep.evaluate(grid), lambda: msd_sweep.batches(grid).read_all()):
+    try:
+        call()
+        print("no error")
+    except Exception as e:
+        print(type(e).__name__, "engine failed" in str(e))
+"""
+
+
+def test_a_failure_in_the_engine_is_raised_never_a_short_table() -> None:
+    # The debug build's fault injection: the producer panics after 1 batch.
+    env = dict(os.environ, MSD_SWEEP_TEST_PANIC_AFTER="1")
+    done = subprocess.run(
+        [sys.executable, "-c", FAILING], capture_output=True, text=True, env=env, check=True
+    )
+    lines = done.stdout.split("\n")
+    assert lines[0] == "RuntimeError True", done.stdout
+    assert lines[1].endswith(" True") and lines[1] != "no error", done.stdout
+
+
+def test_threads_zero_is_refused_for_every_call_and_size() -> None:
+    big = ROOT / "sweeps" / "tolerance-monte-carlo.toml"
+    for call in (
+        lambda: msd_sweep.evaluate(big, threads=0),
+        lambda: msd_sweep.batches(big, threads=0),
+        lambda: msd_sweep.cube(small_grid(), threads=0),
+        lambda: msd_sweep.write(small_grid(), "never.parquet", threads=0),
+    ):
+        with pytest.raises(ValueError, match="threads=0"):
+            call()
+    assert not Path("never.parquet").exists()
+
+
+def test_a_path_with_an_equals_sign_is_a_path(tmp_path: Path) -> None:
+    d = tmp_path / "k=1"
+    d.mkdir()
+    grid = d / "grid.toml"
+    grid.write_text(small_grid())
+    assert msd_sweep.evaluate(str(grid)).num_rows == 104
+    with pytest.raises(TypeError, match="list of names"):
+        msd_sweep.evaluate(small_grid(), columns="wf")
+
+
+def test_sensitivity_of_a_missing_file_is_file_not_found(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError) as info:
+        msd_sweep.sensitivity(tmp_path / "none.parquet")
+    assert info.value.errno == errno.ENOENT

@@ -57,10 +57,19 @@ def test_batches_stream_in_bounded_memory() -> None:
 INTERRUPTED = """
 import sys, time
 import msd_sweep
-grid = "[parameters]\\nm = 1.0\\nk = { start = 1.0, stop = 4.0, num = 20000 }\\nc = 0.2\\nwf = { start = 0.1, stop = 3.0, num = 10000 }\\n"
-print("started", flush=True)
+# Transient metrics, about a microsecond a row: 1e8 rows take far longer than
+# the signal's wait on any machine. The time of a fiftieth of them, in this
+# process, says how long: the signal comes at a fifth of that, and must be
+# answered well before the end.
+grid = ("[parameters]\\nm = 1.0\\nk = {{ start = 1.0, stop = 4.0, num = {nk} }}\\n"
+        "c = {{ start = 0.1, stop = 1.0, num = 100 }}\\nwf = {{ start = 0.1, stop = 3.0, num = 1000 }}\\n"
+        "[metrics]\\ngroups = [\\"transient\\"]\\nhorizon = 20.0\\n")
+t0 = time.monotonic()
+msd_sweep.evaluate(grid.format(nk=20), columns=["point"])
+projected = (time.monotonic() - t0) * 50
+print("started", projected, flush=True)
 try:
-    msd_sweep.evaluate(grid, columns=["amplitude"])
+    msd_sweep.evaluate(grid.format(nk=1000), columns=["point"])
     print("completed", flush=True)
 except KeyboardInterrupt:
     print("interrupted", time.monotonic(), flush=True)
@@ -72,15 +81,17 @@ def test_ctrl_c_raises_keyboard_interrupt_between_chunks() -> None:
         [sys.executable, "-c", INTERRUPTED], stdout=subprocess.PIPE, text=True
     )
     assert child.stdout is not None
-    assert child.stdout.readline().strip() == "started"
-    time.sleep(1.0)  # inside the engine by now: 2e8 rows take far longer
+    first = child.stdout.readline().split()
+    assert first[0] == "started"
+    projected = float(first[1])
+    time.sleep(min(1.0, projected / 5))  # inside the engine by now
     sent = time.monotonic()
     child.send_signal(signal.SIGINT)
-    out, _ = child.communicate(timeout=60)
+    out, _ = child.communicate(timeout=600)
     words = out.split()
     assert words[0] == "interrupted", out
-    # Generous: the bound is a fraction of a second, the machines are shared.
-    assert float(words[1]) - sent < 5.0
+    # Generous, as the machines are shared, but well before the run's end.
+    assert float(words[1]) - sent < min(5.0, projected / 2), (words, projected)
 
 
 WRITE_INTERRUPTED = """

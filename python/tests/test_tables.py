@@ -70,6 +70,33 @@ def test_a_dict_grid_equals_the_same_grid_as_toml() -> None:
         assert a.column(name).equals(b.column(name)), name
 
 
+def test_a_dict_design_grid_with_numpy_values_equals_its_toml() -> None:
+    import numpy as np
+
+    as_dict = {
+        "model": "mechanical",
+        "parameters": {
+            "m": np.float64(1.0),
+            "k": {"dist": "uniform", "min": 1.0, "max": np.float32(4.0)},
+            "c": {"dist": "loguniform", "min": 0.01, "max": 1.0},
+            "wf": np.array([0.5, 1.0, 2.0]),
+        },
+        "design": {"kind": "saltelli", "samples": np.int64(64), "seed": 3,
+                   "scramble": np.bool_(True), "second_order": False},
+    }
+    toml = (
+        'model = "mechanical"\n[parameters]\nm = 1.0\n'
+        'k = { dist = "uniform", min = 1.0, max = 4.0 }\n'
+        'c = { dist = "loguniform", min = 0.01, max = 1.0 }\nwf = [0.5, 1.0, 2.0]\n'
+        '[design]\nkind = "saltelli"\nsamples = 64\nseed = 3\nscramble = true\n'
+        "second_order = false\n"
+    )
+    a, b = msd_sweep.evaluate(as_dict), msd_sweep.evaluate(toml)
+    assert a.num_rows == 64 * 4 * 3
+    for name in b.column_names:
+        assert a.column(name).equals(b.column(name)), name
+
+
 def test_the_table_is_the_same_for_one_and_two_threads() -> None:
     grid = ROOT / "sweeps" / "shear-building.toml"
     one = msd_sweep.evaluate(grid, threads=1)
