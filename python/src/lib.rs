@@ -158,12 +158,32 @@ fn pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
     }
 }
 
-/// Runs `f` on a pool of `threads` workers, or on the global pool.
-fn on_pool<R: Send>(threads: Option<usize>, f: impl FnOnce() -> R + Send) -> PyResult<R> {
-    Ok(match pool(threads)? {
+/// Runs `f` on `pool`, or on the global pool.
+fn install<R: Send>(pool: Option<&rayon::ThreadPool>, f: impl FnOnce() -> R + Send) -> R {
+    match pool {
         None => f(),
         Some(pool) => pool.install(f),
-    })
+    }
+}
+
+/// Runs `f` on a pool of `threads` workers, or on the global pool.
+fn on_pool<R: Send>(threads: Option<usize>, f: impl FnOnce() -> R + Send) -> PyResult<R> {
+    Ok(install(pool(threads)?.as_ref(), f))
+}
+
+/// The next message of `rx`, waited for with the GIL released. Signals are
+/// checked before each wait of at most [`SIGNAL_POLL`], so a Ctrl-C returns
+/// its `KeyboardInterrupt` promptly; `None` once the sender is gone.
+fn receive<T: Send>(py: Python<'_>, rx: &mut Receiver<T>) -> PyResult<Option<T>> {
+    loop {
+        py.check_signals()?;
+        let rx = &mut *rx; // moved into the GIL-free wait (a Receiver is not Sync)
+        match py.detach(move || rx.recv_timeout(SIGNAL_POLL)) {
+            Ok(message) => return Ok(Some(message)),
+            Err(RecvTimeoutError::Disconnected) => return Ok(None),
+            Err(RecvTimeoutError::Timeout) => {}
+        }
+    }
 }
 
 /// What a producer thread sends: a batch, or why it stopped before the end
@@ -180,13 +200,17 @@ fn panic_text(panic: Box<dyn std::any::Any + Send>) -> String {
     }
 }
 
-/// The indices of `columns` in `schema`, or every column; an unknown name
-/// is a `ValueError` that lists the table's columns.
-fn projection(schema: &SchemaRef, columns: Option<Vec<String>>) -> PyResult<Option<Vec<usize>>> {
+/// The schema of `columns` of `schema`, and their indices (every column
+/// when `None`); an unknown name is a `ValueError` that lists the table's
+/// columns.
+fn projection(
+    schema: SchemaRef,
+    columns: Option<Vec<String>>,
+) -> PyResult<(SchemaRef, Option<Vec<usize>>)> {
     let Some(columns) = columns else {
-        return Ok(None);
+        return Ok((schema, None));
     };
-    columns
+    let indices = columns
         .iter()
         .map(|name| {
             schema.index_of(name).map_err(|_| {
@@ -197,8 +221,9 @@ fn projection(schema: &SchemaRef, columns: Option<Vec<String>>) -> PyResult<Opti
                 ))
             })
         })
-        .collect::<PyResult<Vec<usize>>>()
-        .map(Some)
+        .collect::<PyResult<Vec<usize>>>()?;
+    let projected = schema.project(&indices).expect("indices of the schema");
+    Ok((Arc::new(projected), Some(indices)))
 }
 
 fn project(batch: RecordBatch, indices: &Option<Vec<usize>>) -> RecordBatch {
@@ -211,18 +236,13 @@ fn project(batch: RecordBatch, indices: &Option<Vec<usize>>) -> RecordBatch {
 }
 
 /// A producer thread that evaluates `grid` into record batches in row
-/// order and sends them, at most [`AHEAD`] ahead, until the receiver is
-/// dropped. Returns the table's schema and the receiving end.
+/// order, projected to `indices`, and sends them, at most [`AHEAD`] ahead,
+/// until the receiver is dropped. Returns the receiving end.
 fn spawn_batches(
     grid: Grid,
     indices: Option<Vec<usize>>,
     threads: Option<usize>,
-) -> PyResult<(SchemaRef, Receiver<Message>)> {
-    let schema = msd_sweep::record_batches(&grid).schema();
-    let schema = match &indices {
-        None => schema,
-        Some(ix) => std::sync::Arc::new(schema.project(ix).expect("checked indices")),
-    };
+) -> PyResult<Receiver<Message>> {
     let pool = pool(threads)?;
     let (tx, rx): (SyncSender<Message>, _) = sync_channel(AHEAD);
     std::thread::Builder::new()
@@ -241,13 +261,10 @@ fn spawn_batches(
                     let _ = tx.send(Err(format!("the engine failed: {}", panic_text(panic))));
                 }
             };
-            match pool {
-                Some(pool) => pool.install(produce),
-                None => produce(),
-            }
+            install(pool.as_ref(), produce)
         })
         .map_err(|e| PyRuntimeError::new_err(format!("cannot start the producer thread: {e}")))?;
-    Ok((schema, rx))
+    Ok(rx)
 }
 
 /// Fault injection for the tests, in debug builds only: the producer
@@ -304,37 +321,19 @@ fn evaluate<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let (grid, _) = load(source, is_path)?;
     let stream = msd_sweep::record_batches(&grid);
-    let full = stream.schema();
-    let indices = projection(&full, columns)?;
-    let (schema, batches) = if grid.rows <= INLINE_ROWS {
-        let batches = py.detach(|| {
-            on_pool(threads, || {
-                stream.map(|b| project(b, &indices)).collect::<Vec<_>>()
-            })
-        })?;
-        let schema = match &indices {
-            None => full,
-            Some(ix) => std::sync::Arc::new(full.project(ix).expect("checked indices")),
-        };
-        (schema, batches)
+    let (schema, indices) = projection(stream.schema(), columns)?;
+    let batches = if grid.rows <= INLINE_ROWS {
+        py.detach(|| on_pool(threads, || stream.map(|b| project(b, &indices)).collect()))?
     } else {
-        let (schema, mut rx) = spawn_batches(grid, indices, threads)?;
+        drop(stream);
+        let mut rx = spawn_batches(grid, indices, threads)?;
         let mut batches = Vec::new();
-        loop {
-            // The receiver goes into the GIL-free wait and comes back out.
-            let received;
-            (received, rx) = py.detach(move || (rx.recv_timeout(SIGNAL_POLL), rx));
-            match received {
-                Ok(Ok(batch)) => batches.push(batch),
-                Ok(Err(why)) => return Err(PyRuntimeError::new_err(why)),
-                Err(RecvTimeoutError::Timeout) => {}
-                Err(RecvTimeoutError::Disconnected) => break, // the end
-            }
-            // Between chunks: a Ctrl-C raises here, and dropping `rx` stops
-            // the producer after the chunks it has in hand.
-            py.check_signals()?;
+        // Between chunks a Ctrl-C raises, and dropping `rx` stops the
+        // producer after the chunks it has in hand.
+        while let Some(message) = receive(py, &mut rx)? {
+            batches.push(message.map_err(PyRuntimeError::new_err)?);
         }
-        (schema, batches)
+        batches
     };
     into_table(py, batches, schema)
 }
@@ -365,8 +364,8 @@ fn batches<'py>(
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (grid, _) = load(source, is_path)?;
-    let indices = projection(&msd_sweep::record_batches(&grid).schema(), columns)?;
-    let (schema, rx) = spawn_batches(grid, indices, threads)?;
+    let (schema, indices) = projection(msd_sweep::record_batches(&grid).schema(), columns)?;
+    let rx = spawn_batches(grid, indices, threads)?;
     let reader: Box<dyn RecordBatchReader + Send> = Box::new(Stream { schema, rx });
     reader.into_pyarrow(py)
 }
@@ -444,7 +443,7 @@ fn write<'py>(
         stop: Some(stop.clone()),
         ..Default::default()
     };
-    pool(threads)?; // threads=0: the same ValueError as the other calls
+    let pool = pool(threads)?;
     // The run goes to a thread of its own, so that this one can take a
     // Ctrl-C: it asks the run to stop, waits until its temporary files are
     // gone, and raises KeyboardInterrupt.
@@ -452,27 +451,22 @@ fn write<'py>(
     let run = std::thread::Builder::new()
         .name("msd-sweep-write".into())
         .spawn(move || {
-            let done = on_pool(threads, || msd_sweep::write(&grid, &options, |_, _| {}));
+            let done = install(pool.as_ref(), || {
+                msd_sweep::write(&grid, &options, |_, _| {})
+            });
             let _ = tx.send(done);
         })
         .map_err(|e| PyRuntimeError::new_err(format!("cannot start the writer thread: {e}")))?;
-    let done = loop {
-        let received;
-        (received, rx) = py.detach(move || (rx.recv_timeout(SIGNAL_POLL), rx));
-        match received {
-            Ok(done) => break done,
-            Err(RecvTimeoutError::Timeout) => {}
-            Err(RecvTimeoutError::Disconnected) => {
-                return Err(PyRuntimeError::new_err("the writer thread panicked"));
-            }
-        }
-        if let Err(interrupt) = py.check_signals() {
+    let done = match receive(py, &mut rx) {
+        Ok(Some(done)) => done,
+        Ok(None) => return Err(PyRuntimeError::new_err("the writer thread panicked")),
+        Err(interrupt) => {
             stop.store(true, Ordering::Relaxed);
             py.detach(move || run.join()).ok();
             return Err(interrupt);
         }
     };
-    let summary = done?.map_err(sweep_error)?;
+    let summary = done.map_err(sweep_error)?;
     let d = PyDict::new(py);
     d.set_item("path", summary.path.display().to_string())?;
     d.set_item("rows", summary.rows)?;

@@ -278,8 +278,9 @@ fn fill(grid: &Grid, specs: &[MetricSpec], rows: usize) -> (Vec<Vec<f64>>, Vec<V
     (floats, classes)
 }
 
-/// `v`, a zeroed column not touched yet, with the kernel asked to back it
-/// with transparent huge pages where it allows them: a column of 16 M rows
+/// `v`, a zeroed column (fresh from the OS for a large one, so untouched:
+/// the advice then applies to its first faults), with the kernel asked to
+/// back it with transparent huge pages where it allows them: a column of 16 M rows
 /// then faults in 64 pages of 2 MiB instead of 32 768 of 4 KiB, which was
 /// half of a cube's time. Only advice: the values are the same either way.
 fn huge_pages<T>(v: Vec<T>) -> Vec<T> {

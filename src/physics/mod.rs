@@ -12,6 +12,11 @@ pub(crate) mod atan;
 #[doc(hidden)]
 pub mod chain;
 #[cfg(not(feature = "internals"))]
+#[allow(
+    dead_code,
+    unused_imports,
+    reason = "its oracle entry points serve the integration tests"
+)]
 pub(crate) mod chain;
 pub mod sdof;
 pub(crate) mod sincos;
@@ -19,4 +24,9 @@ pub(crate) mod sincos;
 #[doc(hidden)]
 pub mod time;
 #[cfg(not(feature = "internals"))]
+#[allow(
+    dead_code,
+    unused_imports,
+    reason = "its oracle entry points serve the integration tests"
+)]
 pub(crate) mod time;

@@ -31,14 +31,6 @@
 //! faer matrices and scratch memory, allocated once per thread, so that the
 //! per-system work allocates nothing.
 
-#![cfg_attr(
-    not(feature = "internals"),
-    allow(
-        dead_code,
-        unused_imports,
-        reason = "the oracle entry points serve the integration tests"
-    )
-)]
 // Index loops over the masses read as the equations they implement; a
 // negated comparison is how a NaN is turned away with the values it guards.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]

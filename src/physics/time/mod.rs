@@ -5,15 +5,6 @@
 //! near the class boundaries and how each metric is found are in
 //! docs/time-domain-algorithms.md.
 
-#![cfg_attr(
-    not(feature = "internals"),
-    allow(
-        dead_code,
-        unused_imports,
-        reason = "the oracle entry points serve the integration tests"
-    )
-)]
-
 /// Default tolerance on `|zeta - 1|` within which the response is treated as
 /// critically damped (`zeta = c / (2 sqrt(k m))`).
 pub const DEFAULT_CRITICAL_TOL: f64 = 1e-9;
