@@ -73,6 +73,12 @@ fn split_streams(values: &[f64], out: &mut [u8]) -> (i64, i64) {
         // again inside).
         return unsafe { split_streams_avx512(values, out) };
     }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (just detected), and `out` holds 8 bytes
+        // per value (asserted above, and again inside).
+        return unsafe { split_streams_avx2(values, out) };
+    }
     split_streams_from(values, out, 0)
 }
 
@@ -167,6 +173,110 @@ unsafe fn split_streams_avx512(values: &[f64], out: &mut [u8]) -> (i64, i64) {
     (
         _mm512_reduce_min_epi64(lo).min(tail_lo),
         _mm512_reduce_max_epi64(hi).max(tail_hi),
+    )
+}
+
+/// [`split_streams`] 32 values at a time with AVX2, reading each value once
+/// and writing each stream in 32-byte stores.
+///
+/// The 8 registers of a block hold 4 values each, two per 128-bit lane. A
+/// shuffle within each lane (`vpshufb`) pairs the lane's two values byte by
+/// byte, so that 16-bit word j of a lane is byte j of both. Lane exchanges
+/// (`vperm2i128`) then give register i the pairs of values 2i, 2i + 1 in its
+/// low lane and of 16 + 2i, 16 + 2i + 1 in its high lane, and an 8 × 8
+/// transpose of 16-bit words within the lanes (`vpunpck*`: words, dwords,
+/// qwords) leaves register j holding byte j of the 32 values, in order. The
+/// keys' min and max are folded into the same pass with 64-bit compares.
+///
+/// # Safety
+///
+/// The CPU must have AVX2 (`is_x86_feature_detected!`). The raw loads and
+/// stores rely on `out.len() == 8 * values.len()`, which the function
+/// asserts (a panic, never an access out of bounds).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn split_streams_avx2(values: &[f64], out: &mut [u8]) -> (i64, i64) {
+    use std::arch::x86_64::*;
+    let n = values.len();
+    assert_eq!(out.len(), 8 * n, "8 output bytes per value");
+    let blocks = n / 32;
+    // In each lane of values a (bytes 0..8) and b (bytes 8..16): a0 b0 a1 b1 …
+    let pair = _mm256_setr_epi8(
+        0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5,
+        13, 6, 14, 7, 15,
+    );
+    let zero = _mm256_setzero_si256();
+    let (mut lo, mut hi) = (_mm256_set1_epi64x(i64::MAX), _mm256_set1_epi64x(i64::MIN));
+    let src = values.as_ptr() as *const __m256i;
+    let dst = out.as_mut_ptr();
+    for b in 0..blocks {
+        let mut r = [zero; 8];
+        for (q, reg) in r.iter_mut().enumerate() {
+            // SAFETY: an unaligned 32-byte load of values 32b + 4q ..= 32b +
+            // 4q + 3, all below 32 * blocks <= n, so inside `values`.
+            let x = unsafe { _mm256_loadu_si256(src.add(8 * b + q)) };
+            // The key: the magnitude bits flipped for negative values.
+            let k = _mm256_xor_si256(x, _mm256_srli_epi64::<1>(_mm256_cmpgt_epi64(zero, x)));
+            lo = _mm256_blendv_epi8(lo, k, _mm256_cmpgt_epi64(lo, k));
+            hi = _mm256_blendv_epi8(hi, k, _mm256_cmpgt_epi64(k, hi));
+            *reg = _mm256_shuffle_epi8(x, pair);
+        }
+        // t[i]: the pairs of values 2i, 2i + 1 (low lane), 16 + 2i, 17 + 2i
+        // (high lane). Register q holds values 4q .. 4q + 3, two per lane.
+        let t: [__m256i; 8] = std::array::from_fn(|i| {
+            let (low, high) = (r[i / 2], r[4 + i / 2]);
+            if i % 2 == 0 {
+                _mm256_permute2x128_si256::<0x20>(low, high)
+            } else {
+                _mm256_permute2x128_si256::<0x31>(low, high)
+            }
+        });
+        // The 8 × 8 transpose of words within each lane.
+        let a: [__m256i; 8] = std::array::from_fn(|i| {
+            let (x, y) = (t[i & !1], t[i | 1]);
+            if i % 2 == 0 {
+                _mm256_unpacklo_epi16(x, y)
+            } else {
+                _mm256_unpackhi_epi16(x, y)
+            }
+        });
+        // a[2p]: words 0..4 of t[2p], t[2p + 1] interleaved; a[2p + 1]: 4..8.
+        let d: [__m256i; 8] = std::array::from_fn(|i| {
+            let half = i / 4;
+            let (x, y) = (
+                a[2 * half * 2 + (i / 2) % 2],
+                a[2 * half * 2 + 2 + (i / 2) % 2],
+            );
+            if i % 2 == 0 {
+                _mm256_unpacklo_epi32(x, y)
+            } else {
+                _mm256_unpackhi_epi32(x, y)
+            }
+        });
+        for (j, stream) in (0..8).map(|j| {
+            let (x, y) = (d[j / 2], d[4 + j / 2]);
+            if j % 2 == 0 {
+                (j, _mm256_unpacklo_epi64(x, y))
+            } else {
+                (j, _mm256_unpackhi_epi64(x, y))
+            }
+        }) {
+            // SAFETY: an unaligned 32-byte store to out[j n + 32b ..= j n +
+            // 32b + 31]: stream j spans out[j n .. (j + 1) n] (j < 8 and
+            // `out.len() == 8 n`, asserted) and 32b + 31 < 32 * blocks <= n.
+            unsafe { _mm256_storeu_si256(dst.add(j * n + 32 * b) as *mut __m256i, stream) };
+        }
+    }
+    let (tail_lo, tail_hi) = split_streams_from(values, out, 32 * blocks);
+    let (mut l, mut h) = ([0i64; 4], [0i64; 4]);
+    // SAFETY: unaligned 32-byte stores into local arrays of 32 bytes.
+    unsafe {
+        _mm256_storeu_si256(l.as_mut_ptr() as *mut __m256i, lo);
+        _mm256_storeu_si256(h.as_mut_ptr() as *mut __m256i, hi);
+    }
+    (
+        l.into_iter().fold(tail_lo, i64::min),
+        h.into_iter().fold(tail_hi, i64::max),
     )
 }
 
@@ -453,6 +563,113 @@ mod tests {
         }
         for x in xs {
             assert_eq!(unkey(key(x)).to_bits(), x.to_bits());
+        }
+    }
+
+    /// Seeded values of every kind the keys order: both zeros, subnormals,
+    /// infinities, NaN bit patterns of both signs, and random bits.
+    fn seeded_values(n: usize, seed: u64) -> Vec<f64> {
+        let mut state = seed | 1;
+        let special = [
+            0.0,
+            -0.0,
+            5e-324,
+            -5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::MAX,
+            f64::MIN,
+        ];
+        (0..n)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                match state % 16 {
+                    0 => special[(state >> 8) as usize % special.len()],
+                    1..=4 => f64::from_bits(state),
+                    _ => ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.3) * 1e3,
+                }
+            })
+            .collect()
+    }
+
+    /// Every vector path the CPU has, with the portable one's result.
+    fn check_every_path(values: &[f64]) {
+        let n = values.len();
+        let mut portable = vec![0u8; 8 * n];
+        let expected = split_streams_from(values, &mut portable, 0);
+        let mut out = vec![0u8; 8 * n];
+        assert_eq!(split_streams(values, &mut out), expected, "n = {n}");
+        assert_eq!(out, portable, "dispatched, n = {n}");
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            out.fill(0);
+            // SAFETY: the CPU has AVX2, `out` has 8 bytes per value.
+            assert_eq!(unsafe { split_streams_avx2(values, &mut out) }, expected);
+            assert_eq!(out, portable, "AVX2, n = {n}");
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512bw")
+            && std::arch::is_x86_feature_detected!("avx512vbmi")
+        {
+            out.fill(0);
+            // SAFETY: the CPU has the features, `out` has 8 bytes per value.
+            assert_eq!(unsafe { split_streams_avx512(values, &mut out) }, expected);
+            assert_eq!(out, portable, "AVX-512, n = {n}");
+        }
+    }
+
+    #[test]
+    fn every_vector_path_equals_the_portable_one_at_every_length() {
+        for n in 0..=300 {
+            check_every_path(&seeded_values(n, 0x9e37_79b9 + n as u64));
+        }
+        // Around the rows of a page, and from unaligned starts.
+        let long = seeded_values(crate::output::row_groups::PAGE_ROWS + 70, 7);
+        for n in [
+            crate::output::row_groups::PAGE_ROWS - 33,
+            crate::output::row_groups::PAGE_ROWS - 1,
+            crate::output::row_groups::PAGE_ROWS,
+            crate::output::row_groups::PAGE_ROWS + 1,
+        ] {
+            for start in [0, 1, 3, 31, 33] {
+                check_every_path(&long[start..start + n]);
+            }
+        }
+    }
+
+    #[test]
+    fn the_vector_paths_read_nothing_past_the_values() {
+        // The values end where an inaccessible page begins: a read past them
+        // faults.
+        let page = 4096;
+        // SAFETY: an anonymous private mapping of two pages, checked for
+        // failure; the second is made inaccessible, and both are unmapped
+        // before returning. Only the first is read, as f64s it holds.
+        unsafe {
+            let base = libc::mmap(
+                std::ptr::null_mut(),
+                2 * page,
+                libc::PROT_READ | libc::PROT_WRITE,
+                libc::MAP_PRIVATE | libc::MAP_ANONYMOUS,
+                -1,
+                0,
+            );
+            assert_ne!(base, libc::MAP_FAILED);
+            assert_eq!(
+                libc::mprotect(base.cast::<u8>().add(page).cast(), page, libc::PROT_NONE),
+                0
+            );
+            let all = std::slice::from_raw_parts_mut(base.cast::<f64>(), page / 8);
+            all.copy_from_slice(&seeded_values(page / 8, 11));
+            for n in [0, 1, 31, 32, 33, 63, 64, 65, 100, page / 8] {
+                check_every_path(&all[page / 8 - n..]);
+            }
+            assert_eq!(libc::munmap(base, 2 * page), 0);
         }
     }
 
