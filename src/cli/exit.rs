@@ -17,19 +17,20 @@ const PLOT: &str = "plot";
 const INSPECT: &str = "inspect";
 const STATUS: &str = "status";
 const SENSITIVITY: &str = "sensitivity";
-const ALL: &[&str] = &[RUN, PLOT, INSPECT, STATUS, SENSITIVITY];
+const VERIFY: &str = "verify";
+const ALL: &[&str] = &[RUN, PLOT, INSPECT, STATUS, SENSITIVITY, VERIFY];
 
 /// Every exit code of the command.
 const CODES: &[Code] = &[
     Code {
         code: exit::OK,
-        meaning: "success (status: the dataset is complete)",
+        meaning: "success (status: the dataset is complete; verify: nothing is damaged)",
         commands: ALL,
     },
     Code {
         code: 1,
-        meaning: "status: shards are missing, or parts differ from _SUCCESS",
-        commands: &[STATUS],
+        meaning: "status: shards are missing, or parts differ from _SUCCESS; verify: damage found (a page whose CRC-32 does not match, a part that differs from _SUCCESS, an unreadable footer)",
+        commands: &[STATUS, VERIFY],
     },
     Code {
         code: exit::USAGE,
@@ -38,12 +39,12 @@ const CODES: &[Code] = &[
     },
     Code {
         code: exit::DATA_ERR,
-        meaning: "invalid grid file (the message names the key, the value, its line and column); sensitivity: a table it cannot analyse (not a saltelli or morris design, nulls in a column, rows missing)",
-        commands: &[RUN, SENSITIVITY],
+        meaning: "invalid grid file (the message names the key, the value, its line and column); sensitivity: a table it cannot analyse (not a saltelli or morris design, nulls in a column, rows missing); plot, inspect, sensitivity: a damaged file (a page whose CRC-32 does not match: `msd-sweep verify` says where)",
+        commands: &[RUN, PLOT, INSPECT, SENSITIVITY],
     },
     Code {
         code: exit::NO_INPUT,
-        meaning: "input not found or unreadable (the grid file; for plot, inspect, status and sensitivity the file or directory)",
+        meaning: "input not found or unreadable (the grid file; for plot, inspect, status, sensitivity and verify the file or directory)",
         commands: ALL,
     },
     Code {
@@ -120,6 +121,7 @@ pub(super) fn subcommand_help(name: &str) -> Option<String> {
         }
         INSPECT => "Example:\n  msd-sweep inspect seed-resonance.parquet --json\n",
         STATUS => "Example:\n  msd-sweep status big-sweep/ --json\n",
+        VERIFY => "Examples:\n  msd-sweep verify seed-resonance.parquet\n  msd-sweep verify big-sweep/ --json\n",
         SENSITIVITY => {
             "Examples:
   msd-sweep sensitivity absorber-sensitivity.parquet --y peak_primary_amplification
@@ -205,7 +207,7 @@ mod tests {
         }
         let plot = table(Some(PLOT));
         assert!(
-            plot.contains("\n  73  ") && !plot.contains("\n  65  "),
+            plot.contains("\n  73  ") && plot.contains("\n  65  ") && !plot.contains("\n  1   "),
             "{plot}"
         );
         let status = table(Some(STATUS));

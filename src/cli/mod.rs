@@ -14,6 +14,7 @@ mod run;
 mod sensitivity;
 mod space;
 mod status;
+mod verify;
 mod view;
 
 use std::ffi::OsString;
@@ -55,13 +56,15 @@ enum Command {
     Status(status::StatusArgs),
     /// Sobol′ or Morris sensitivity indices of a saltelli or morris sweep.
     Sensitivity(sensitivity::SensitivityArgs),
+    /// Check the CRC-32 of every page of a file or a dataset directory.
+    Verify(verify::VerifyArgs),
 }
 
 /// The command line's clap definition, with the help texts that list the
 /// exit codes of each subcommand and the models.
 fn command() -> clap::Command {
     let mut cmd = Cli::command().after_help(exit::main_help());
-    for name in ["run", "plot", "inspect", "status", "sensitivity"] {
+    for name in ["run", "plot", "inspect", "status", "sensitivity", "verify"] {
         if let Some(help) = exit::subcommand_help(name) {
             cmd = cmd.mut_subcommand(name, |s| s.after_help(help));
         }
@@ -96,6 +99,7 @@ fn run_with(args: Vec<OsString>) -> ExitCode {
         Some(Command::Inspect(args)) => view::inspect(args),
         Some(Command::Status(args)) => status::status(args),
         Some(Command::Sensitivity(args)) => sensitivity::sensitivity(args),
+        Some(Command::Verify(args)) => verify::verify(args),
     };
     ExitCode::from(code as u8)
 }

@@ -99,7 +99,7 @@ pub(super) fn view_exit(e: &ViewError) -> i32 {
         ViewError::UnknownColumn { .. } | ViewError::NoMatch { .. } | ViewError::Usage(_) => {
             exit::USAGE
         }
-        ViewError::Data(_) => exit::DATA_ERR,
+        ViewError::Data(_) | ViewError::Damaged { .. } => exit::DATA_ERR,
         ViewError::Open { .. } | ViewError::Read { .. } => exit::NO_INPUT,
         ViewError::Draw(_) => exit::IO_ERR,
         ViewError::Write { .. } => exit::CANT_CREATE,

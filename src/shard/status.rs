@@ -470,6 +470,24 @@ fn entry(path: &Path, index: u64, rows: u64) -> Result<PartEntry, DatasetError> 
     })
 }
 
+/// The `_SUCCESS` manifest in `dir`, if there is one of msd-sweep's.
+///
+/// # Errors
+///
+/// When it exists but cannot be read.
+pub(crate) fn read_success(dir: &Path) -> io::Result<Option<Manifest>> {
+    match read_manifest(&dir.join(SUCCESS)) {
+        Ok(found) => Ok(found.and_then(Result::ok)),
+        Err(DatasetError::Io { source, .. }) => Err(source),
+        Err(e) => Err(io::Error::other(e.to_string())),
+    }
+}
+
+/// The manifest entry of the part at `path` as it is now ([`entry`]).
+pub(crate) fn part_entry(path: &Path, index: u64, rows: u64) -> Result<PartEntry, DatasetError> {
+    entry(path, index, rows)
+}
+
 /// `None`: no `_SUCCESS`; `Some(Err(()))`: one that is not a manifest.
 fn read_manifest(path: &Path) -> Result<Option<Result<Manifest, ()>>, DatasetError> {
     match std::fs::read(path) {

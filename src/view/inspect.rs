@@ -120,8 +120,34 @@ fn order(a: &serde_json::Value, b: &serde_json::Value) -> std::cmp::Ordering {
     }
 }
 
-/// The report of the table at `table`.
+/// The report of the table at `table`, after checking the CRC-32 of every
+/// page of its files ([`super::verify`]): the report's ranges come from
+/// the footers' statistics, which a damaged page would contradict unseen.
+///
+/// # Errors
+///
+/// [`ViewError::Damaged`] for the first damaged file, with its first damaged
+/// page; [`ViewError::Open`] when a file cannot be read.
 pub fn inspect(table: &Table) -> Result<Report, ViewError> {
+    for file in &table.files {
+        let report = super::verify::verify_file(file).map_err(|e| ViewError::Open {
+            path: file.clone(),
+            reason: e.to_string(),
+        })?;
+        if !report.is_intact() {
+            let first = report.lines().remove(0);
+            let prefix = format!("{}: ", file.display());
+            let reason = first.strip_prefix(&prefix).unwrap_or(&first);
+            let reason = reason
+                .strip_prefix("damaged: ")
+                .unwrap_or(reason)
+                .to_owned();
+            return Err(ViewError::Damaged {
+                path: file.clone(),
+                reason,
+            });
+        }
+    }
     let names = table.names();
     let mut columns: Vec<ColumnInfo> = names
         .iter()

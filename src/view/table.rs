@@ -73,6 +73,15 @@ pub enum ViewError {
         /// What is wrong (`the directory out does not exist`).
         reason: String,
     },
+    /// A page whose CRC-32 does not match: the file was changed after it
+    /// was written.
+    #[error("{}: damaged: {reason}; `msd-sweep verify {}` reports every damaged page", .path.display(), .path.display())]
+    Damaged {
+        /// The file.
+        path: PathBuf,
+        /// What was found.
+        reason: String,
+    },
     /// Reading failed part-way.
     #[error("{}: {source}", .path.display())]
     Read {
@@ -375,10 +384,7 @@ fn batches(
     indices: &[usize],
     groups: Option<Vec<usize>>,
 ) -> Result<impl Iterator<Item = Result<RecordBatch, ViewError>>, ViewError> {
-    let read_err = |source| ViewError::Read {
-        path: file.to_owned(),
-        source,
-    };
+    let read_err = |source| read_error(file, source);
     let f = File::open(file).map_err(|e| ViewError::Open {
         path: file.to_owned(),
         reason: e.to_string(),
@@ -392,12 +398,24 @@ fn batches(
     };
     let reader = b.build().map_err(read_err)?;
     let path = file.to_owned();
-    Ok(reader.map(move |batch| {
-        batch.map_err(|e| ViewError::Read {
-            path: path.clone(),
-            source: e.into(),
-        })
-    }))
+    Ok(reader.map(move |batch| batch.map_err(|e| read_error(&path, e.into()))))
+}
+
+/// The error of a failed read of `file`: [`ViewError::Damaged`] where the
+/// parquet crate found a page whose CRC-32 does not match (it checks every
+/// page that carries one), else [`ViewError::Read`].
+fn read_error(file: &Path, source: parquet::errors::ParquetError) -> ViewError {
+    if source.to_string().contains("CRC checksum mismatch") {
+        ViewError::Damaged {
+            path: file.to_owned(),
+            reason: "a page's CRC-32 does not match its bytes".into(),
+        }
+    } else {
+        ViewError::Read {
+            path: file.to_owned(),
+            source,
+        }
+    }
 }
 
 #[cfg(feature = "cli")]

@@ -20,6 +20,7 @@
 use std::cell::RefCell;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
+use std::io::Write;
 
 use bytes::Bytes;
 use parquet::basic::{Compression as Codec, Encoding, PageType};
@@ -364,11 +365,28 @@ impl ChunkBuilder {
         }
     }
 
+    /// Appends the page: the parquet crate serializes it into `scratch`,
+    /// and its header is completed with the body's CRC-32.
     fn write(&mut self, page: impl FnOnce(Bytes) -> Page, raw: &[u8]) {
         let buf = Bytes::from(compress(self.codec, raw));
+        let body = buf.clone();
         let page = CompressedPage::new(page(buf), raw.len());
-        let spec = SerializedPageWriter::new(&mut self.out)
+        let mut scratch = TrackedWrite::new(Vec::with_capacity(64 + body.len()));
+        let mut spec = SerializedPageWriter::new(&mut scratch)
             .write_page(page)
+            .expect("writing to memory cannot fail");
+        let mut header = scratch.into_inner().expect("memory flush cannot fail");
+        header.truncate(header.len() - body.len());
+        let before = header.len();
+        super::checksum::add_crc(&mut header, &body);
+        let added = header.len() - before;
+        spec.offset = self.out.bytes_written() as u64;
+        spec.bytes_written += added as u64;
+        spec.compressed_size += added;
+        spec.uncompressed_size += added;
+        self.out
+            .write_all(&header)
+            .and_then(|()| self.out.write_all(&body))
             .expect("writing to memory cannot fail");
         self.pages.push(spec);
     }

@@ -2,12 +2,14 @@
 //!
 //! [`encode`] encodes the run-structured columns directly, [`pages`] the
 //! per-row float columns as `BYTE_STREAM_SPLIT` pages, and [`file`](mod@file) writes
-//! them into a file with the parquet crate's footer.
+//! them into a file with the parquet crate's footer. Every page header
+//! carries the CRC-32 of its page (`checksum`).
 //!
 //! Parts of it re-implement what the parquet crate (60.2.0) does internally
 //! but does not export; docs/parquet-writer.md lists each, with the item
 //! whose publication would let it go.
 
+mod checksum;
 pub mod encode;
 pub mod file;
 pub mod pages;

@@ -400,8 +400,8 @@ fn float_page_compressor() -> zstd::bulk::Compressor<'static> {
 }
 
 /// The header of a data page in `encoding` of `num_values` rows whose
-/// compressed body is `body` (`raw_len` bytes before compression), and the
-/// page's uncompressed size with that header.
+/// compressed body is `body` (`raw_len` bytes before compression), with the
+/// body's CRC-32, and the page's uncompressed size with that header.
 ///
 /// The parquet crate serializes a header only inside
 /// `SerializedPageWriter::write_page` (`CompressedPage::to_thrift_header` is
@@ -436,7 +436,10 @@ fn page_header(
     let copied = if out.body_seen { 0 } else { body.len() };
     assert_eq!(out.header.len(), header_len + copied, "header, then body");
     out.header.truncate(header_len);
-    (Bytes::from(out.header), spec.uncompressed_size)
+    let before = out.header.len();
+    super::checksum::add_crc(&mut out.header, body);
+    let added = out.header.len() - before;
+    (Bytes::from(out.header), spec.uncompressed_size + added)
 }
 
 /// Where a page is written to keep only its header: the page writer writes
