@@ -58,6 +58,7 @@ mod error;
 mod output;
 mod sensitivity;
 mod table;
+mod verify;
 mod view;
 mod write;
 
@@ -72,6 +73,8 @@ pub use output::commit::remove_temp_files_on_signals;
 pub use physics::sdof::DampingClass;
 pub use sensitivity::{Bootstrap, MorrisIndices, SensitivityError, SobolIndices, morris, sobol};
 pub use shard::status::{DatasetStatus, dataset_status};
+pub use shard::verify::{Verified, verify_path};
+pub use verify::{Damage, FileReport, PageHeader, page_header, verify_file};
 pub use view::indices::{
     Indices, Method as IndexMethod, Request as IndicesRequest, Row as IndicesRow, indices,
 };

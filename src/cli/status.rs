@@ -64,6 +64,12 @@ pub(super) fn status(args: StatusArgs) -> i32 {
             for p in &t.stale {
                 line(format!("stale: {}", p.display()));
             }
+            for p in &t.damaged {
+                line(format!(
+                    "damaged (a page's CRC-32 does not match; delete it and rerun its shard): {}",
+                    p.display()
+                ));
+            }
             let manifest = t.dir.join("_SUCCESS");
             match &t.success {
                 Success::Absent => {}

@@ -7,7 +7,7 @@ use clap::Args;
 
 use super::{fail, out};
 use crate::error::exit;
-use crate::view::verify::verify_path;
+use crate::shard::verify::verify_path;
 
 /// The arguments of `verify`.
 #[derive(Args, Debug)]

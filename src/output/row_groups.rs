@@ -82,7 +82,7 @@ fn short_runs(runs: u64, rows: u64) -> bool {
 const MANY_RUNS: u64 = 4096;
 
 /// Rows per page of a column written row by row.
-pub(crate) const PAGE_ROWS: usize = 1 << 15;
+const PAGE_ROWS: usize = 1 << 15;
 
 /// A column constant along runs, written as the per-row columns are: each
 /// run's value repeated over its rows, in pages of `float_encoding`.

@@ -11,6 +11,7 @@
 
 pub mod parts;
 pub mod status;
+pub mod verify;
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};

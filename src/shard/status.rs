@@ -152,6 +152,9 @@ pub struct TableStatus {
     pub missing: Vec<u64>,
     /// Part files that are not complete parts of the dataset.
     pub stale: Vec<PathBuf>,
+    /// Parts with a page whose CRC-32 does not match (checked where there is
+    /// no `_SUCCESS` to compare them with): their shards are missing.
+    pub damaged: Vec<PathBuf>,
     /// Rows in the complete parts.
     pub rows_present: u64,
     /// Rows of the whole table.
@@ -374,6 +377,21 @@ fn table_status(
     if let Some(Err(())) = manifest {
         success = Success::Foreign;
     }
+    // Without a manifest of ours to compare them with, the present parts'
+    // pages are checked against their CRC-32 (`verify`): a damaged part is
+    // not complete, and its shard is missing.
+    let mut damaged = Vec::new();
+    if !matches!(manifest, Some(Ok(_))) {
+        let mut kept = Vec::new();
+        for c in complete {
+            match crate::verify::verify_file(&c.1) {
+                Ok(r) if r.is_intact() => kept.push(c),
+                Ok(_) => damaged.push(c.1),
+                Err(source) => return Err(DatasetError::Io { path: c.1, source }),
+            }
+        }
+        complete = kept;
+    }
     let all_present = complete.len() as u64 == count;
     if let Some(Ok(m)) = &manifest {
         // Verify what is present against the manifest; parts that differ
@@ -431,6 +449,7 @@ fn table_status(
         complete: complete.iter().map(|c| c.0).collect(),
         missing,
         stale,
+        damaged,
         rows_expected,
         success,
     })

@@ -121,7 +121,7 @@ fn order(a: &serde_json::Value, b: &serde_json::Value) -> std::cmp::Ordering {
 }
 
 /// The report of the table at `table`, after checking the CRC-32 of every
-/// page of its files ([`super::verify`]): the report's ranges come from
+/// page of its files ([`crate::verify`]): the report's ranges come from
 /// the footers' statistics, which a damaged page would contradict unseen.
 ///
 /// # Errors
@@ -130,7 +130,7 @@ fn order(a: &serde_json::Value, b: &serde_json::Value) -> std::cmp::Ordering {
 /// page; [`ViewError::Open`] when a file cannot be read.
 pub fn inspect(table: &Table) -> Result<Report, ViewError> {
     for file in &table.files {
-        let report = super::verify::verify_file(file).map_err(|e| ViewError::Open {
+        let report = crate::verify::verify_file(file).map_err(|e| ViewError::Open {
             path: file.clone(),
             reason: e.to_string(),
         })?;

@@ -5,8 +5,7 @@
 //! [`select`] turns a `--where` and a `--by` into the points a figure draws
 //! (its data layer, tested against the Parquet values), [`mod@plot`] lays them
 //! out (ranges, limits, ticks) and draws them with plotters and resvg (with
-//! the `plot` feature), [`inspect`] reports a file from its footers, and
-//! [`verify`] checks every page's CRC-32.
+//! the `plot` feature), and [`inspect`] reports a file from its footers.
 
 // The figures and `inspect` serve the command; `table` and `indices` (the
 // reading side of `sensitivity`) are the library's too.
@@ -22,7 +21,6 @@ pub mod plot;
 #[cfg(feature = "cli")]
 pub mod select;
 pub mod table;
-pub mod verify;
 
 #[cfg(all(feature = "cli", feature = "internals"))]
 pub use figure::{Drawn, heat_cells};

@@ -5,7 +5,9 @@
 //! writes its own grid, sweeps it and compares every reader's view with
 //! numpy's; `tests/interop/check_salib.py` runs SALib's analysers on
 //! saltelli and morris outputs against `msd-sweep sensitivity`, and
-//! `tests/interop/check_random.py` the random group against scipy. A plain
+//! `tests/interop/check_random.py` the random group against scipy, and
+//! `tests/interop/check_checksums.py` the page checksums against pyarrow's
+//! verification. A plain
 //! `cargo test` cannot assume those packages are installed, so the tests are
 //! `#[ignore]`d; `scripts/test` runs them with the venv.
 
@@ -63,4 +65,15 @@ fn salib_agrees_with_the_sensitivity_command() {
 fn scipy_agrees_with_the_random_group() {
     let stdout = run_script("check_random.py");
     assert!(stdout.contains("scipy agrees"), "{stdout}");
+}
+
+/// pyarrow with `page_checksum_verification=True` reads every file of
+/// `sweeps/` (both tables) as without it, and raises on each of 200 seeded
+/// byte flips inside the data pages of a zstd, a snappy and an uncompressed
+/// file: `tests/interop/check_checksums.py`.
+#[test]
+#[ignore = "needs a venv with the pinned pyarrow: MSD_INTEROP_PYTHON (scripts/test makes one)"]
+fn pyarrow_verifies_every_page_checksum() {
+    let stdout = run_script("check_checksums.py");
+    assert!(stdout.contains("pyarrow checks every page"), "{stdout}");
 }

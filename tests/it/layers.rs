@@ -31,8 +31,8 @@ use std::path::{Path, PathBuf};
 /// What each layer may import from the crate, besides itself.
 fn allowed(layer: &str) -> &'static [&'static str] {
     match layer {
-        "columns" | "physics" | "design" | "sensitivity" => &[],
-        "shard" => &["error", "grid", "table"],
+        "columns" | "physics" | "design" | "sensitivity" | "verify" => &[],
+        "shard" => &["error", "grid", "table", "verify"],
         "table" => &["columns"],
         "models" => &["columns", "physics"],
         "output/parquet" => &["columns", "table"],
@@ -40,7 +40,14 @@ fn allowed(layer: &str) -> &'static [&'static str] {
         "grid" => &["columns", "design", "models", "table"],
         "engine" => &["columns", "design", "models", "physics", "grid", "table"],
         "error" => &["columns", "grid", "output", "output/parquet"],
-        "view" => &["columns", "design", "grid", "sensitivity", "table"],
+        "view" => &[
+            "columns",
+            "design",
+            "grid",
+            "sensitivity",
+            "table",
+            "verify",
+        ],
         "batches" => &["columns", "engine", "grid", "table"],
         "write" => &[
             "columns",
@@ -141,6 +148,7 @@ fn every_import_goes_down_a_layer() {
         "sensitivity",
         "shard",
         "table",
+        "verify",
         "view",
         "write",
     ]

@@ -30,4 +30,5 @@ mod slurm;
 mod step_info;
 mod time_domain;
 mod units;
+mod verify;
 mod views;

@@ -8,6 +8,11 @@
 //! are crate-private). The headers it serializes are therefore completed
 //! here, in their Thrift compact encoding.
 
+use std::io::Write;
+
+use parquet::column::page::{CompressedPage, PageWriteSpec, PageWriter};
+use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
+
 /// The compact protocol's type of an `i32` field.
 const I32: u8 = 5;
 
@@ -49,4 +54,59 @@ pub(crate) fn add_crc(header: &mut Vec<u8>, body: &[u8]) {
     field.push(zigzag as u8);
     field.push(((delta - 1) << 4) | (next & 0x0f));
     header.splice(at..=at, field);
+}
+
+/// Appends `page` to `out`, its header completed with the CRC-32 of its
+/// body, and returns where and how large it is (as the parquet crate's
+/// `SerializedPageWriter` would, with the longer header).
+pub(crate) fn write_page(out: &mut TrackedWrite<Vec<u8>>, page: CompressedPage) -> PageWriteSpec {
+    let body = page.data().to_vec();
+    let mut scratch = TrackedWrite::new(Vec::with_capacity(64 + body.len()));
+    let mut spec = SerializedPageWriter::new(&mut scratch)
+        .write_page(page)
+        .expect("writing to memory cannot fail");
+    let mut header = scratch.into_inner().expect("memory flush cannot fail");
+    header.truncate(header.len() - body.len());
+    let before = header.len();
+    add_crc(&mut header, &body);
+    let added = header.len() - before;
+    spec.offset = out.bytes_written() as u64;
+    spec.bytes_written += added as u64;
+    spec.compressed_size += added;
+    spec.uncompressed_size += added;
+    out.write_all(&header)
+        .and_then(|()| out.write_all(&body))
+        .expect("writing to memory cannot fail");
+    spec
+}
+
+/// A page writer into memory whose pages carry their CRC-32: what a column
+/// writer of the parquet crate (`get_column_writer`) is given, so that the
+/// column chunk it makes is appended to a file with
+/// `SerializedRowGroupWriter::append_column`.
+#[derive(Clone, Default)]
+pub(crate) struct MemoryPages {
+    out: std::sync::Arc<std::sync::Mutex<Option<TrackedWrite<Vec<u8>>>>>,
+}
+
+impl MemoryPages {
+    /// The bytes written so far, leaving the writer empty.
+    pub(crate) fn take(&self) -> Vec<u8> {
+        let mut out = self.out.lock().expect("not poisoned");
+        out.take()
+            .map(|w| w.into_inner().expect("memory flush cannot fail"))
+            .unwrap_or_default()
+    }
+}
+
+impl PageWriter for MemoryPages {
+    fn write_page(&mut self, page: CompressedPage) -> parquet::errors::Result<PageWriteSpec> {
+        let mut out = self.out.lock().expect("not poisoned");
+        let out = out.get_or_insert_with(|| TrackedWrite::new(Vec::new()));
+        Ok(write_page(out, page))
+    }
+
+    fn close(&mut self) -> parquet::errors::Result<()> {
+        Ok(())
+    }
 }

@@ -20,17 +20,16 @@
 use std::cell::RefCell;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
-use std::io::Write;
 
 use bytes::Bytes;
 use parquet::basic::{Compression as Codec, Encoding, PageType};
-use parquet::column::page::{CompressedPage, Page, PageWriteSpec, PageWriter};
+use parquet::column::page::{CompressedPage, Page, PageWriteSpec};
 use parquet::column::writer::ColumnCloseResult;
 use parquet::file::metadata::{ColumnChunkMetaData, OffsetIndexBuilder};
 use parquet::file::page_index::column_index::ColumnIndexMetaData;
 use parquet::file::page_index::offset_index::OffsetIndexMetaData;
 use parquet::file::statistics::{Statistics, ValueStatistics};
-use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
+use parquet::file::writer::TrackedWrite;
 use parquet::schema::types::ColumnDescPtr;
 
 use crate::table::Compression;
@@ -365,29 +364,11 @@ impl ChunkBuilder {
         }
     }
 
-    /// Appends the page: the parquet crate serializes it into `scratch`,
-    /// and its header is completed with the body's CRC-32.
+    /// Appends the page, its header with the body's CRC-32.
     fn write(&mut self, page: impl FnOnce(Bytes) -> Page, raw: &[u8]) {
         let buf = Bytes::from(compress(self.codec, raw));
-        let body = buf.clone();
         let page = CompressedPage::new(page(buf), raw.len());
-        let mut scratch = TrackedWrite::new(Vec::with_capacity(64 + body.len()));
-        let mut spec = SerializedPageWriter::new(&mut scratch)
-            .write_page(page)
-            .expect("writing to memory cannot fail");
-        let mut header = scratch.into_inner().expect("memory flush cannot fail");
-        header.truncate(header.len() - body.len());
-        let before = header.len();
-        super::checksum::add_crc(&mut header, &body);
-        let added = header.len() - before;
-        spec.offset = self.out.bytes_written() as u64;
-        spec.bytes_written += added as u64;
-        spec.compressed_size += added;
-        spec.uncompressed_size += added;
-        self.out
-            .write_all(&header)
-            .and_then(|()| self.out.write_all(&body))
-            .expect("writing to memory cannot fail");
+        let spec = super::checksum::write_page(&mut self.out, page);
         self.pages.push(spec);
     }
 

@@ -9,7 +9,7 @@
 //! but does not export; docs/parquet-writer.md lists each, with the item
 //! whose publication would let it go.
 
-mod checksum;
+pub(crate) mod checksum;
 pub mod encode;
 pub mod file;
 pub mod pages;

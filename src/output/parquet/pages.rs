@@ -626,19 +626,18 @@ mod tests {
         }
     }
 
+    /// The rows of a full data page (`output::row_groups::PAGE_ROWS`, a
+    /// layer above this one).
+    const PAGE_ROWS: usize = 1 << 15;
+
     #[test]
     fn every_vector_path_equals_the_portable_one_at_every_length() {
         for n in 0..=300 {
             check_every_path(&seeded_values(n, 0x9e37_79b9 + n as u64));
         }
         // Around the rows of a page, and from unaligned starts.
-        let long = seeded_values(crate::output::row_groups::PAGE_ROWS + 70, 7);
-        for n in [
-            crate::output::row_groups::PAGE_ROWS - 33,
-            crate::output::row_groups::PAGE_ROWS - 1,
-            crate::output::row_groups::PAGE_ROWS,
-            crate::output::row_groups::PAGE_ROWS + 1,
-        ] {
+        let long = seeded_values(PAGE_ROWS + 70, 7);
+        for n in [PAGE_ROWS - 33, PAGE_ROWS - 1, PAGE_ROWS, PAGE_ROWS + 1] {
             for start in [0, 1, 3, 31, 33] {
                 check_every_path(&long[start..start + n]);
             }

@@ -1,4 +1,4 @@
-//! `msd-sweep verify`: reads every page of a file and checks its CRC-32.
+//! `msd-sweep verify` of one file: reads every page and checks its CRC-32.
 //!
 //! Each column chunk named by the footer is read from the file and walked
 //! page by page: every page header is decoded (the Thrift compact protocol,
@@ -10,8 +10,9 @@
 //! seen only where it breaks its structure or these sizes and offsets, and
 //! the report says how many bytes are covered by checksums.
 //!
-//! Nothing is written, and nothing here knows of the pipeline: this is the
-//! reading side, like `plot` and `inspect`.
+//! Nothing is written, and nothing here knows of the pipeline, the grid or
+//! datasets: a leaf, used by `inspect`, by `status` and by the dataset-wide
+//! check of [`crate::shard::verify`].
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -294,6 +295,11 @@ pub fn verify_file(path: &Path) -> std::io::Result<FileReport> {
         bytes,
         ..FileReport::default()
     };
+    let mut magic = [0u8; 4];
+    if bytes < 12 || file.read_exact_at(&mut magic, 0).is_err() || &magic != b"PAR1" {
+        report.unreadable = Some("it does not start with Parquet's magic bytes PAR1".into());
+        return Ok(report);
+    }
     let metadata = match footer(&file) {
         Ok(m) => m,
         Err(why) => {
@@ -415,86 +421,6 @@ fn footer_len(file: &File, bytes: u64) -> std::io::Result<u64> {
     Ok(u64::from(u32::from_le_bytes(
         tail[..4].try_into().expect("4 bytes"),
     )))
-}
-
-/// The outcome of [`verify_path`]: each file's report and, for a dataset
-/// directory with a `_SUCCESS` manifest, the parts whose size or XXH64
-/// differ from it.
-#[derive(Clone, Debug, Default, Serialize)]
-pub struct Verified {
-    /// Every file read.
-    pub files: Vec<FileReport>,
-    /// Parts that differ from `_SUCCESS`, with what differs.
-    pub manifest_mismatches: Vec<String>,
-    /// Parts `_SUCCESS` lists that are not there.
-    pub manifest_missing: Vec<String>,
-    /// Whether a `_SUCCESS` manifest was found and compared.
-    pub manifest: bool,
-}
-
-impl Verified {
-    /// Whether everything read is intact.
-    pub fn is_intact(&self) -> bool {
-        self.files.iter().all(FileReport::is_intact)
-            && self.manifest_mismatches.is_empty()
-            && self.manifest_missing.is_empty()
-    }
-}
-
-/// Verifies a file, or every Parquet file of a dataset directory and of its
-/// trajectory directory, and the parts against `_SUCCESS` where there is one.
-///
-/// # Errors
-///
-/// When the path does not exist or a file cannot be read (I/O, not damage).
-pub fn verify_path(path: &Path) -> std::io::Result<Verified> {
-    let mut out = Verified::default();
-    if !path.is_dir() {
-        out.files.push(verify_file(path)?);
-        return Ok(out);
-    }
-    let mut dirs = vec![path.to_owned()];
-    let trajectory = crate::shard::trajectory_dir(path);
-    if trajectory.is_dir() {
-        dirs.push(trajectory);
-    }
-    for dir in dirs {
-        let mut parts: Vec<PathBuf> = std::fs::read_dir(&dir)?
-            .flatten()
-            .map(|e| e.path())
-            .filter(|p| {
-                let n = p.file_name().unwrap_or_default().to_string_lossy();
-                p.is_file() && n.ends_with(".parquet") && !n.starts_with('.') && !n.starts_with('_')
-            })
-            .collect();
-        parts.sort();
-        for part in &parts {
-            out.files.push(verify_file(part)?);
-        }
-        if let Some(manifest) = crate::shard::status::read_success(&dir)? {
-            out.manifest = true;
-            for entry in manifest.parts {
-                let p = dir.join(&entry.name);
-                if !p.is_file() {
-                    out.manifest_missing.push(p.display().to_string());
-                    continue;
-                }
-                let actual = crate::shard::status::part_entry(&p, entry.index, entry.rows)
-                    .map_err(|e| std::io::Error::other(e.to_string()))?;
-                if actual.bytes != entry.bytes || actual.xxh64 != entry.xxh64 {
-                    out.manifest_mismatches.push(format!(
-                        "{}: {} bytes, XXH64 {}; _SUCCESS says {} bytes, XXH64 {}",
-                        p.display(),
-                        actual.bytes,
-                        actual.xxh64,
-                        entry.bytes,
-                        entry.xxh64
-                    ));
-                }
-            }
-        }
-    }
-    Ok(out)
 }
 
 #[cfg(test)]
