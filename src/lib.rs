@@ -69,6 +69,7 @@ pub use engine::cube::{Axis, Cube, CubeColumn, CubeError, evaluate, evaluate_wit
 pub use error::{Error, GridError, GridErrors, LoadError, TargetError, exit};
 pub use grid::Grid;
 pub use output::SinkError;
+pub use output::arrow_file::ArrowFileWriter;
 pub use output::commit::remove_temp_files_on_signals;
 pub use physics::sdof::DampingClass;
 pub use sensitivity::{Bootstrap, MorrisIndices, SensitivityError, SobolIndices, morris, sobol};

@@ -36,7 +36,7 @@ unsafe extern "C" {
 ///
 /// A sweep's page buffers are freed and allocated again at every row group:
 /// returned, each came back as fresh pages that the kernel zeroes (a
-/// 256 M-row run took 15× the faults of a 16 M-row one). Kept, the faults
+/// 256 M-row run took 16 times the faults of a 16 M-row one). Kept, the faults
 /// stop after the first row groups, and the peak RSS is unchanged (the
 /// freed memory is what the next row group uses). A purge delay the user
 /// set in the environment is left alone, and so is a mimalloc whose option

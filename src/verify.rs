@@ -114,30 +114,26 @@ impl Compact<'_> {
                     15 => self.varint()?,
                     n => u64::from(n),
                 };
-                let elem = h & 0x0f;
+                self.fits(n)?;
                 for _ in 0..n {
-                    // A boolean element is one byte.
-                    if elem == T_TRUE || elem == T_FALSE {
-                        self.byte()?;
-                    } else {
-                        self.skip(elem, depth + 1)?;
-                    }
+                    self.element(h & 0x0f, depth)?;
                 }
                 Ok(())
             }
             T_MAP => {
                 let n = self.varint()?;
                 if n > 0 {
+                    self.fits(n)?;
                     let kv = self.byte()?;
                     for _ in 0..n {
-                        self.skip(kv >> 4, depth + 1)?;
-                        self.skip(kv & 0x0f, depth + 1)?;
+                        self.element(kv >> 4, depth)?;
+                        self.element(kv & 0x0f, depth)?;
                     }
                 }
                 Ok(())
             }
             T_STRUCT => {
-                let mut id = 0i64;
+                let mut id = 0i16;
                 while let Some((field, t)) = self.field(&mut id)? {
                     let _ = field;
                     self.skip(t, depth + 1)?;
@@ -148,15 +144,37 @@ impl Compact<'_> {
         }
     }
 
-    /// The next field's id and type, or `None` at the struct's end.
-    fn field(&mut self, id: &mut i64) -> Result<Option<(i64, u8)>, String> {
+    /// One element of a list, set or map of type `t`: a boolean there is a
+    /// byte of its own.
+    fn element(&mut self, t: u8, depth: usize) -> Result<(), String> {
+        if t == T_TRUE || t == T_FALSE {
+            self.byte().map(drop)
+        } else {
+            self.skip(t, depth + 1)
+        }
+    }
+
+    /// Refuses a count of `n` elements where fewer bytes are left (every
+    /// element takes one at least).
+    fn fits(&self, n: u64) -> Result<(), String> {
+        if n > (self.bytes.len() - self.at) as u64 {
+            return Err(format!("{n} elements in what is left of the header"));
+        }
+        Ok(())
+    }
+
+    /// The next field's id (Thrift's are i16) and type, or `None` at the
+    /// struct's end.
+    fn field(&mut self, id: &mut i16) -> Result<Option<(i16, u8)>, String> {
         let h = self.byte()?;
         if h == 0 {
             return Ok(None);
         }
         *id = match h >> 4 {
-            0 => self.zigzag()?,
-            delta => *id + i64::from(delta),
+            0 => i16::try_from(self.zigzag()?).map_err(|_| "a field id out of range")?,
+            delta => id
+                .checked_add(i16::from(delta))
+                .ok_or("a field id out of range")?,
         };
         Ok(Some((*id, h & 0x0f)))
     }
@@ -171,7 +189,7 @@ impl Compact<'_> {
 pub fn page_header(bytes: &[u8]) -> Result<PageHeader, String> {
     let mut r = Compact { bytes, at: 0 };
     let (mut page_type, mut size, mut crc) = (None, None, None);
-    let mut id = 0;
+    let mut id = 0i16;
     while let Some((field, t)) = r.field(&mut id)? {
         match (field, t) {
             (1, T_I32) => page_type = Some(r.i32()?),
@@ -228,7 +246,8 @@ pub struct FileReport {
 }
 
 impl FileReport {
-    /// Whether nothing was found wrong and every page carried a checksum.
+    /// Whether nothing was found wrong (a file without checksums is intact
+    /// as far as its structure shows: see [`FileReport::has_no_checksums`]).
     pub fn is_intact(&self) -> bool {
         self.unreadable.is_none() && self.damage.is_empty()
     }
@@ -295,27 +314,67 @@ pub fn verify_file(path: &Path) -> std::io::Result<FileReport> {
         bytes,
         ..FileReport::default()
     };
+    if bytes < 12 {
+        report.unreadable = Some(format!("{bytes} bytes are too few for a Parquet file"));
+        return Ok(report);
+    }
     let mut magic = [0u8; 4];
-    if bytes < 12 || file.read_exact_at(&mut magic, 0).is_err() || &magic != b"PAR1" {
+    file.read_exact_at(&mut magic, 0)?;
+    if &magic != b"PAR1" {
         report.unreadable = Some("it does not start with Parquet's magic bytes PAR1".into());
         return Ok(report);
     }
-    let metadata = match footer(&file) {
+    let metadata = match footer(&file, PageIndexPolicy::Optional) {
         Ok(m) => m,
-        Err(why) => {
-            report.unreadable = Some(why);
-            return Ok(report);
-        }
+        Err(why) => match footer(&file, PageIndexPolicy::Skip) {
+            // The footer decodes without its page index: the index is damaged.
+            Ok(m) => {
+                report.damage.push(Damage {
+                    row_group: 0,
+                    column: String::new(),
+                    page: None,
+                    offset: 0,
+                    what: format!(
+                        "the page index (column and offset indexes) does not decode: {why}"
+                    ),
+                });
+                m
+            }
+            Err(why) => {
+                report.unreadable = Some(why);
+                return Ok(report);
+            }
+        },
     };
     let footer_start = bytes.saturating_sub(8 + footer_len(&file, bytes)?);
+    // Chunks the footer places over one another are damage, and are not
+    // read (a crafted footer could otherwise have every column read the
+    // whole file).
+    let mut ranges: Vec<(u64, u64, usize, usize)> = Vec::new();
+    for (g, group) in metadata.row_groups().iter().enumerate() {
+        for (c, column) in group.columns().iter().enumerate() {
+            let start = chunk_start(column);
+            if let (Ok(start), Ok(len)) = (
+                u64::try_from(start),
+                u64::try_from(column.compressed_size()),
+            ) {
+                ranges.push((start, start.saturating_add(len), g, c));
+            }
+        }
+    }
+    ranges.sort_unstable();
+    let mut overlapping = std::collections::HashSet::new();
+    for w in ranges.windows(2) {
+        if w[1].0 < w[0].1 {
+            overlapping.insert((w[0].2, w[0].3));
+            overlapping.insert((w[1].2, w[1].3));
+        }
+    }
     let mut chunk = Vec::new();
     for (g, group) in metadata.row_groups().iter().enumerate() {
         for (c, column) in group.columns().iter().enumerate() {
             let name = column.column_path().string();
-            let start = match column.dictionary_page_offset() {
-                Some(d) if d > 0 => d.min(column.data_page_offset()),
-                _ => column.data_page_offset(),
-            };
+            let start = chunk_start(column);
             let len = column.compressed_size();
             let mut damaged = |page, offset, what: String| {
                 report.damage.push(Damage {
@@ -330,6 +389,14 @@ pub fn verify_file(path: &Path) -> std::io::Result<FileReport> {
                 damaged(None, 0, "a negative offset or size in the footer".into());
                 continue;
             };
+            if overlapping.contains(&(g, c)) {
+                damaged(
+                    None,
+                    start,
+                    "the footer places it over another column chunk".into(),
+                );
+                continue;
+            }
             if start < 4 || start.saturating_add(len) > footer_start {
                 damaged(
                     None,
@@ -405,10 +472,21 @@ pub fn verify_file(path: &Path) -> std::io::Result<FileReport> {
     Ok(report)
 }
 
-/// The footer and the page index, or why they cannot be read.
-fn footer(file: &File) -> Result<ParquetMetaData, String> {
+/// Where a column chunk starts: its dictionary page, if it has one (a zero
+/// offset, which some writers set for none, is not one), else its first
+/// data page.
+fn chunk_start(column: &parquet::file::metadata::ColumnChunkMetaData) -> i64 {
+    match column.dictionary_page_offset() {
+        Some(d) if d > 0 => d.min(column.data_page_offset()),
+        _ => column.data_page_offset(),
+    }
+}
+
+/// The footer (and the page index, as `policy` says), or why it cannot be
+/// read.
+fn footer(file: &File, policy: PageIndexPolicy) -> Result<ParquetMetaData, String> {
     ParquetMetaDataReader::new()
-        .with_page_index_policy(PageIndexPolicy::Optional)
+        .with_page_index_policy(policy)
         .parse_and_finish(file)
         .map_err(|e| format!("its footer: {e}"))
 }
@@ -442,6 +520,36 @@ mod tests {
         assert_eq!(h.header_len, bytes.len() - 1);
         for cut in 0..bytes.len() - 1 {
             assert!(page_header(&bytes[..cut]).is_err(), "cut at {cut}");
+        }
+    }
+
+    #[test]
+    fn crafted_headers_are_errors_not_hangs_or_panics() {
+        // A map of 2^63 booleans (field 1, type map), and a field id beyond
+        // i16 followed by a delta.
+        let map = [
+            0x1b, 0x80, 0x80, 0x80, 0x80, 0x80, 0x80, 0x80, 0x80, 0x40, 0x11, 0x00,
+        ];
+        assert!(page_header(&map).is_err());
+        let id = [
+            0x05, 0xfe, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x01, 0x00, 0x15, 0x00,
+            0x00,
+        ];
+        assert!(page_header(&id).is_err());
+        // Seeded random bytes: each is a header or an error, quickly.
+        let mut state = 0x1234_5678_9abc_def0u64;
+        for _ in 0..20_000 {
+            let bytes: Vec<u8> = (0..40)
+                .map(|_| {
+                    state ^= state << 13;
+                    state ^= state >> 7;
+                    state ^= state << 17;
+                    state as u8
+                })
+                .collect();
+            if let Ok(h) = page_header(&bytes) {
+                assert!(h.header_len <= bytes.len());
+            }
         }
     }
 }

@@ -86,10 +86,11 @@ pub(super) fn sensitivity(a: SensitivityArgs) -> i32 {
         let batch = ix.record_batch();
         let written = out::write_new(p, a.overwrite, |temp| {
             let file = std::fs::File::create(temp).map_err(|e| out::file_error(p, &e))?;
-            let mut w = parquet::arrow::ArrowWriter::try_new(file, batch.schema(), None)
+            let props = parquet::file::properties::WriterProperties::default();
+            let mut w = crate::ArrowFileWriter::try_new(file, &batch.schema(), props)
                 .map_err(|e| (exit::IO_ERR, format!("cannot write {}: {e}", p.display())))?;
             w.write(&batch)
-                .and_then(|()| w.close().map(|_| ()))
+                .and_then(|()| w.finish().map(|_| ()))
                 .map_err(|e| (exit::IO_ERR, format!("cannot write {}: {e}", p.display())))
         });
         if let Err((code, msg)) = written {

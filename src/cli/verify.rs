@@ -48,6 +48,12 @@ pub(super) fn verify(args: VerifyArgs) -> i32 {
         for m in v.manifest_mismatches.iter().chain(&v.manifest_missing) {
             text.push_str(&format!("differs from _SUCCESS: {m}\n"));
         }
+        for m in &v.other_manifests {
+            text.push_str(&format!(
+                "{} is of another dataset than its parts (another grid, version or shard count): not compared; `msd-sweep status` replaces it\n",
+                m.display()
+            ));
+        }
         if v.manifest && v.manifest_mismatches.is_empty() && v.manifest_missing.is_empty() {
             text.push_str("every part matches _SUCCESS (size and XXH64)\n");
         }

@@ -1,12 +1,9 @@
 //! Tables written to nowhere, for their size: the dry run's estimate writes
 //! a sample of a table's rows through the real writers (the metrics table's
-//! [`ChunkFileWriter`], the trajectory table's stock Arrow writer with the
-//! same properties) into a byte counter, and scales what they measure.
+//! [`ChunkFileWriter`], the trajectory table's encoder) into a byte counter,
+//! and scales what they measure.
 
 use std::io::{self, Write};
-
-use arrow_schema::SchemaRef;
-use parquet::arrow::ArrowWriter;
 
 use super::parquet::encode::EncodedChunk;
 use super::parquet::file::ChunkFileWriter;
@@ -64,40 +61,38 @@ pub fn metrics_file(layout: &Layout, groups: Vec<Vec<EncodedChunk>>) -> Measured
 }
 
 /// The trajectory table of a [`Layout`], written by the trajectory table's
-/// own Arrow writer into a byte counter.
+/// own encoder into a byte counter: the same bytes as the file.
 pub struct TrajectoryMeasure {
-    writer: ArrowWriter<Counter>,
-    schema: SchemaRef,
+    encoder: trajectory::TrajectoryEncoder<Counter>,
 }
 
 impl TrajectoryMeasure {
     /// An empty table of `layout`.
     pub fn new(layout: &Layout) -> Self {
         TrajectoryMeasure {
-            writer: trajectory::arrow_writer(Counter::default(), layout)
+            encoder: trajectory::TrajectoryEncoder::new(Counter::default(), layout)
                 .expect("the layout's schema converts"),
-            schema: layout.schema(),
         }
     }
 
     /// Appends `batch`'s rows.
     pub fn write(&mut self, batch: TableBatch) {
-        let batch = batch.into_record_batch(&self.schema);
-        self.writer.write(&batch).expect("counting cannot fail");
+        self.encoder.write(batch).expect("counting cannot fail");
     }
 
     /// Closes the open row group, so that the next rows start another (as a
     /// sample's pieces from far apart in the table would not share one).
     pub fn close_row_group(&mut self) {
-        self.writer.flush().expect("counting cannot fail");
+        self.encoder
+            .close_row_group()
+            .expect("counting cannot fail");
     }
 
     /// Writes the footer and says what the table took.
-    pub fn finish(mut self) -> Measured {
-        let meta = self.writer.finish().expect("counting cannot fail");
-        let groups = meta.row_groups();
+    pub fn finish(self) -> Measured {
+        let (groups, counter) = self.encoder.finish().expect("counting cannot fail");
         Measured {
-            file: self.writer.bytes_written() as u64,
+            file: counter.0,
             data: groups.iter().map(|g| g.compressed_size() as u64).sum(),
             row_groups: groups.len() as u64,
             rows: groups.iter().map(|g| g.num_rows() as u64).sum(),

@@ -19,6 +19,7 @@
 //! - `parquet`: the Parquet encoders, float pages and file writer, with the
 //!   parquet-crate items each of its workarounds stands in for.
 
+pub mod arrow_file;
 pub(crate) mod commit;
 pub(crate) mod direct;
 mod layout;

@@ -21,6 +21,10 @@ pub struct Verified {
     pub manifest_missing: Vec<String>,
     /// Whether a `_SUCCESS` manifest was found and compared.
     pub manifest: bool,
+    /// `_SUCCESS` manifests of another dataset (another grid, version, shard
+    /// count or table than the parts'), not compared: `status` replaces
+    /// them.
+    pub other_manifests: Vec<PathBuf>,
 }
 
 impl Verified {
@@ -62,7 +66,23 @@ pub fn verify_path(path: &Path) -> std::io::Result<Verified> {
         for part in &parts {
             out.files.push(verify_file(part)?);
         }
-        if let Some(manifest) = super::status::read_success(&dir)? {
+        // A manifest of ours for another dataset (another grid, version,
+        // shard count or table: the parts were rewritten with --overwrite
+        // and `status` has not run since) says nothing of these parts.
+        let manifest = super::status::read_success(&dir)?.filter(|m| {
+            let theirs = parts.iter().find_map(|p| super::parts::read_part(p));
+            let same = theirs.is_none_or(|p| {
+                p.hash == m.grid_hash
+                    && p.version == m.version
+                    && p.count == m.shards
+                    && p.table == m.table
+            });
+            if !same {
+                out.other_manifests.push(dir.join(super::status::SUCCESS));
+            }
+            same
+        });
+        if let Some(manifest) = manifest {
             out.manifest = true;
             for entry in manifest.parts {
                 let p = dir.join(&entry.name);

@@ -257,6 +257,20 @@ fn sensitivity_reports_the_indices_of_each_wf_and_refuses_what_it_cannot_use() {
     let b = read(&ix);
     // 5 wf values × 3 parameters.
     assert_eq!(column(&b, "wf").len(), 15);
+    // Its pages carry their CRC-32, as every file the tool writes.
+    let report = msd_sweep::verify_file(&ix).unwrap();
+    assert!(
+        report.is_intact() && report.pages > 0,
+        "{:?}",
+        report.lines()
+    );
+    assert_eq!(report.checked, report.pages);
+    // The dictionary columns read back as dictionaries.
+    let schema = b[0].schema();
+    assert!(matches!(
+        schema.field_with_name("parameter").unwrap().data_type(),
+        arrow_schema::DataType::Dictionary(..)
+    ));
     // Against the library on the column's block at each wf.
     let amp = column(&read(&out), "amplitude");
     let s1 = column(&b, "S1");
