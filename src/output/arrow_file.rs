@@ -3,7 +3,7 @@
 //!
 //! The stock Arrow writer's page writer is private and leaves the pages'
 //! `crc` out, so each column is encoded by the parquet crate's public column
-//! writer (`get_column_writer`) into a [`MemoryPages`], whose pages carry
+//! writer (`get_column_writer`) into a page writer of ours, whose pages carry
 //! it, and each column chunk is appended to its row group whole. The Arrow
 //! schema is stored in the footer as the Arrow writer stores it, so readers
 //! see the same types (a dictionary column is a dictionary again). Flat

@@ -1,5 +1,5 @@
 //! `msd-sweep verify DIR`: every part of a dataset directory (and of its
-//! trajectory's) page by page ([`crate::verify`]), and the parts against
+//! trajectory's) page by page ([`verify_file`]), and the parts against
 //! the `_SUCCESS` manifest, where there is one: their sizes and XXH64.
 
 use std::path::{Path, PathBuf};

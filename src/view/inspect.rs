@@ -121,7 +121,7 @@ fn order(a: &serde_json::Value, b: &serde_json::Value) -> std::cmp::Ordering {
 }
 
 /// The report of the table at `table`, after checking the CRC-32 of every
-/// page of its files ([`crate::verify`]): the report's ranges come from
+/// page of its files (`crate::verify`): the report's ranges come from
 /// the footers' statistics, which a damaged page would contradict unseen.
 ///
 /// # Errors
