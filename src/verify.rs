@@ -258,26 +258,40 @@ impl FileReport {
         self.pages > 0 && self.checked == 0
     }
 
+    /// What is wrong, without the file's name: why it is unreadable, or
+    /// each damaged page or chunk; empty when intact.
+    pub fn problems(&self) -> Vec<String> {
+        if let Some(why) = &self.unreadable {
+            return vec![format!("unreadable: {why}")];
+        }
+        self.damage
+            .iter()
+            .map(|d| {
+                let page = d
+                    .page
+                    .map_or("its column chunk".into(), |p| format!("page {p}"));
+                format!(
+                    "row group {}, column {}, {page} (byte {}): {}",
+                    d.row_group, d.column, d.offset, d.what
+                )
+            })
+            .collect()
+    }
+
     /// One line per finding: intact, unverifiable, unreadable, or each
     /// damaged page.
     pub fn lines(&self) -> Vec<String> {
         let path = self.path.display();
-        if let Some(why) = &self.unreadable {
-            return vec![format!("{path}: unreadable: {why}")];
-        }
-        if !self.damage.is_empty() {
-            return self
-                .damage
+        let problems = self.problems();
+        if !problems.is_empty() {
+            let verdict = if self.unreadable.is_some() {
+                ""
+            } else {
+                "damaged: "
+            };
+            return problems
                 .iter()
-                .map(|d| {
-                    let page = d
-                        .page
-                        .map_or("its column chunk".into(), |p| format!("page {p}"));
-                    format!(
-                        "{path}: damaged: row group {}, column {}, {page} (byte {}): {}",
-                        d.row_group, d.column, d.offset, d.what
-                    )
-                })
+                .map(|p| format!("{path}: {verdict}{p}"))
                 .collect();
         }
         if self.has_no_checksums() {

@@ -134,14 +134,7 @@ pub fn inspect(table: &Table) -> Result<Report, ViewError> {
             path: file.clone(),
             reason: e.to_string(),
         })?;
-        if !report.is_intact() {
-            let first = report.lines().remove(0);
-            let prefix = format!("{}: ", file.display());
-            let reason = first.strip_prefix(&prefix).unwrap_or(&first);
-            let reason = reason
-                .strip_prefix("damaged: ")
-                .unwrap_or(reason)
-                .to_owned();
+        if let Some(reason) = report.problems().into_iter().next() {
             return Err(ViewError::Damaged {
                 path: file.clone(),
                 reason,

@@ -42,13 +42,17 @@ pub fn close(a: f64, b: f64, tol: f64, what: &str) {
 pub struct Rng(pub u64);
 
 impl Rng {
-    /// Uniform in [0, 1).
-    #[allow(clippy::should_implement_trait)]
-    pub fn next(&mut self) -> f64 {
+    /// The next 64 random bits.
+    pub fn bits(&mut self) -> u64 {
         self.0 ^= self.0 << 13;
         self.0 ^= self.0 >> 7;
         self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        self.0
+    }
+    /// Uniform in [0, 1).
+    #[allow(clippy::should_implement_trait)]
+    pub fn next(&mut self) -> f64 {
+        (self.bits() >> 11) as f64 / (1u64 << 53) as f64
     }
     /// Log-uniform in [lo, hi).
     pub fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {

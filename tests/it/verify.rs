@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use msd_sweep::{FileReport, verify_file};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 
-use crate::common::{msd, write};
+use crate::common::{Rng, msd, write};
 
 /// A grid of several row groups, with per-row floats, dictionary columns
 /// (`damping_class`) and run-structured ones, in `codec`.
@@ -73,18 +73,6 @@ fn page_bodies(path: &Path) -> Vec<(String, u64, u64)> {
     out
 }
 
-/// A small xorshift generator: the offsets and flips are seeded.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-}
-
 #[test]
 fn every_page_of_both_tables_carries_its_crc32_in_every_codec_and_encoding() {
     let tmp = tempfile::tempdir().unwrap();
@@ -141,7 +129,7 @@ fn every_flip_inside_a_page_is_found_with_its_column_and_stops_plot_and_inspect(
         let damaged = tmp.path().join(format!("{codec}-damaged.parquet"));
         for flip in 0..200 {
             // A byte uniformly among the page bodies' bytes.
-            let mut pick = rng.next() % total;
+            let mut pick = rng.bits() % total;
             let (column, offset) = bodies
                 .iter()
                 .find_map(|(name, start, end)| {
@@ -154,7 +142,7 @@ fn every_flip_inside_a_page_is_found_with_its_column_and_stops_plot_and_inspect(
                 })
                 .unwrap();
             let mut bytes = original.clone();
-            bytes[offset as usize] ^= 1 << (rng.next() % 8);
+            bytes[offset as usize] ^= 1 << (rng.bits() % 8);
             std::fs::write(&damaged, &bytes).unwrap();
             let r = verify_file(&damaged).unwrap();
             assert!(
@@ -218,7 +206,7 @@ fn damage_outside_the_pages_is_reported_or_left_unclaimed_never_a_panic() {
     let mut rng = Rng(77);
     let (mut seen, mut unclaimed) = (0, 0);
     for _ in 0..300 {
-        let offset = rng.next() % original.len() as u64;
+        let offset = rng.bits() % original.len() as u64;
         if in_body(offset) {
             continue;
         }
