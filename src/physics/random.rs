@@ -9,12 +9,14 @@
 //!
 //! The chain's state s = [y_1..y_n, v_1..v_n] (and the Kanai–Tajimi
 //! filter's x_f, v_f) obeys s' = A s + b w. When A is asymptotically stable
-//! its stationary covariance P solves A P + P Aᵀ + 2π S0 b bᵀ = 0, solved
-//! here as a dense linear system in the n(n + 1)/2 entries of P's upper
-//! triangle (exact up to rounding; no iteration, no frequency grid). Every
-//! figure is then a quadratic form: an output y = c·s + d w has the variance
-//! cᵀ P c when d = 0 and an infinite one otherwise (white noise reaches it
-//! directly), and its derivative is the output (Aᵀ c, c·b).
+//! its stationary covariance P solves A P + P Aᵀ + 2π S0 b bᵀ = 0. Every
+//! figure is the variance of an output y = c·s + d w: infinite when d ≠ 0
+//! (white noise reaches it directly), and its derivative is the output
+//! (Aᵀ c, c·b). Two exact routes (no iteration, no frequency grid) give the
+//! finite ones: for short chains cᵀ P c, with P from a dense linear system
+//! in its entries; from [`RATIONAL_FROM_DOFS`] masses on, Åström's integral
+//! of each output's rational transfer function ([`rational`]), which is
+//! O(n²) per output where the dense solve is O(n⁶), and more accurate.
 //!
 //! The coordinates per input:
 //! - a force w on one mass: y absolute displacements, v absolute velocities;
@@ -25,8 +27,26 @@
 
 use super::chain::MAX_DOFS;
 
+mod rational;
+
+use rational::Rational;
+
 /// The most states: two per mass and the Kanai–Tajimi filter's two.
 pub const MAX_STATES: usize = 2 * MAX_DOFS + 2;
+
+/// From this many masses on, the figures come from the chain's rational
+/// transfer functions ([`rational`]) instead of the covariance matrix: the
+/// dense solve of n² unknowns grows as n⁶, the rational route as n².
+const RATIONAL_FROM_DOFS: usize = 4;
+
+/// How [`Stationary::solve`] finds the variances.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Route {
+    /// The covariance P of the Lyapunov equation: variances are cᵀ P c.
+    Covariance,
+    /// Åström's integral of each output's transfer N(s)/D(s).
+    Rational,
+}
 
 /// The Euler–Mascheroni constant of Davenport's expected peak.
 const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
@@ -112,6 +132,13 @@ pub struct Stationary {
     scratch: Vec<f64>,
     /// The ground link's stiffness and damping (k_1, c_1).
     ground: (f64, f64),
+    /// The route of the last solve, whether it found a stationary state,
+    /// and the input's intensity 2π S0.
+    route: Route,
+    solved: bool,
+    q: f64,
+    /// The rational route's numerators and reduction.
+    rational: Box<Rational>,
 }
 
 impl Default for Stationary {
@@ -135,6 +162,10 @@ impl Stationary {
             rhs: Vec::new(),
             scratch: Vec::new(),
             ground: (0.0, 0.0),
+            route: Route::Covariance,
+            solved: false,
+            q: 0.0,
+            rational: Rational::new(),
         }
     }
 
@@ -147,6 +178,23 @@ impl Stationary {
     /// stationary response), and every figure is then NaN.
     pub fn solve(
         &mut self,
+        mkc: (&[f64], &[f64], &[f64]),
+        input: Input,
+        filter: Option<KanaiTajimi>,
+        s0: f64,
+    ) -> bool {
+        let route = if mkc.0.len() >= RATIONAL_FROM_DOFS {
+            Route::Rational
+        } else {
+            Route::Covariance
+        };
+        self.solve_by(route, mkc, input, filter, s0)
+    }
+
+    /// [`Stationary::solve`] by the given route.
+    pub(crate) fn solve_by(
+        &mut self,
+        route: Route,
         (m, k, c): (&[f64], &[f64], &[f64]),
         input: Input,
         filter: Option<KanaiTajimi>,
@@ -206,6 +254,12 @@ impl Stationary {
             }
         }
         let q = std::f64::consts::TAU * s0;
+        self.route = route;
+        self.q = q;
+        if route == Route::Rational {
+            self.solved = self.rational.solve((m, k, c), input, filter);
+            return self.solved;
+        }
         let solved = if filter.is_none() {
             let (lu, rhs, scratch) = (&mut self.lu, &mut self.rhs, &mut self.scratch);
             second_order(n, &self.a, &self.b, q, lu, rhs, scratch, &mut self.p)
@@ -223,6 +277,7 @@ impl Stationary {
         if !solved {
             self.p[..states * MAX_STATES].fill(f64::NAN);
         }
+        self.solved = solved;
         solved
     }
 
@@ -230,6 +285,15 @@ impl Stationary {
     /// NaN without a stationary state.
     fn variance(&self, o: &Output) -> f64 {
         let s = self.states;
+        if !self.solved {
+            return f64::NAN;
+        }
+        if o.d != 0.0 {
+            return f64::INFINITY;
+        }
+        if self.route == Route::Rational {
+            return self.rational_variance(o);
+        }
         let mut v = 0.0;
         for i in 0..s {
             if o.c[i] == 0.0 {
@@ -239,14 +303,14 @@ impl Stationary {
             let dot: f64 = row.iter().zip(&o.c[..s]).map(|(p, c)| p * c).sum();
             v += o.c[i] * dot;
         }
-        if v.is_nan() {
-            return v;
-        }
-        if o.d != 0.0 {
-            f64::INFINITY
-        } else {
-            v.max(0.0)
-        }
+        v.max(0.0)
+    }
+
+    /// [`Stationary::variance`] on the rational route, out of the short
+    /// chains' hot path.
+    #[inline(never)]
+    fn rational_variance(&self, o: &Output) -> f64 {
+        (self.q * self.rational.variance(&o.c[..self.states])).max(0.0)
     }
 
     /// The derivative of `o`: (Aᵀ c, c·b); `None` when it is infinite
@@ -292,6 +356,7 @@ impl Stationary {
 
     /// Mass `j`'s absolute acceleration.
     fn acceleration(&self, j: usize) -> Output {
+        // The derivative of the velocity, a state: row n + j of A, and b's.
         let row = self.n + j;
         let mut o = Output::ZERO;
         o.c[..self.states]

@@ -6,9 +6,14 @@ Sweeps (1) a quarter car on ISO 8608 roads, with damped and undamped
 tyres, and (2) a 3-mass force chain, then solves each system's Lyapunov
 equation with scipy in coordinates of its own (the quarter car's through
 benches/compare/peers/scipy_random.py, the user's loop) and compares
-every figure to 1e-9, relative.
+every figure to 1e-9, relative. Then (3) a lightly damped 16-mass chain
+(ζ about 0.003), where a float Lyapunov solve itself loses digits, against
+the integral evaluated in exact rational arithmetic (Python's fractions:
+the chain's exact det(M s² + C s + K) and adjugate, and Åström's
+recursion), to 1e-9.
 """
 import math, pathlib, subprocess, sys
+from fractions import Fraction
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -101,4 +106,100 @@ for row in chain:
         else:
             worst = max(worst, rel(row[f"rms_acceleration_{j + 1}"], math.sqrt(acc @ P @ acc)))
 assert worst <= 1e-9, worst
-print(f"scipy agrees: {len(car)} quarter cars and {len(chain)} chains, worst relative difference {worst:.1e}")
+
+
+def pmul(a, b):
+    out = [Fraction(0)] * (len(a) + len(b) - 1)
+    for i, x in enumerate(a):
+        for j, y in enumerate(b):
+            out[i + j] += x * y
+    return out
+
+
+def padd(a, b, sign=1):
+    out = [Fraction(0)] * max(len(a), len(b))
+    for i, x in enumerate(a):
+        out[i] += x
+    for i, x in enumerate(b):
+        out[i] += sign * x
+    return out
+
+
+def exact_chain(m, k, c, forced):
+    """D = det(M s² + C s + K) and the force's numerators adj(T)[j][forced],
+    low order first, exactly."""
+    n = len(m)
+    m, k, c = ([Fraction(x) for x in v] for v in (m, k, c))
+    link = [[k[i], c[i]] for i in range(n)] + [[Fraction(0)]]
+    diag = [padd(padd([0, 0, m[j]], link[j]), link[j + 1]) for j in range(n)]
+    theta = [[Fraction(1)]]
+    for i in range(n):
+        t = pmul(diag[i], theta[i])
+        if i > 0:
+            t = padd(t, pmul(pmul(link[i], link[i]), theta[i - 1]), -1)
+        theta.append(t)
+    phi = [None] * (n + 1) + [[Fraction(0)]]
+    phi[n] = [Fraction(1)]
+    for i in range(n - 1, -1, -1):
+        t = pmul(diag[i], phi[i + 1])
+        if i < n - 1:
+            t = padd(t, pmul(pmul(link[i + 1], link[i + 1]), phi[i + 2]), -1)
+        phi[i] = t
+    nums = []
+    for j in range(n):
+        lo, hi = min(j, forced), max(j, forced)
+        t = pmul(theta[lo], phi[hi + 1])
+        for i in range(lo + 1, hi + 1):
+            t = pmul(t, link[i])
+        nums.append(t)
+    return theta[n], nums
+
+
+def reduction(d):
+    """Åström's reduction of D (high order first), shared by all numerators."""
+    a, steps = d[::-1], []
+    for k in range(len(a) - 1, 0, -1):
+        alpha = a[0] / a[1]
+        steps.append((alpha, a))
+        a = [a[i + 1] if i % 2 == 0 else a[i + 1] - alpha * (a[i + 2] if i + 2 <= k else 0)
+             for i in range(k)]
+    return steps
+
+
+def integral(steps, num):
+    """(1/2π) ∫ |N(iω)/D(iω)|² dω, exactly."""
+    deg = len(steps)
+    b, total = (list(num) + [Fraction(0)] * deg)[:deg][::-1], Fraction(0)
+    for alpha, a in steps:
+        k = len(a) - 1
+        beta = b[0] / a[1]
+        total += beta * beta / (2 * alpha)
+        b = [b[i] - beta * a[i + 1] if i % 2 == 0 else b[i] for i in range(1, k)]
+    return total
+
+
+worst_exact = 0.0
+for forced, tilt in [(6, 0.4)]:
+    n = 16
+    m = [1.0 + 0.1 * i for i in range(n)]
+    k = [100.0 * (1.0 + tilt * (i % 3)) for i in range(n)]
+    c = [0.05 * (1.0 + 0.3 * (i % 2)) for i in range(n)]
+    text = f'model = "chain"\ndofs = {n}\nforced_mass = {forced}\n[metrics]\ngroups = ["random"]\n[parameters]\npsd = 0.5\n'
+    for i in range(n):
+        text += f"m{i + 1} = {m[i]!r}\nk{i + 1} = {k[i]!r}\nc{i + 1} = {c[i]!r}\n"
+    (row,) = sweep(f"chain16_{forced}", text)
+    d, nums = exact_chain(m, k, c, forced - 1)
+    steps = reduction(d)
+    q = 2 * math.pi * 0.5
+    for j in [0, 4, 9, 15]:
+        y, v = nums[j], [Fraction(0)] + nums[j]
+        sy, sv = (math.sqrt(q * float(integral(steps, p))) for p in (y, v))
+        worst_exact = max(worst_exact, rel(row[f"rms_displacement_{j + 1}"], sy))
+        worst_exact = max(worst_exact, rel(row[f"rms_velocity_{j + 1}"], sv))
+        worst_exact = max(worst_exact, rel(row[f"zero_upcrossing_rate_{j + 1}"], sv / (2 * math.pi * sy)))
+        if j != forced - 1:
+            sa = math.sqrt(q * float(integral(steps, [Fraction(0)] * 2 + nums[j])))
+            worst_exact = max(worst_exact, rel(row[f"rms_acceleration_{j + 1}"], sa))
+assert worst_exact <= 1e-9, worst_exact
+print(f"scipy agrees: {len(car)} quarter cars and {len(chain)} chains, worst relative difference {worst:.1e}; "
+      f"exact arithmetic agrees on a 16-mass chain to {worst_exact:.1e}")

@@ -12,7 +12,21 @@ use faer::c64;
 use super::*;
 use crate::physics::test_support::{Rng, close};
 
+/// The chain solved by the covariance route, whose P the tests read.
 fn solve(
+    m: &[f64],
+    k: &[f64],
+    c: &[f64],
+    input: Input,
+    filter: Option<KanaiTajimi>,
+    s0: f64,
+) -> Stationary {
+    solve_by(Route::Covariance, m, k, c, input, filter, s0)
+}
+
+/// [`solve`] by `route`.
+fn solve_by(
+    route: Route,
     m: &[f64],
     k: &[f64],
     c: &[f64],
@@ -22,7 +36,7 @@ fn solve(
 ) -> Stationary {
     let mut s = Stationary::new();
     assert!(
-        s.solve((m, k, c), input, filter, s0),
+        s.solve_by(route, (m, k, c), input, filter, s0),
         "a damped chain is stable"
     );
     s
@@ -106,6 +120,22 @@ fn an_undamped_system_has_no_stationary_response() {
         None,
         1.0
     ));
+    // The rational route: Routh's test on D. Undamped, every pivot is zero.
+    let (m, k) = ([1.0, 2.0, 1.5, 1.0, 0.5], [4.0, 2.0, 3.0, 1.0, 2.0]);
+    for route in [Route::Covariance, Route::Rational] {
+        assert!(!s.solve_by(
+            route,
+            (&m, &k, &[0.0; 5]),
+            Input::Force { mass: 2 },
+            None,
+            1.0
+        ));
+        assert!(s.mass(2, 30.0).rms_displacement.is_nan());
+        // One damped link in the middle damps every mode of this chain.
+        let c = [0.0, 0.0, 0.3, 0.0, 0.0];
+        assert!(s.solve_by(route, (&m, &k, &c), Input::Force { mass: 2 }, None, 1.0));
+        assert!(s.mass(4, 30.0).rms_displacement.is_finite());
+    }
 }
 
 #[test]
@@ -309,6 +339,23 @@ fn sigma(r: &dyn Fn(f64) -> c64, s0: f64, scale: f64) -> f64 {
     (2.0 * s0 * integrate(&|w| r(w).norm_sqr(), scale)).sqrt()
 }
 
+/// Input `kind` (0 to 3: force, white ground acceleration, Kanai–Tajimi,
+/// road) with its random parameters.
+fn random_input(rng: &mut Rng, kind: usize, n: usize) -> (Input, Option<KanaiTajimi>) {
+    match kind {
+        0 => (Input::Force { mass: rng.below(n) }, None),
+        1 => (Input::BaseAcceleration, None),
+        2 => (
+            Input::BaseAcceleration,
+            Some(KanaiTajimi {
+                wg: rng.log_uniform(0.5, 3.0),
+                zeta_g: rng.uniform(0.2, 0.7),
+            }),
+        ),
+        _ => (Input::BaseVelocity, None),
+    }
+}
+
 #[test]
 fn the_lyapunov_figures_equal_the_frequency_integral_on_random_chains() {
     let mut rng = Rng(0x37);
@@ -319,18 +366,7 @@ fn the_lyapunov_figures_equal_the_frequency_integral_on_random_chains() {
         let c: Vec<f64> = (0..n)
             .map(|j| rng.log_uniform(0.05, 0.6) * (k[j] * m[j]).sqrt())
             .collect();
-        let (input, filter) = match (case / 3) % 4 {
-            0 => (Input::Force { mass: rng.below(n) }, None),
-            1 => (Input::BaseAcceleration, None),
-            2 => (
-                Input::BaseAcceleration,
-                Some(KanaiTajimi {
-                    wg: rng.log_uniform(0.5, 3.0),
-                    zeta_g: rng.uniform(0.2, 0.7),
-                }),
-            ),
-            _ => (Input::BaseVelocity, None),
-        };
+        let (input, filter) = random_input(&mut rng, (case / 3) % 4, n);
         let s0 = rng.log_uniform(0.01, 1.0);
         let s = solve(&m, &k, &c, input, filter, s0);
         let scale = (k[0] / m[0]).sqrt();
@@ -450,6 +486,62 @@ fn the_second_order_solve_equals_the_general_one() {
                     (a - b).abs() <= 1e-11 * big,
                     "case {case} ({input:?}, n = {n}): P[{i}][{j}] {a} vs {b}"
                 );
+            }
+        }
+    }
+}
+
+/// Every figure of a solved chain, for comparing routes.
+fn all_figures(s: &Stationary, n: usize) -> Vec<(String, f64)> {
+    let mut out = Vec::new();
+    for j in 0..n {
+        let f = s.mass(j, 30.0);
+        let l = s.link(j, 30.0);
+        for (name, x) in [
+            ("σ_y", f.rms_displacement),
+            ("σ_v", f.rms_velocity),
+            ("σ_a", f.rms_acceleration),
+            ("ν₀⁺", f.zero_upcrossing_rate),
+            ("peak", f.expected_peak),
+            ("travel", l.rms),
+            ("travel ν₀⁺", l.upcrossing_rate),
+        ] {
+            out.push((format!("{name} of {}", j + 1), x));
+        }
+    }
+    out.push(("ground load".into(), s.rms_ground_load()));
+    out
+}
+
+#[test]
+fn the_rational_route_equals_the_covariance_route_on_random_chains() {
+    let mut rng = Rng(0x3a7);
+    for case in 0..64 {
+        let n = 1 + case % MAX_DOFS;
+        let m: Vec<f64> = (0..n).map(|_| rng.log_uniform(0.3, 3.0)).collect();
+        let k: Vec<f64> = (0..n).map(|_| rng.log_uniform(0.1, 10.0)).collect();
+        // ζ of 0.02 to 0.5 per link. The covariance route is the less
+        // accurate one on long chains: on case 14 its link travel's ν₀⁺ is
+        // 7e-7 off the value exact rational arithmetic gives, the rational
+        // route's 8e-13 (tests/interop/check_random.py checks long chains
+        // exactly), so beyond 8 masses the bound is the covariance route's.
+        let c: Vec<f64> = (0..n)
+            .map(|j| rng.log_uniform(0.04, 1.0) * (k[j] * m[j]).sqrt())
+            .collect();
+        let (input, filter) = random_input(&mut rng, case % 4, n);
+        let s0 = rng.log_uniform(0.01, 1.0);
+        let by = |route| {
+            let mut s = Stationary::new();
+            assert!(s.solve_by(route, (&m, &k, &c), input, filter, s0));
+            all_figures(&s, n)
+        };
+        let (cov, rat) = (by(Route::Covariance), by(Route::Rational));
+        for ((what, a), (_, b)) in cov.iter().zip(&rat) {
+            let msg = format!("case {case} ({input:?}, {filter:?}, n = {n}): {what}");
+            if a.is_finite() {
+                close(*b, *a, if n <= 8 { 1e-8 } else { 1e-5 }, &msg);
+            } else {
+                assert_eq!(a.to_bits(), b.to_bits(), "{msg}: {a} vs {b}");
             }
         }
     }
