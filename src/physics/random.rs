@@ -36,7 +36,9 @@ pub const MAX_STATES: usize = 2 * MAX_DOFS + 2;
 
 /// From this many masses on, the figures come from the chain's rational
 /// transfer functions ([`rational`]) instead of the covariance matrix: the
-/// dense solve of n² unknowns grows as n⁶, the rational route as n².
+/// dense solve of n² unknowns grows as n⁶, the rational route as n². For
+/// the quarter car (n = 2) the covariance route is the faster, about twice
+/// (docs/random-vibration.md).
 const RATIONAL_FROM_DOFS: usize = 4;
 
 /// How [`Stationary::solve`] finds the variances.
