@@ -21,22 +21,9 @@ fn solve(
     filter: Option<KanaiTajimi>,
     s0: f64,
 ) -> Stationary {
-    solve_by(Route::Covariance, m, k, c, input, filter, s0)
-}
-
-/// [`solve`] by `route`.
-fn solve_by(
-    route: Route,
-    m: &[f64],
-    k: &[f64],
-    c: &[f64],
-    input: Input,
-    filter: Option<KanaiTajimi>,
-    s0: f64,
-) -> Stationary {
     let mut s = Stationary::new();
     assert!(
-        s.solve_by(route, (m, k, c), input, filter, s0),
+        s.solve_by(Route::Covariance, (m, k, c), input, filter, s0),
         "a damped chain is stable"
     );
     s
