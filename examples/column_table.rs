@@ -3,13 +3,14 @@
 //! `chain`: a 2-mass chain driven by a force, `absorber`, `quarter_car`).
 
 use msd_sweep::grid::Model;
-use msd_sweep::models::chain::{ChainSpec, Excitation};
+use msd_sweep::models::chain::{ChainSpec, Damping, Excitation};
 
 /// The chain whose table the README shows.
 pub const README_CHAIN: ChainSpec = ChainSpec {
     dofs: 2,
     excitation: Excitation::Force,
     forced_mass: 1,
+    damping: Damping::Dashpots,
 };
 
 fn main() {

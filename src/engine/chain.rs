@@ -18,11 +18,14 @@ use std::f64::consts::TAU;
 use super::random::RandomKernel;
 use crate::columns::{Group, METRICS, Metric, MetricView, ToChain};
 use crate::grid::Grid;
-use crate::models::chain::{ChainSpec, Excitation};
+use crate::models::chain::{ChainSpec, Damping, Excitation};
+use crate::physics::random::Damped;
 use crate::table::{Buffer, Chunk};
 use faer::c64;
 
-use crate::physics::chain::{self, Chain, ChainWorkspace, MAX_DOFS, ResponseRows};
+use crate::physics::chain::{
+    self, Chain, ChainWorkspace, Classical, MAX_DOFS, ModalDamping, ResponseRows,
+};
 
 /// The buffer of each (metric, index) the model shows, at
 /// `[metric as usize][index]`: an index is a mode or a mass, (r, j) as
@@ -35,6 +38,8 @@ type Slots = Vec<Vec<Option<usize>>>;
 pub(crate) struct ChainKernel {
     n: usize,
     excitation: chain::Excitation,
+    /// How a row's parameters give the damping.
+    damping: Damping,
     system: bool,
     response: bool,
     /// A view's mapping of a row's slow parameters onto the chain's.
@@ -54,6 +59,27 @@ pub(crate) struct ChainKernel {
     random: Option<RandomKernel>,
     /// What each buffer holds.
     pub(crate) buffers: Vec<Buffer>,
+}
+
+/// The chain of one run, as its damping is given. A stack value per run:
+/// boxing the larger variant would allocate per system.
+#[allow(clippy::large_enum_variant)]
+enum Solved {
+    /// Dashpots beside the springs (and any chain that is one).
+    Dashpots(Chain),
+    /// Damping given per mode.
+    Classical(Classical),
+}
+
+impl Solved {
+    /// The chain's masses, springs, excitation and drive (its dampers zero
+    /// for classical damping).
+    fn chain(&self) -> &Chain {
+        match self {
+            Solved::Dashpots(chain) => chain,
+            Solved::Classical(classical) => classical.undamped(),
+        }
+    }
 }
 
 thread_local! {
@@ -101,6 +127,7 @@ impl ChainKernel {
                 },
                 Excitation::Base => chain::Excitation::Base,
             },
+            damping: spec.damping,
             system: selected(Group::System),
             response: selected(Group::Response),
             to_chain: def.to_chain,
@@ -159,22 +186,51 @@ impl ChainKernel {
         };
         let (m, rest) = slow.split_at(n);
         let (k, rest) = rest.split_at(n);
-        let (c, drive) = rest.split_at(n);
-        let chain = Chain::new(m, k, c, self.excitation, drive[0]);
+        let (damping, drive) = rest.split_at(rest.len() - 1);
         SCRATCH.with_borrow_mut(|(ws, scratch)| {
+            let solved = match self.damping {
+                Damping::Dashpots => {
+                    Solved::Dashpots(Chain::new(m, k, damping, self.excitation, drive[0]))
+                }
+                Damping::Modal | Damping::Rayleigh => {
+                    let modal = match self.damping {
+                        Damping::Modal => ModalDamping::Modal { zeta: damping[0] },
+                        _ => ModalDamping::Rayleigh {
+                            alpha: damping[0],
+                            beta: damping[1],
+                        },
+                    };
+                    let classical = Classical::new(m, k, modal, self.excitation, drive[0], ws);
+                    match classical.as_dashpots() {
+                        Some(chain) => Solved::Dashpots(chain),
+                        None => Solved::Classical(classical),
+                    }
+                }
+            };
+            let chain = solved.chain();
             if self.system || self.local_peaks {
-                self.push_system(out, &chain, tol, ws);
+                self.push_system(out, &solved, tol, ws);
             }
             if self.response {
-                self.fill_response(out, &chain, wf, at, scratch);
+                self.fill_response(out, &solved, wf, at, scratch);
             }
             if let Some(influence) = &self.modes {
-                self.push_modes(out, &chain, influence, ws);
+                self.push_modes(out, chain, influence, ws);
+            }
+            if let Some(random) = &self.random {
+                let mut dense = [0.0; MAX_DOFS * MAX_DOFS];
+                let damping = match &solved {
+                    Solved::Dashpots(chain) => Damped::Dashpots(chain.dampers()),
+                    Solved::Classical(classical) => {
+                        classical.damping_matrix(&mut dense[..n * n]);
+                        Damped::Matrix(&dense[..n * n])
+                    }
+                };
+                random.push_run(out, (m, k, damping), inputs, |metric, j| {
+                    self.slot(metric, j)
+                });
             }
         });
-        if let Some(random) = &self.random {
-            random.push_run(out, (m, k, c), inputs, |metric, j| self.slot(metric, j));
-        }
     }
 
     /// The ratio of a response to its drive's natural scale: k_1/|f0| for a
@@ -212,8 +268,12 @@ impl ChainKernel {
         }
     }
 
-    fn push_system(&self, out: &mut Chunk, chain: &Chain, tol: f64, ws: &mut ChainWorkspace) {
-        let modes = chain::modes(chain, tol, ws);
+    fn push_system(&self, out: &mut Chunk, solved: &Solved, tol: f64, ws: &mut ChainWorkspace) {
+        let chain = solved.chain();
+        let modes = match solved {
+            Solved::Dashpots(chain) => chain::modes(chain, tol, ws),
+            Solved::Classical(classical) => classical.modes(tol),
+        };
         let mut push = |metric, index, x: f64| {
             if let Some(slot) = self.slot(metric, index) {
                 out.metrics[slot].push(x);
@@ -227,7 +287,10 @@ impl ChainKernel {
             push(Metric::ModeClass, r, f64::from(mode.class as u8));
         }
         if self.peaks {
-            let peaks = chain::peaks(chain, &modes, ws);
+            let peaks = match solved {
+                Solved::Dashpots(chain) => chain::peaks(chain, &modes, ws),
+                Solved::Classical(classical) => classical.peaks(ws),
+            };
             if self.local_peaks {
                 // Every local maximum, null beyond its count: read right
                 // after the search, whose workspace holds them.
@@ -269,6 +332,9 @@ impl ChainKernel {
                 }
             }
         }
+        // The views' columns (the amplification's fallback above, the peak
+        // acceleration, the links') are of dashpot chains: a view keeps its
+        // own inputs, so `chain` is the solved one there.
         for j in 0..self.n {
             if let Some(slot) = self.slot(Metric::PeakAcceleration, j) {
                 let p = chain::weighted_peak(chain, &modes, ws, j, 2);
@@ -286,12 +352,13 @@ impl ChainKernel {
     fn fill_response(
         &self,
         out: &mut Chunk,
-        chain: &Chain,
+        solved: &Solved,
         wf: &[f64],
         at: usize,
         scratch: &mut Vec<f64>,
     ) {
         let (n, len) = (self.n, wf.len());
+        let chain = solved.chain();
         let base = self.excitation == chain::Excitation::Base;
         let blocks = if self.unit_rows { 5 } else { 3 };
         scratch.resize(blocks * n * len, 0.0);
@@ -306,7 +373,10 @@ impl ChainKernel {
             transmissibility: base.then_some(transmissibility),
             unit: self.unit_rows.then_some((re, im)),
         };
-        chain.response_rows(wf, &mut rows);
+        match solved {
+            Solved::Dashpots(chain) => chain.response_rows(wf, &mut rows),
+            Solved::Classical(classical) => classical.response_rows(wf, &mut rows),
+        }
         let (amplitude, rest) = scratch.split_at(n * len);
         let (phase, rest) = rest.split_at(n * len);
         let (transmissibility, rest) = rest.split_at(n * len);

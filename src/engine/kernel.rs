@@ -13,6 +13,7 @@ use super::chain::ChainKernel;
 use super::random::RandomKernel;
 use crate::columns::{Group, METRICS, Metric, Twin};
 use crate::grid::Grid;
+use crate::physics::random::Damped;
 use crate::physics::sdof::System;
 use crate::physics::time;
 pub use crate::table::{Buffer, Chunk};
@@ -321,9 +322,12 @@ impl<'g> Kernel<'g> {
         }
         if let Some(random) = &self.random {
             // Every metric of the group has its buffer, at its own index.
-            random.push_run(out, (&[m], &[k], &[c]), inputs, |metric, index| {
-                (index == 0).then_some(metric as usize)
-            });
+            random.push_run(
+                out,
+                (&[m], &[k], Damped::Dashpots(&[c])),
+                inputs,
+                |metric, index| (index == 0).then_some(metric as usize),
+            );
         }
         if let Some(guide) = &self.transient {
             let osc = time::Oscillator {

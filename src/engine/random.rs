@@ -8,7 +8,7 @@ use std::cell::RefCell;
 use crate::columns::Metric;
 use crate::grid::Grid;
 use crate::models::random::{RandomInput, road_velocity_psd};
-use crate::physics::random::{Input, KanaiTajimi, Stationary};
+use crate::physics::random::{Damped, Input, KanaiTajimi, Stationary};
 use crate::table::Chunk;
 
 /// Standard gravity, m/s², for the dynamic load over the static one.
@@ -47,12 +47,13 @@ impl RandomKernel {
         })
     }
 
-    /// Solves the chain (m, k, c) under the input whose parameters are
-    /// `inputs` (in [`crate::models::random::def`]'s order) and hands the
-    /// workspace to `push`; the figures are NaN without a stationary state.
+    /// Solves the chain (m, k, its damping) under the input whose
+    /// parameters are `inputs` (in [`crate::models::random::def`]'s order)
+    /// and hands the workspace to `push`; the figures are NaN without a
+    /// stationary state.
     fn with_solved(
         &self,
-        mkc: (&[f64], &[f64], &[f64]),
+        (m, k, damping): (&[f64], &[f64], Damped<'_>),
         inputs: &[f64],
         push: impl FnOnce(&Stationary),
     ) {
@@ -72,17 +73,20 @@ impl RandomKernel {
             ),
         };
         WORKSPACE.with_borrow_mut(|ws| {
-            ws.solve(mkc, input, filter, s0);
+            match damping {
+                Damped::Dashpots(c) => ws.solve((m, k, c), input, filter, s0),
+                Damped::Matrix(c) => ws.solve_with_matrix((m, k, c), input, filter, s0),
+            };
             push(ws);
         });
     }
 
-    /// Pushes the run's figures of the chain (m, k, c) to the buffers
-    /// `slot(metric, index)` gives (mass or link `index`, 0-based).
+    /// Pushes the run's figures of the chain (m, k, its damping) to the
+    /// buffers `slot(metric, index)` gives (mass or link `index`, 0-based).
     pub(crate) fn push_run(
         &self,
         out: &mut Chunk,
-        (m, k, c): (&[f64], &[f64], &[f64]),
+        (m, k, c): (&[f64], &[f64], Damped<'_>),
         inputs: &[f64],
         slot: impl Fn(Metric, usize) -> Option<usize>,
     ) {

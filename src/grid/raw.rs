@@ -39,6 +39,7 @@ pub(super) struct RawGrid {
     pub(super) dofs: Option<Spanned<i64>>,
     pub(super) excitation: Option<Spanned<String>>,
     pub(super) forced_mass: Option<Spanned<i64>>,
+    pub(super) damping: Option<Spanned<String>>,
     pub(super) output: Option<RawOutput>,
     pub(super) parameters: Field<Vec<RawParameter>>,
     pub(super) metrics: Option<RawMetrics>,
@@ -137,6 +138,7 @@ const TOP_KEYS: &[&str] = &[
     "dofs",
     "excitation",
     "forced_mass",
+    "damping",
     "output",
     "parameters",
     "metrics",
@@ -176,7 +178,7 @@ pub(super) fn read(src: &Source, errors: &mut Errors) -> Result<RawGrid, GridErr
         root.get_ref(),
         TOP_KEYS,
         "at the top level",
-        "the top-level keys are `model` and `output` (and `dofs`, `excitation`, `forced_mass` for a chain), and the tables are [parameters], [metrics], [trajectory], [design], [random] and [output]",
+        "the top-level keys are `model` and `output` (and `dofs`, `excitation`, `forced_mass`, `damping` for a chain), and the tables are [parameters], [metrics], [trajectory], [design], [random] and [output]",
     );
     let model = top.field("model", |v| {
         r.string(
@@ -198,6 +200,13 @@ pub(super) fn read(src: &Source, errors: &mut Errors) -> Result<RawGrid, GridErr
     let forced_mass = top
         .get("forced_mass")
         .and_then(|v| r.whole("forced_mass", v, "the mass", "forced_mass = 1"));
+    let damping = top.get("damping").and_then(|v| {
+        r.string(
+            "damping",
+            v,
+            "a way of damping in quotes, such as damping = \"modal\"",
+        )
+    });
     let output = top.get("output").and_then(|v| r.output(v));
     let parameters = top.field("parameters", |v| r.parameters(v));
     let metrics = top.get("metrics").and_then(|v| r.metrics(v));
@@ -209,6 +218,7 @@ pub(super) fn read(src: &Source, errors: &mut Errors) -> Result<RawGrid, GridErr
         dofs,
         excitation,
         forced_mass,
+        damping,
         output,
         parameters,
         metrics,

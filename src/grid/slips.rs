@@ -199,7 +199,10 @@ fn model_in(text: &str) -> Option<&'static ModelDef> {
             let excitation = top("excitation")
                 .and_then(|e| chain::Excitation::from_name(&e))
                 .unwrap_or(chain::Excitation::Force);
-            chain::def(dofs, excitation)
+            let damping = top("damping")
+                .and_then(|d| chain::Damping::from_name(&d))
+                .unwrap_or_default();
+            chain::def(dofs, excitation, damping)
         }
         other => other.def(),
     })

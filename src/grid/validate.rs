@@ -10,7 +10,7 @@ use super::design::{Sampled, SampledParameter, validate_design, validate_dist};
 use super::diagnostics::{Errors, Source, closest, did_you_mean};
 use super::raw::*;
 use super::*;
-use crate::models::chain::{ChainSpec, Excitation, MAX_DOFS};
+use crate::models::chain::{ChainSpec, Damping, Excitation, MAX_DOFS};
 use crate::models::random::{Random, RandomInput};
 
 pub(super) fn validate(
@@ -188,6 +188,7 @@ fn validate_chain(model: Model, raw: &RawGrid, src: &Source, errors: &mut Errors
         ("dofs", raw.dofs.as_ref().map(Spanned::span)),
         ("excitation", raw.excitation.as_ref().map(Spanned::span)),
         ("forced_mass", raw.forced_mass.as_ref().map(Spanned::span)),
+        ("damping", raw.damping.as_ref().map(Spanned::span)),
     ];
     if model.chain().is_none() {
         for (key, span) in keys {
@@ -276,10 +277,30 @@ fn validate_chain(model: Model, raw: &RawGrid, src: &Source, errors: &mut Errors
             }
         }
     };
+    let damping = match &raw.damping {
+        None => Some(Damping::Dashpots),
+        Some(d) => {
+            let found = Damping::from_name(d.get_ref());
+            if found.is_none() {
+                let guess = closest(d.get_ref(), Damping::ALL.map(Damping::name));
+                errors.push(src.error(
+                    "damping",
+                    d.span(),
+                    format!("unknown damping \"{}\"", d.get_ref()),
+                    &format!(
+                        "{}use damping = \"dashpots\" (c1..cn, the default), \"modal\" (the ratio modal_zeta in every mode) or \"rayleigh\" (C = alpha M + beta K)",
+                        did_you_mean(guess).replace('`', "\"")
+                    ),
+                ));
+            }
+            found
+        }
+    };
     Some(Model::Chain(ChainSpec {
         dofs: dofs?,
         excitation: excitation?,
         forced_mass: forced_mass?,
+        damping: damping?,
     }))
 }
 
@@ -548,10 +569,13 @@ fn validate_parameters(
                             &g.key,
                             params_span.clone(),
                             format!("missing required parameter `{}` ({})", spec.name, spec.doc),
-                            &format!(
-                                "add `{} = <value in {}>` under [parameters]",
-                                spec.name, spec.unit
-                            ),
+                            &match spec.unit {
+                                "" => format!("add `{} = <value>` under [parameters]", spec.name),
+                                unit => format!(
+                                    "add `{} = <value in {unit}>` under [parameters]",
+                                    spec.name
+                                ),
+                            },
                         ));
                     }
                     None
@@ -1172,6 +1196,19 @@ fn beyond_the_chain(model: Model, key: &str) -> String {
     let Some(spec) = model.chain() else {
         return String::new();
     };
+    let ways = |d: Damping| d.parameters(spec.dofs).iter().any(|p| p == key);
+    if let Some(way) = Damping::ALL
+        .into_iter()
+        .find(|&d| ways(d) && d != spec.damping)
+    {
+        return format!(
+            "`{key}` gives the damping as damping = \"{}\" does, but this chain's damping is \"{}\" ({}): set damping = \"{}\" at the top, or remove `{key}`; ",
+            way.name(),
+            spec.damping.name(),
+            spec.damping.parameters(spec.dofs).join(", "),
+            way.name()
+        );
+    }
     let mut chars = key.chars();
     let kind = chars.next();
     match (kind, chars.as_str().parse::<usize>()) {

@@ -51,6 +51,47 @@ impl Excitation {
     }
 }
 
+/// How a chain's damping is given (`damping = "..."`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Damping {
+    /// Dashpots c1..cn beside the springs (the default).
+    #[default]
+    Dashpots,
+    /// The ratio `modal_zeta` in every mode: C = M Φ diag(2ζω_r) Φᵀ M.
+    Modal,
+    /// Rayleigh's C = αM + βK, from `alpha` and `beta`.
+    Rayleigh,
+}
+
+impl Damping {
+    /// Every way, in the order the messages list them.
+    pub const ALL: [Damping; 3] = [Damping::Dashpots, Damping::Modal, Damping::Rayleigh];
+
+    /// The name used in grid files (`damping = "..."`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Damping::Dashpots => "dashpots",
+            Damping::Modal => "modal",
+            Damping::Rayleigh => "rayleigh",
+        }
+    }
+
+    /// Looks a way up by its grid-file name.
+    pub fn from_name(name: &str) -> Option<Damping> {
+        Damping::ALL.into_iter().find(|d| d.name() == name)
+    }
+
+    /// The parameters that give the damping, after m1..mn and k1..kn, for
+    /// a chain of n masses.
+    pub fn parameters(self, n: usize) -> Vec<String> {
+        match self {
+            Damping::Dashpots => (1..=n).map(|i| format!("c{i}")).collect(),
+            Damping::Modal => vec!["modal_zeta".into()],
+            Damping::Rayleigh => vec!["alpha".into(), "beta".into()],
+        }
+    }
+}
+
 /// What a chain grid says of its chain, besides the parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct ChainSpec {
@@ -60,6 +101,8 @@ pub struct ChainSpec {
     pub excitation: Excitation,
     /// The mass the force acts on, 1..=n (1 with a moving ground).
     pub forced_mass: usize,
+    /// How its damping is given.
+    pub damping: Damping,
 }
 
 impl Default for ChainSpec {
@@ -68,16 +111,18 @@ impl Default for ChainSpec {
             dofs: 1,
             excitation: Excitation::Force,
             forced_mass: 1,
+            damping: Damping::Dashpots,
         }
     }
 }
 
-/// The definition of an n-mass chain driven by `excitation`.
+/// The definition of an n-mass chain driven by `excitation`, its damping
+/// given as `damping` says.
 ///
 /// # Panics
 ///
 /// If `dofs` is not in 1..=[`MAX_DOFS`].
-pub fn def(dofs: usize, excitation: Excitation) -> &'static ModelDef {
+pub fn def(dofs: usize, excitation: Excitation, damping: Damping) -> &'static ModelDef {
     static DEFS: OnceLock<Vec<ModelDef>> = OnceLock::new();
     assert!(
         (1..=MAX_DOFS).contains(&dofs),
@@ -85,10 +130,18 @@ pub fn def(dofs: usize, excitation: Excitation) -> &'static ModelDef {
     );
     let defs = DEFS.get_or_init(|| {
         (1..=MAX_DOFS)
-            .flat_map(|n| [build(n, Excitation::Force), build(n, Excitation::Base)])
+            .flat_map(|n| {
+                Damping::ALL.into_iter().flat_map(move |d| {
+                    [
+                        build(n, Excitation::Force, d),
+                        build(n, Excitation::Base, d),
+                    ]
+                })
+            })
             .collect()
     });
-    &defs[2 * (dofs - 1) + usize::from(excitation == Excitation::Base)]
+    let at = Damping::ALL.iter().position(|&d| d == damping).unwrap_or(0);
+    &defs[6 * (dofs - 1) + 2 * at + usize::from(excitation == Excitation::Base)]
 }
 
 /// The index of parameter `m_i`, `k_i` or `c_i` (i 1-based) in a chain of n.
@@ -108,7 +161,7 @@ fn leak(s: String) -> &'static str {
     Box::leak(s.into_boxed_str())
 }
 
-fn build(n: usize, excitation: Excitation) -> ModelDef {
+fn build(n: usize, excitation: Excitation, damping: Damping) -> ModelDef {
     let base = excitation == Excitation::Base;
     let mut parameters = Vec::with_capacity(3 * n + 2);
     for i in 1..=n {
@@ -136,17 +189,44 @@ fn build(n: usize, excitation: Excitation) -> ModelDef {
             leak(doc),
         ));
     }
-    for i in 1..=n {
-        let doc = format!("viscous damping between {}", between(i));
-        let name = leak(format!("c{i}"));
-        let rule = Rule::NonNegative;
-        parameters.push(ParameterSpec::new(
-            name,
-            "N·s/m",
-            Some(0.0),
-            rule,
-            leak(doc),
-        ));
+    match damping {
+        Damping::Dashpots => {
+            for i in 1..=n {
+                let doc = format!("viscous damping between {}", between(i));
+                let name = leak(format!("c{i}"));
+                let rule = Rule::NonNegative;
+                parameters.push(ParameterSpec::new(
+                    name,
+                    "N·s/m",
+                    Some(0.0),
+                    rule,
+                    leak(doc),
+                ));
+            }
+        }
+        Damping::Modal => parameters.push(ParameterSpec::new(
+            "modal_zeta",
+            "",
+            None,
+            Rule::NonNegative,
+            "the damping ratio of every mode",
+        )),
+        Damping::Rayleigh => {
+            parameters.push(ParameterSpec::new(
+                "alpha",
+                "1/s",
+                Some(0.0),
+                Rule::NonNegative,
+                "Rayleigh's mass-proportional damping: C = alpha M + beta K",
+            ));
+            parameters.push(ParameterSpec::new(
+                "beta",
+                "s",
+                Some(0.0),
+                Rule::NonNegative,
+                "Rayleigh's stiffness-proportional damping: C = alpha M + beta K",
+            ));
+        }
     }
     parameters.push(if base {
         ParameterSpec::new(
@@ -488,7 +568,7 @@ mod tests {
 
     #[test]
     fn parameters_and_columns_follow_n_and_the_excitation() {
-        let d = def(2, Excitation::Force);
+        let d = def(2, Excitation::Force, Damping::Dashpots);
         let names: Vec<&str> = d.parameters.iter().map(|p| p.name).collect();
         assert_eq!(names, ["m1", "m2", "k1", "k2", "c1", "c2", "f0", "wf"]);
         assert_eq!(parameter_index('k', 2, 2), 3);
@@ -553,7 +633,7 @@ mod tests {
                 "peak_amplitude_2_3"
             ]
         );
-        let b = def(3, Excitation::Base);
+        let b = def(3, Excitation::Base, Damping::Dashpots);
         assert_eq!(b.parameters[9].name, "u0");
         assert_eq!(b.parameters.len(), 11);
         assert!(
@@ -561,12 +641,17 @@ mod tests {
                 .iter()
                 .any(|v| v.view.name == "transmissibility_3")
         );
-        assert!(!def(3, Excitation::Force).shows(Metric::MassTransmissibility));
+        assert!(!def(3, Excitation::Force, Damping::Dashpots).shows(Metric::MassTransmissibility));
         // Built once: the same definition every time.
         assert!(std::ptr::eq(
-            def(16, Excitation::Base),
-            def(16, Excitation::Base)
+            def(16, Excitation::Base, Damping::Dashpots),
+            def(16, Excitation::Base, Damping::Dashpots)
         ));
-        assert_eq!(def(16, Excitation::Force).parameters.len(), 50);
+        assert_eq!(
+            def(16, Excitation::Force, Damping::Dashpots)
+                .parameters
+                .len(),
+            50
+        );
     }
 }

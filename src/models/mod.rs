@@ -46,6 +46,7 @@ impl Model {
             dofs: 1,
             excitation: chain::Excitation::Force,
             forced_mass: 1,
+            damping: chain::Damping::Dashpots,
         }),
         Model::Absorber,
         Model::QuarterCar,
@@ -56,7 +57,7 @@ impl Model {
         match self {
             Model::Mechanical => &mechanical::MODEL,
             Model::Electrical => &electrical::MODEL,
-            Model::Chain(spec) => chain::def(spec.dofs, spec.excitation),
+            Model::Chain(spec) => chain::def(spec.dofs, spec.excitation, spec.damping),
             Model::Absorber => &absorber::MODEL,
             Model::QuarterCar => &quarter_car::MODEL,
         }
@@ -78,6 +79,7 @@ impl Model {
             dofs: 2,
             excitation,
             forced_mass: 1,
+            damping: chain::Damping::Dashpots,
         };
         match self {
             Model::Chain(spec) => Some(spec),
@@ -205,6 +207,7 @@ mod tests {
                     dofs,
                     excitation,
                     forced_mass: 1,
+                    damping: chain::Damping::Dashpots,
                 })
             })
         });

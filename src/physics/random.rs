@@ -53,6 +53,16 @@ pub(crate) enum Route {
 /// The Euler–Mascheroni constant of Davenport's expected peak.
 const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
 
+/// A chain's damping: dashpots c_1..c_n beside its springs, or the full
+/// matrix C (n × n, row-major) for damping given per mode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Damped<'a> {
+    /// The dashpots c_1..c_n (c_i joins masses i − 1 and i).
+    Dashpots(&'a [f64]),
+    /// C itself, acting on the motion relative to the ground.
+    Matrix(&'a [f64]),
+}
+
 /// Where the white noise enters the chain.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Input {
@@ -193,15 +203,62 @@ impl Stationary {
         self.solve_by(route, mkc, input, filter, s0)
     }
 
-    /// [`Stationary::solve`] by the given route.
-    pub(crate) fn solve_by(
+    /// [`Stationary::solve`] for damping given as the full matrix C
+    /// (`damping`, n × n row-major, symmetric), such as classical damping
+    /// (C = M Φ diag(2ζ_r ω_r) Φᵀ M, or αM + βK), acting on the motion
+    /// relative to the ground: by the covariance route, whatever n.
+    pub fn solve_with_matrix(
         &mut self,
-        route: Route,
-        (m, k, c): (&[f64], &[f64], &[f64]),
+        (m, k, damping): (&[f64], &[f64], &[f64]),
         input: Input,
         filter: Option<KanaiTajimi>,
         s0: f64,
     ) -> bool {
+        let n = m.len();
+        assert!(damping.len() == n * n, "C is n × n");
+        let none = [0.0; MAX_DOFS];
+        self.assemble((m, k, &none[..n]), input, filter);
+        let at = |i: usize, j: usize| i * MAX_STATES + j;
+        let mut ground = 0.0;
+        for j in 0..n {
+            // −M⁻¹ C in the velocity rows; C ι is what a road's velocity
+            // drives through the dampers.
+            let row = &damping[j * n..(j + 1) * n];
+            for (l, &c) in row.iter().enumerate() {
+                self.a[at(n + j, n + l)] = -c / m[j];
+            }
+            let pull: f64 = row.iter().sum();
+            if input == Input::BaseVelocity {
+                self.b[n + j] = pull / m[j];
+            }
+            if j == 0 {
+                ground = pull;
+            }
+        }
+        self.ground = (k[0], ground);
+        self.finish(Route::Covariance, (m, k, &none[..n]), input, filter, s0)
+    }
+
+    /// [`Stationary::solve`] by the given route.
+    pub(crate) fn solve_by(
+        &mut self,
+        route: Route,
+        mkc: (&[f64], &[f64], &[f64]),
+        input: Input,
+        filter: Option<KanaiTajimi>,
+        s0: f64,
+    ) -> bool {
+        self.assemble(mkc, input, filter);
+        self.finish(route, mkc, input, filter, s0)
+    }
+
+    /// The state-space form (A, b) of the chain (m, k, c) under `input`.
+    fn assemble(
+        &mut self,
+        (m, k, c): (&[f64], &[f64], &[f64]),
+        input: Input,
+        filter: Option<KanaiTajimi>,
+    ) {
         let n = m.len();
         assert!(n <= MAX_DOFS && k.len() == n && c.len() == n);
         let states = 2 * n + if filter.is_some() { 2 } else { 0 };
@@ -255,11 +312,23 @@ impl Stationary {
                 b[n] = c[0] / m[0];
             }
         }
+    }
+
+    /// Solves the assembled chain (m, k, c) by `route`.
+    fn finish(
+        &mut self,
+        route: Route,
+        mkc: (&[f64], &[f64], &[f64]),
+        input: Input,
+        filter: Option<KanaiTajimi>,
+        s0: f64,
+    ) -> bool {
+        let (n, states) = (self.n, self.states);
         let q = std::f64::consts::TAU * s0;
         self.route = route;
         self.q = q;
         if route == Route::Rational {
-            self.solved = self.rational.solve((m, k, c), input, filter);
+            self.solved = self.rational.solve(mkc, input, filter);
             return self.solved;
         }
         let solved = if filter.is_none() {

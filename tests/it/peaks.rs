@@ -10,30 +10,66 @@ use crate::common::Rng;
 
 #[test]
 fn every_local_maximum_of_a_dense_scan_is_a_peak_column_and_back() {
-    let mut rng = Rng(0x9ea5);
+    check_against_scans(0x9ea5, |rng, m, k| {
+        let c: Vec<String> = (0..m.len())
+            .map(|j| {
+                let c = rng.log_uniform(0.03, 0.4) * (k[j] * m[j]).sqrt();
+                format!("c{} = {c:e}\n", j + 1)
+            })
+            .collect();
+        (String::new(), c.concat())
+    });
+}
+
+#[test]
+fn so_they_are_with_modal_and_rayleigh_damping() {
+    check_against_scans(0x9ea6, |rng, _, _| {
+        if rng.next() < 0.5 {
+            let zeta = rng.log_uniform(0.005, 0.3);
+            (
+                "damping = \"modal\"\n".into(),
+                format!("modal_zeta = {zeta:e}\n"),
+            )
+        } else {
+            let (alpha, beta) = (rng.log_uniform(1e-3, 0.2), rng.log_uniform(1e-3, 0.2));
+            (
+                "damping = \"rayleigh\"\n".into(),
+                format!("alpha = {alpha:e}\nbeta = {beta:e}\n"),
+            )
+        }
+    });
+}
+
+/// The dense-scan check on 24 seeded chains of 2 to 6 masses, forced and on
+/// moving ground, whose damping `damping(rng, m, k)` gives as (top-level
+/// keys, parameters).
+fn check_against_scans(
+    seed: u64,
+    mut damping: impl FnMut(&mut Rng, &[f64], &[f64]) -> (String, String),
+) {
+    let mut rng = Rng(seed);
     for case in 0..24 {
         let n = 2 + case % 5;
         let base = case % 2 == 1;
         let m: Vec<f64> = (0..n).map(|_| rng.log_uniform(0.3, 3.0)).collect();
         let k: Vec<f64> = (0..n).map(|_| rng.log_uniform(0.3, 3.0)).collect();
-        let c: Vec<f64> = (0..n)
-            .map(|j| rng.log_uniform(0.03, 0.4) * (k[j] * m[j]).sqrt())
-            .collect();
+        let (top_keys, damping) = damping(&mut rng, &m, &k);
         let top = (0..n)
             .map(|j| (4.0 * k[j] / m[j]).sqrt())
             .fold(0.0f64, f64::max);
-        let mut t = format!("model = \"chain\"\ndofs = {n}\n");
+        let mut t = format!("model = \"chain\"\ndofs = {n}\n{top_keys}");
         t += if base {
             "excitation = \"base\"\n"
         } else {
             "forced_mass = 1\n"
         };
         t += "[metrics]\ngroups = [\"system\", \"response\", \"peaks\"]\n[parameters]\n";
-        for (name, v) in [("m", &m), ("k", &k), ("c", &c)] {
+        for (name, v) in [("m", &m), ("k", &k)] {
             for (i, x) in v.iter().enumerate() {
                 t += &format!("{name}{} = {x:e}\n", i + 1);
             }
         }
+        t += &damping;
         t += &format!(
             "wf = {{ start = 0.01, stop = {:e}, num = 20000, scale = \"log\" }}\n",
             4.0 * top

@@ -14,6 +14,7 @@ fn docs_column_tables_match_the_registry() {
                 dofs: 2,
                 excitation: Excitation::Force,
                 forced_mass: 1,
+                damping: Default::default(),
             }),
             "chain",
         ),

@@ -22,6 +22,8 @@
 //!   eigensolver), each mode's damping ratio, damped frequency and class.
 //! - [`Chain::response_rows`]: the steady state X = Z(wf)⁻¹ F of the dynamic
 //!   stiffness Z(w) = K − w² M + i w C, an O(n) tridiagonal solve per row.
+//! - `classical`: the same for damping given per mode ([`ModalDamping`]:
+//!   one ratio for every mode, or Rayleigh's αM + βK), by modal sums.
 //! - `peaks`: for each mass the exact maximum over wf ≥ 0 of |X_j(wf)|, where
 //!   it is, and how many local maxima there are, from the real roots of a
 //!   polynomial (faer's eigensolver on its companion matrix), polished by Newton.
@@ -35,6 +37,7 @@
 // negated comparison is how a NaN is turned away with the values it guards.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
+mod classical;
 mod isolate;
 mod modes;
 mod peaks;
@@ -44,6 +47,7 @@ mod solve;
 #[cfg(test)]
 mod tests;
 
+pub use classical::{Classical, ModalDamping};
 pub use modes::{Mode, ModeShapes, Modes, mode_shapes, modes};
 pub use peaks::{MAX_MAXIMA, Peak, Peaks, local_maxima, peaks, weighted_peak};
 pub use solve::ResponseRows;
@@ -59,6 +63,10 @@ pub const MAX_DOFS: usize = 16;
 /// (4n − 3 for a force; the ground motion's k_1 + i w c_1 adds one, and the
 /// weight of [`weighted_peak`] one more).
 pub(crate) const MAX_PEAK_DEGREE: usize = 4 * MAX_DOFS - 1;
+
+/// The most scan frequencies a classically damped chain's peak search uses:
+/// a window per mode, one per antiresonance of each mass, the log grid.
+const GRID_CAPACITY: usize = MAX_DOFS * 25 + MAX_DOFS * MAX_DOFS * 9 + 512;
 
 /// Where the chain is driven.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -211,6 +219,8 @@ pub struct ChainWorkspace {
     pub(crate) poly: Box<poly::Scratch>,
     /// The maxima [`peaks`] collects per mass (taken while it runs).
     pub(crate) found: Option<Box<peaks::Found>>,
+    /// The scan frequencies of a classically damped chain's peak search.
+    pub(crate) grid: Vec<f64>,
 }
 
 impl std::fmt::Debug for ChainWorkspace {
@@ -255,6 +265,7 @@ impl ChainWorkspace {
             vectors: Mat::zeros(MAX_DOFS, MAX_DOFS),
             poly: Box::default(),
             found: Some(peaks::found_scratch()),
+            grid: Vec::with_capacity(GRID_CAPACITY),
         }
     }
 }

@@ -224,6 +224,22 @@ fn state_poles(
     Some(w0)
 }
 
+/// The modes of a classically damped chain: natural frequencies `wn`
+/// (ascending) and each mode's own damping ratio `zeta` (`super::classical`).
+/// Mode r's poles are −ζ_r ω_r ± i ω_r √(1 − ζ_r²), so |λ| = ω_r and the
+/// order by |λ| is that of wn.
+pub(super) fn classical_modes(wn: &[f64], zeta: &[f64], tol: f64) -> Modes {
+    let n = wn.len();
+    let mut out = Modes::empty(n);
+    for r in 0..n {
+        out.wn[r] = wn[r];
+        let (w, z) = (wn[r], zeta[r]);
+        let wd = (z < 1.0).then(|| w * ((1.0 - z) * (1.0 + z)).sqrt());
+        out.modes[r] = mode(w, z, wd, z, tol);
+    }
+    out
+}
+
 /// Forms the n modes from the 2n poles (re + i im) · `scale` (see the module doc).
 pub(crate) fn form_modes(
     re: &mut [f64],

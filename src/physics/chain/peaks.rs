@@ -274,6 +274,29 @@ fn search(
     }
 }
 
+/// X̂_j(w), X̂_j'(w) and X̂_j''(w) of the unit drive at one w, however they
+/// are computed: by the tridiagonal solve ([`Probe`]) or, for classical
+/// damping, by the modal sum (`super::classical`).
+pub(super) trait Evaluate {
+    /// Evaluates at w (X̂'' only when `second`); false (and the values
+    /// undefined) where the response is singular.
+    fn eval(&mut self, chain: &Chain, w: f64, second: bool) -> bool;
+    /// (X̂_j, X̂_j', X̂_j'') of mass `j` (0-based) from the last evaluation.
+    fn values(&self, j: usize) -> (c64, c64, c64);
+}
+
+impl Evaluate for Probe {
+    #[inline]
+    fn eval(&mut self, chain: &Chain, w: f64, second: bool) -> bool {
+        Probe::eval(self, chain, w, second)
+    }
+
+    #[inline]
+    fn values(&self, j: usize) -> (c64, c64, c64) {
+        (self.x[j], self.dx[j], self.ddx[j])
+    }
+}
+
 /// |z| as the response rows compute it.
 #[inline]
 fn magnitude(z: c64) -> f64 {
@@ -284,7 +307,7 @@ fn magnitude(z: c64) -> f64 {
 /// is singular).
 fn at(
     chain: &Chain,
-    probe: &mut Probe,
+    probe: &mut impl Evaluate,
     weight: Weight,
     j: usize,
     w: f64,
@@ -292,7 +315,7 @@ fn at(
     if !probe.eval(chain, w, true) {
         return None;
     }
-    let (x, dx, ddx) = (probe.x[j], probe.dx[j], probe.ddx[j]);
+    let (x, dx, ddx) = probe.values(j);
     let (g, curv) = weight.slopes(w, x.norm_sqr(), slope(x, dx), curvature(x, dx, ddx));
     Some((magnitude(x), g, curv))
 }
@@ -322,7 +345,7 @@ fn reciprocal_step(u: f64, ut: f64, utt: f64) -> f64 {
 /// (w, |X̂_j(w)|, whether a local maximum).
 fn newton(
     chain: &Chain,
-    probe: &mut Probe,
+    probe: &mut impl Evaluate,
     weight: Weight,
     j: usize,
     s0: f64,
@@ -354,7 +377,7 @@ fn newton(
 /// bisecting whenever its step would leave the bracket. (w, |X̂_j(w)|).
 fn bracketed(
     chain: &Chain,
-    probe: &mut Probe,
+    probe: &mut impl Evaluate,
     weight: Weight,
     j: usize,
     mut lo: f64,
@@ -445,7 +468,7 @@ fn each_positive(ws: &ChainWorkspace, roots: usize, out: &mut impl FnMut(f64)) {
 fn mode_windows(
     chain: &Chain,
     modes: &Modes,
-    probe: &mut Probe,
+    probe: &mut impl Evaluate,
     weight: Weight,
     masses: &[usize],
     brackets: &mut [List<(f64, f64), BRACKETS>; MAX_DOFS],
@@ -468,7 +491,7 @@ fn mode_windows(
                 continue;
             }
             for &j in masses {
-                let (x, dx) = (probe.x[j], probe.dx[j]);
+                let (x, dx, _) = probe.values(j);
                 // Only the sign of g̃ matters, and it needs no g'.
                 let (g, _) = weight.slopes(w, x.norm_sqr(), slope(x, dx), 0.0);
                 if have_prev && prev[j].1 > 0.0 && g <= 0.0 {
@@ -633,6 +656,94 @@ fn damped(
         out[j] = peak;
     }
     ws.found = Some(found);
+}
+
+/// The peaks of every mass of a chain whose response only `probe` evaluates
+/// (classical damping, `super::classical`): Newton from the starts that
+/// `seeds` gives each mass (in s = w²), and a bracketed search wherever the
+/// slope of |X̂_j|² turns from positive to not between two consecutive
+/// frequencies of the ascending `grid`. `x0` is the unit static response;
+/// a maximum (j, w, |X̂_j|) counts only where `resolved` says the
+/// evaluation resolves it from its rounding. The distinct maxima are kept
+/// for [`local_maxima`]. Allocates nothing.
+pub(super) fn peaks_from(
+    chain: &Chain,
+    probe: &mut impl Evaluate,
+    ws: &mut ChainWorkspace,
+    grid: &[f64],
+    mut seeds: impl FnMut(&mut ChainWorkspace, usize, &mut dyn FnMut(f64)),
+    (x0, resolved): (&[f64], impl Fn(usize, f64, f64) -> bool),
+) -> Peaks {
+    let n = chain.n;
+    let weight = Weight::NONE;
+    let mut found = ws.found.take().unwrap_or_else(found_scratch);
+    for list in &mut found[..n] {
+        list.len = 0;
+    }
+    let mut brackets = [List::<(f64, f64), BRACKETS>::new((0.0, 0.0)); MAX_DOFS];
+    let mut prev = [0.0; MAX_DOFS];
+    let (mut have_prev, mut prev_w) = (false, 0.0);
+    for &w in grid {
+        if w <= 0.0 || !probe.eval(chain, w, false) {
+            have_prev = false;
+            continue;
+        }
+        for j in 0..n {
+            let (x, dx, _) = probe.values(j);
+            let g = slope(x, dx);
+            if have_prev && prev[j] > 0.0 && g <= 0.0 {
+                brackets[j].push((prev_w, w));
+            }
+            prev[j] = g;
+        }
+        (have_prev, prev_w) = (true, w);
+    }
+    let mut out = Peaks {
+        n,
+        peaks: [NO_PEAK; MAX_DOFS],
+    };
+    for j in 0..n {
+        let mut starts = List::<f64, MAX_PEAK_DEGREE>::new(0.0);
+        seeds(ws, j, &mut |s| starts.push(s));
+        for &s in starts.as_slice() {
+            if let Some((w, value, true)) = newton(chain, probe, weight, j, s)
+                && value.is_finite()
+                && resolved(j, w, value)
+            {
+                found[j].push((w, value));
+            }
+        }
+        for &(lo, hi) in brackets[j].as_slice() {
+            if let Some((w, value)) = bracketed(chain, probe, weight, j, lo, hi)
+                && resolved(j, w, value)
+            {
+                found[j].push((w, value));
+            }
+        }
+        let list = &mut found[j];
+        let count = distinct(&mut list.items[..list.len]);
+        list.len = count;
+        let mut peak = Peak {
+            amplitude: x0[j],
+            frequency: None,
+            count: count as u32,
+        };
+        for &(w, value) in &list.items[..count] {
+            if value > peak.amplitude {
+                peak.amplitude = value;
+                peak.frequency = Some(w);
+            }
+        }
+        let drive = chain.drive.abs();
+        peak.amplitude = if drive == 0.0 {
+            0.0
+        } else {
+            drive * peak.amplitude
+        };
+        out.peaks[j] = peak;
+    }
+    ws.found = Some(found);
+    out
 }
 
 /// The maxima of mass `j` from the factored form of |X_j|² ([`super::isolate`]),

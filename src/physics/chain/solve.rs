@@ -589,7 +589,7 @@ fn chunk(
 
 /// (|drive| |x|, −arg x in (−π, π], |x|) for x = re + i im.
 #[inline(always)]
-fn polar(re: f64, im: f64, drive: f64) -> (f64, f64, f64) {
+pub(super) fn polar(re: f64, im: f64, drive: f64) -> (f64, f64, f64) {
     let mag = (re * re + im * im).sqrt();
     // As for one mass: without a drive nothing moves, even at a resonance;
     // a NaN (a singular row) is kept for the caller to see.

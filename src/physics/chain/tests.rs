@@ -983,20 +983,37 @@ fn the_per_system_work_allocates_nothing() {
     let mut phase = vec![0.0; MAX_DOFS * w.len()];
     let mut tr = vec![0.0; MAX_DOFS * w.len()];
     let mut ws = ChainWorkspace::new();
+    let mut rows = |solve: &dyn Fn(&mut ResponseRows<'_>)| {
+        solve(&mut ResponseRows {
+            stride: w.len(),
+            amplitude: &mut amp,
+            phase: &mut phase,
+            transmissibility: Some(&mut tr),
+            unit: None,
+        })
+    };
     let mut work = |ws: &mut ChainWorkspace, chain: &Chain| {
         let md = modes(chain, TOL, ws);
         let pk = peaks(chain, &md, ws);
-        chain.response_rows(
-            &w,
-            &mut ResponseRows {
-                stride: w.len(),
-                amplitude: &mut amp,
-                phase: &mut phase,
-                transmissibility: Some(&mut tr),
-                unit: None,
-            },
-        );
-        (md.wn()[0], pk.peaks()[0].amplitude)
+        rows(&|out| chain.response_rows(&w, out));
+        // The same masses and springs with classical damping.
+        let damping = if chain.dofs().is_multiple_of(2) {
+            ModalDamping::Modal { zeta: 0.02 }
+        } else {
+            ModalDamping::Rayleigh {
+                alpha: 0.05,
+                beta: 0.01,
+            }
+        };
+        let (m, k) = (chain.masses(), chain.springs());
+        let classical = Classical::new(m, k, damping, chain.excitation(), chain.drive(), ws);
+        let cpk = classical.peaks(ws);
+        rows(&|out| classical.response_rows(&w, out));
+        let cmd = classical.modes(TOL);
+        (
+            md.wn()[0] + cmd.wn()[0],
+            pk.peaks()[0].amplitude + cpk.peaks()[0].amplitude,
+        )
     };
     // Warm up: what is set up once per process (the cache sizes that faer's
     // matrix products ask gemm for, from its multishift QR on, dimension ≥ 15).

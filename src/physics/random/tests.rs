@@ -154,23 +154,54 @@ struct Responses {
 /// elimination with partial pivoting on complex numbers).
 fn dynamic_solve(m: &[f64], k: &[f64], c: &[f64], w: f64, f: &[c64]) -> Vec<c64> {
     let n = m.len();
-    let iw = c64::new(0.0, w);
+    let mut d = Vec::with_capacity(n);
+    for j in 0..n {
+        let mut row = dynamic_solve_row(m, k, c, w, j);
+        row.push(f[j]);
+        d.push(row);
+    }
+    eliminate(d)
+}
+
+/// Solves (K − ω² M + iω C) X = f for a full damping matrix C (n × n,
+/// row-major), densely.
+fn matrix_solve(m: &[f64], k: &[f64], cm: &[f64], w: f64, f: &[c64]) -> Vec<c64> {
+    let n = m.len();
+    let none = vec![0.0; n];
     let mut d = vec![vec![c64::new(0.0, 0.0); n + 1]; n];
     for j in 0..n {
-        let (ka, ca) = if j + 1 < n {
-            (k[j + 1], c[j + 1])
-        } else {
-            (0.0, 0.0)
-        };
-        d[j][j] = c64::new(k[j] + ka - w * w * m[j], 0.0) + iw * (c[j] + ca);
-        if j > 0 {
-            d[j][j - 1] = -(c64::new(k[j], 0.0) + iw * c[j]);
-        }
-        if j + 1 < n {
-            d[j][j + 1] = -(c64::new(ka, 0.0) + iw * ca);
+        let x = dynamic_solve_row(m, k, &none, w, j);
+        for l in 0..n {
+            d[j][l] = x[l] + c64::new(0.0, w * cm[j * n + l]);
         }
         d[j][n] = f[j];
     }
+    eliminate(d)
+}
+
+/// Row j of the tridiagonal K − ω² M + iω C of dashpots c.
+fn dynamic_solve_row(m: &[f64], k: &[f64], c: &[f64], w: f64, j: usize) -> Vec<c64> {
+    let n = m.len();
+    let iw = c64::new(0.0, w);
+    let mut row = vec![c64::new(0.0, 0.0); n];
+    let (ka, ca) = if j + 1 < n {
+        (k[j + 1], c[j + 1])
+    } else {
+        (0.0, 0.0)
+    };
+    row[j] = c64::new(k[j] + ka - w * w * m[j], 0.0) + iw * (c[j] + ca);
+    if j > 0 {
+        row[j - 1] = -(c64::new(k[j], 0.0) + iw * c[j]);
+    }
+    if j + 1 < n {
+        row[j + 1] = -(c64::new(ka, 0.0) + iw * ca);
+    }
+    row
+}
+
+/// Gaussian elimination with partial pivoting of the augmented rows `d`.
+fn eliminate(mut d: Vec<Vec<c64>>) -> Vec<c64> {
+    let n = d.len();
     for col in 0..n {
         let p = (col..n)
             .max_by(|&a, &b| d[a][col].norm().total_cmp(&d[b][col].norm()))
@@ -530,6 +561,110 @@ fn the_rational_route_equals_the_covariance_route_on_random_chains() {
             } else {
                 assert_eq!(a.to_bits(), b.to_bits(), "{msg}: {a} vs {b}");
             }
+        }
+    }
+}
+
+#[test]
+fn a_full_damping_matrix_gives_the_frequency_integral() {
+    // Damping given as a full matrix (classical damping, or any symmetric
+    // positive definite C) through the covariance route, against
+    // ∫ |H|² S0 dω with H from dense solves of K − ω²M + iωC.
+    let mut rng = Rng(0xc0de);
+    for case in 0..16 {
+        let n = 1 + case % 4;
+        let m: Vec<f64> = (0..n).map(|_| rng.log_uniform(0.3, 3.0)).collect();
+        let k: Vec<f64> = (0..n).map(|_| rng.log_uniform(0.3, 3.0)).collect();
+        // C = B Bᵀ + 0.05 I: symmetric, positive definite, full.
+        let b: Vec<f64> = (0..n * n).map(|_| rng.uniform(-0.4, 0.4)).collect();
+        let cm: Vec<f64> = (0..n * n)
+            .map(|ij| {
+                let (i, j) = (ij / n, ij % n);
+                let dot: f64 = (0..n).map(|l| b[i * n + l] * b[j * n + l]).sum();
+                dot + if i == j { 0.05 } else { 0.0 }
+            })
+            .collect();
+        let (input, filter) = random_input(&mut rng, case % 4, n);
+        let s0 = rng.log_uniform(0.01, 1.0);
+        let mut s = Stationary::new();
+        assert!(s.solve_with_matrix((&m, &k, &cm), input, filter, s0));
+        let iw = |w: f64| c64::new(0.0, w);
+        let ones = |g: c64| -> Vec<c64> { m.iter().map(|&mj| -g * mj).collect() };
+        // (displacement, velocity, acceleration or None when white) per unit input.
+        let at = |w: f64| -> (Vec<c64>, Vec<c64>, Vec<Option<c64>>) {
+            match input {
+                Input::Force { mass } => {
+                    let mut f = vec![c64::new(0.0, 0.0); n];
+                    f[mass] = c64::new(1.0, 0.0);
+                    let x = matrix_solve(&m, &k, &cm, w, &f);
+                    let v = x.iter().map(|&x| iw(w) * x).collect();
+                    let a = (0..n).map(|j| (j != mass).then(|| -w * w * x[j])).collect();
+                    (x, v, a)
+                }
+                Input::BaseAcceleration => {
+                    let g = match filter {
+                        None => c64::new(1.0, 0.0),
+                        Some(kt) => {
+                            let damp = iw(w) * (2.0 * kt.zeta_g * kt.wg);
+                            (c64::new(kt.wg * kt.wg, 0.0) + damp)
+                                / (c64::new(kt.wg * kt.wg - w * w, 0.0) + damp)
+                        }
+                    };
+                    let y = matrix_solve(&m, &k, &cm, w, &ones(g));
+                    let v = y.iter().map(|&y| iw(w) * y).collect();
+                    let a = y.iter().map(|&y| Some(-w * w * y + g)).collect();
+                    (y, v, a)
+                }
+                Input::BaseVelocity => {
+                    // Relative Y per unit ground velocity W: D Y = −iω M ι W;
+                    // the absolute velocity iωY + W; its rate is white.
+                    let y = matrix_solve(&m, &k, &cm, w, &ones(iw(w)));
+                    let v = y.iter().map(|&y| iw(w) * y + 1.0).collect();
+                    (y, v, vec![None; n])
+                }
+            }
+        };
+        let scale = (k[0] / m[0]).sqrt();
+        for j in 0..n {
+            let f = s.mass(j, 30.0);
+            let what = |q: &str| {
+                format!(
+                    "case {case} ({input:?}, {filter:?}, n = {n}): {q} of mass {}",
+                    j + 1
+                )
+            };
+            close(
+                f.rms_displacement,
+                sigma(&|w| at(w).0[j], s0, scale),
+                1e-8,
+                &what("σ_y"),
+            );
+            close(
+                f.rms_velocity,
+                sigma(&|w| at(w).1[j], s0, scale),
+                1e-8,
+                &what("σ_v"),
+            );
+            match at(1.0).2[j] {
+                Some(_) => close(
+                    f.rms_acceleration,
+                    sigma(&|w| at(w).2[j].unwrap(), s0, scale),
+                    1e-8,
+                    &what("σ_a"),
+                ),
+                None => assert_eq!(f.rms_acceleration, f64::INFINITY, "{}", what("σ_a")),
+            }
+            let travel = s.link(j, 30.0);
+            let rel = |w: f64| {
+                let y = at(w).0;
+                if j == 0 { y[0] } else { y[j] - y[j - 1] }
+            };
+            close(
+                travel.rms,
+                sigma(&rel, s0, scale),
+                1e-8,
+                &what("link travel"),
+            );
         }
     }
 }

@@ -1,0 +1,566 @@
+//! Chains whose damping is given per mode (classical damping): the same
+//! damping ratio in every mode (`damping = "modal"`), or Rayleigh's
+//! C = αM + βK, whose mode r has ζ_r = α/(2ω_r) + βω_r/2.
+//!
+//! Classical damping keeps the undamped mode shapes φ_r (mass-normalised,
+//! φ_rᵀ M φ_r = 1), so the chain falls apart into n oscillators
+//! d_r(w) = ω_r² − w² + 2iζ_r ω_r w, and the unit-drive steady state is the
+//! modal sum
+//!
+//! ```text
+//! force on mass f:  X̂_j(w) = Σ_r φ_jr φ_fr / d_r(w)
+//! moving ground:    X̂_j(w) = Σ_r φ_jr Γ̂_r (ω_r² + 2iζ_r ω_r w) / d_r(w),   Γ̂_r = φ_rᵀ M ι
+//! ```
+//!
+//! For the ground the damping acts on the motion relative to the ground, as
+//! structural engineers write it (M ÿ + C ẏ + K y = −M ι ü_g, y = x − ι u),
+//! and Σ_r φ_jr Γ̂_r = 1 turns X̂ = 1 + w² Σ φ_jr Γ̂_r / d_r into the form
+//! above, which does not cancel at high frequency. Rayleigh damping with
+//! α = 0 is the dashpot chain c_i = β k_i, which the tests use.
+//!
+//! The peaks are the local maxima of |X̂_j|: Newton from the positive real
+//! roots of the peak polynomial N'D − ND' of |X̂_j|² = N/D (in t = w²,
+//! built from the modal factors), and bracketed searches wherever the slope
+//! changes sign on a grid that resolves every mode and every antiresonance
+//! (the zeros of N_j near the axis), each evaluated by the modal sum.
+//!
+//! One mass, or a chain without damping, is a dashpot chain
+//! ([`Classical::as_dashpots`]) and takes its exact paths.
+
+use faer::c64;
+
+use super::modes::{classical_modes, natural_frequencies};
+use super::peaks::{Evaluate, peaks_from};
+use super::poly::{abs2_on_axis, roots_into};
+use super::solve::polar;
+use super::{Chain, ChainWorkspace, Excitation, MAX_DOFS, Modes, Peaks, ResponseRows};
+
+/// Damping given per mode instead of by dashpots.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ModalDamping {
+    /// Every mode has the damping ratio `zeta`: C = M Φ diag(2ζω_r) Φᵀ M.
+    Modal {
+        /// The damping ratio of every mode, ≥ 0.
+        zeta: f64,
+    },
+    /// C = αM + βK.
+    Rayleigh {
+        /// The mass-proportional coefficient α, 1/s, ≥ 0.
+        alpha: f64,
+        /// The stiffness-proportional coefficient β, s, ≥ 0.
+        beta: f64,
+    },
+}
+
+impl ModalDamping {
+    /// The damping ratio of a mode of natural frequency `wn` (rad/s).
+    pub fn zeta(&self, wn: f64) -> f64 {
+        match *self {
+            ModalDamping::Modal { zeta } => zeta,
+            ModalDamping::Rayleigh { alpha, beta } => alpha / (2.0 * wn) + beta * wn / 2.0,
+        }
+    }
+}
+
+/// The smallest |X̂_j| of a local maximum, relative to the magnitudes of
+/// the modal sum's terms: below it the sum's rounding (~1e-16 of them) is
+/// within 1e-5 of the value, and a maximum there may be one of rounding
+/// (far above every mode, where the terms cancel).
+const RESOLVED: f64 = 1e-11;
+
+/// Points of a window around a mode or an antiresonance, and its half-width
+/// in units of its decay rate.
+const WINDOW_POINTS: usize = 25;
+const ZERO_POINTS: usize = 9;
+const WINDOW_WIDTHS: f64 = 10.0;
+/// Points per decade of the logarithmic grid, and how far it reaches beyond
+/// the first and last modes (a factor).
+const PER_DECADE: f64 = 12.0;
+const REACH: f64 = 10.0;
+
+/// A classically damped chain, its undamped modes solved.
+#[derive(Clone, Copy, Debug)]
+pub struct Classical {
+    /// The undamped chain: masses, springs, excitation and drive.
+    chain: Chain,
+    damping: ModalDamping,
+    wn: [f64; MAX_DOFS],
+    zeta: [f64; MAX_DOFS],
+    /// a[j][r] = φ_jr φ_fr (force on f) or φ_jr Γ̂_r (moving ground).
+    a: [[f64; MAX_DOFS]; MAX_DOFS],
+    /// phi[r][j]: mode r at mass j, mass-normalised.
+    phi: [[f64; MAX_DOFS]; MAX_DOFS],
+    /// Whether faer's eigensolver converged (else every figure is NaN).
+    ok: bool,
+}
+
+impl Classical {
+    /// The chain of masses `m` and springs `k` with `damping`, driven as
+    /// `excitation` with amplitude `drive` (f0 or u0); its undamped modes
+    /// are solved in `ws`.
+    ///
+    /// # Panics
+    /// As [`Chain::new`].
+    pub fn new(
+        m: &[f64],
+        k: &[f64],
+        damping: ModalDamping,
+        excitation: Excitation,
+        drive: f64,
+        ws: &mut ChainWorkspace,
+    ) -> Classical {
+        let n = m.len();
+        let chain = Chain::new(m, k, &[0.0; MAX_DOFS][..n], excitation, drive);
+        let mut out = Classical {
+            chain,
+            damping,
+            wn: [f64::NAN; MAX_DOFS],
+            zeta: [f64::NAN; MAX_DOFS],
+            a: [[f64::NAN; MAX_DOFS]; MAX_DOFS],
+            phi: [[f64::NAN; MAX_DOFS]; MAX_DOFS],
+            ok: false,
+        };
+        out.ok = natural_frequencies(&chain, ws, true, &mut out.wn);
+        if !out.ok {
+            return out;
+        }
+        let mut phi = [[0.0; MAX_DOFS]; MAX_DOFS];
+        for r in 0..n {
+            for j in 0..n {
+                phi[r][j] = ws.vectors[(j, r)] / m[j].sqrt();
+            }
+            out.zeta[r] = damping.zeta(out.wn[r]);
+        }
+        out.phi = phi;
+        for r in 0..n {
+            let b = match excitation {
+                Excitation::Force { mass } => phi[r][mass - 1],
+                Excitation::Base => (0..n).map(|i| m[i] * phi[r][i]).sum(),
+            };
+            for j in 0..n {
+                out.a[j][r] = phi[r][j] * b;
+            }
+        }
+        out
+    }
+
+    /// The undamped chain (its dampers zero): masses, springs, excitation,
+    /// drive; its mode shapes are this chain's.
+    pub fn undamped(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// The damping.
+    pub fn damping(&self) -> ModalDamping {
+        self.damping
+    }
+
+    /// Mode r's damping ratio ζ_r (r 0-based, by ascending natural frequency).
+    pub fn zeta(&self) -> &[f64] {
+        &self.zeta[..self.chain.n]
+    }
+
+    /// The dashpot chain this one is, when it is one: one mass (its damper
+    /// 2ζ√(km) for modal damping, αm + βk for Rayleigh's, both tied to the
+    /// ground), or no damping at all. `None` otherwise.
+    pub fn as_dashpots(&self) -> Option<Chain> {
+        let ch = &self.chain;
+        let undamped = match self.damping {
+            ModalDamping::Modal { zeta } => zeta == 0.0,
+            ModalDamping::Rayleigh { alpha, beta } => alpha == 0.0 && beta == 0.0,
+        };
+        if undamped {
+            return Some(*ch);
+        }
+        if ch.n != 1 {
+            return None;
+        }
+        let (m, k) = (ch.m[0], ch.k[0]);
+        let c = match self.damping {
+            ModalDamping::Modal { zeta } => 2.0 * zeta * (k * m).sqrt(),
+            ModalDamping::Rayleigh { alpha, beta } => alpha * m + beta * k,
+        };
+        Some(Chain::new(&[m], &[k], &[c], ch.excitation, ch.drive))
+    }
+
+    /// The damping matrix C into `out` (n × n, row-major): αM + βK for
+    /// Rayleigh's damping, M Φ diag(2ζω_r) Φᵀ M for the modal one.
+    pub fn damping_matrix(&self, out: &mut [f64]) {
+        let ch = &self.chain;
+        let n = ch.n;
+        out[..n * n].fill(0.0);
+        match self.damping {
+            ModalDamping::Rayleigh { alpha, beta } => {
+                for j in 0..n {
+                    out[j * n + j] = alpha * ch.m[j] + beta * ch.k_diag(j);
+                    if j + 1 < n {
+                        out[j * n + j + 1] = -beta * ch.k[j + 1];
+                        out[(j + 1) * n + j] = -beta * ch.k[j + 1];
+                    }
+                }
+            }
+            ModalDamping::Modal { .. } => {
+                for j in 0..n {
+                    for l in 0..n {
+                        let sum: f64 = (0..n)
+                            .map(|r| {
+                                self.phi[r][j] * self.phi[r][l] * 2.0 * self.zeta[r] * self.wn[r]
+                            })
+                            .sum();
+                        out[j * n + l] = ch.m[j] * ch.m[l] * sum;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The natural frequencies and the damped modes (ζ_r, wd_r, class);
+    /// `tol` is the critical-damping tolerance on |ζ − 1|.
+    pub fn modes(&self, tol: f64) -> Modes {
+        let n = self.chain.n;
+        classical_modes(&self.wn[..n], &self.zeta[..n], tol)
+    }
+
+    /// The modal factor of mode r at w: n_r(w)/d_r(w) (see the module doc),
+    /// with n_r = 1 under a force.
+    #[inline(always)]
+    fn factor(&self, r: usize, w: f64) -> c64 {
+        let (wn, z) = (self.wn[r], self.zeta[r]);
+        let d = c64::new(wn * wn - w * w, 2.0 * z * wn * w);
+        let num = match self.chain.excitation {
+            Excitation::Force { .. } => c64::new(1.0, 0.0),
+            Excitation::Base => c64::new(wn * wn, 2.0 * z * wn * w),
+        };
+        num / d
+    }
+
+    /// Σ_r |a_jr n_r(w) / d_r(w)|: the magnitudes of the modal sum's terms
+    /// of X̂_j(w), which bound its rounding.
+    fn term_bound(&self, j: usize, w: f64) -> f64 {
+        (0..self.chain.n)
+            .map(|r| self.a[j][r].abs() * self.factor(r, w).norm())
+            .sum()
+    }
+
+    /// X̂_j(w) of every mass for the unit drive, into `x[..n]`.
+    pub fn unit_response(&self, w: f64, x: &mut [c64]) {
+        let n = self.chain.n;
+        let mut t = [c64::new(0.0, 0.0); MAX_DOFS];
+        for r in 0..n {
+            t[r] = if self.ok {
+                self.factor(r, w)
+            } else {
+                c64::new(f64::NAN, f64::NAN)
+            };
+        }
+        for j in 0..n {
+            let mut s = c64::new(0.0, 0.0);
+            for r in 0..n {
+                s += t[r] * self.a[j][r];
+            }
+            x[j] = s;
+        }
+    }
+
+    /// The steady state at every forcing frequency of `wf`, into `out`
+    /// (mass-major, as [`Chain::response_rows`]). O(n²) per row.
+    ///
+    /// # Panics
+    /// As [`Chain::response_rows`].
+    pub fn response_rows(&self, wf: &[f64], out: &mut ResponseRows<'_>) {
+        let n = self.chain.n;
+        let rows = wf.len();
+        assert!(out.stride >= rows, "stride {} < {rows} rows", out.stride);
+        let need = (n - 1) * out.stride + rows;
+        assert!(out.amplitude.len() >= need && out.phase.len() >= need);
+        let base = self.chain.excitation == Excitation::Base;
+        let drive = self.chain.drive.abs();
+        let mut x = [c64::new(0.0, 0.0); MAX_DOFS];
+        for (row, &w) in wf.iter().enumerate() {
+            self.unit_response(w, &mut x);
+            for j in 0..n {
+                let at = j * out.stride + row;
+                let (amplitude, phase, unit) = polar(x[j].re, x[j].im, drive);
+                out.amplitude[at] = amplitude;
+                out.phase[at] = phase;
+                if base && let Some(t) = out.transmissibility.as_deref_mut() {
+                    t[at] = unit;
+                }
+                if let Some((re, im)) = out.unit.as_mut() {
+                    re[at] = x[j].re;
+                    im[at] = x[j].im;
+                }
+            }
+        }
+    }
+
+    /// The exact peaks of every mass (see the module doc); every local
+    /// maximum is then in `ws` for [`super::local_maxima`].
+    pub fn peaks(&self, ws: &mut ChainWorkspace) -> Peaks {
+        let n = self.chain.n;
+        let mut probe = ModalProbe {
+            of: self,
+            x: [c64::new(0.0, 0.0); MAX_DOFS],
+            dx: [c64::new(0.0, 0.0); MAX_DOFS],
+            ddx: [c64::new(0.0, 0.0); MAX_DOFS],
+        };
+        let mut x0 = [c64::new(0.0, 0.0); MAX_DOFS];
+        self.unit_response(0.0, &mut x0);
+        let x0 = x0.map(|x| x.norm());
+        let polys = Polynomials::new(self);
+        let mut grid = std::mem::take(&mut ws.grid);
+        grid.clear();
+        self.grid(&polys, ws, &mut grid);
+        let peaks = peaks_from(
+            &self.chain,
+            &mut probe,
+            ws,
+            &grid,
+            |ws, j, push| {
+                for r in 0..n {
+                    let wd = self.wn[r] * (1.0 - self.zeta[r] * self.zeta[r]).max(0.0).sqrt();
+                    push(wd * wd);
+                }
+                polys.peak_seeds(ws, j, push);
+            },
+            (&x0[..n], |j: usize, w: f64, value: f64| {
+                value >= RESOLVED * self.term_bound(j, w)
+            }),
+        );
+        ws.grid = grid;
+        peaks
+    }
+
+    /// The scan's frequencies, ascending: a window around each underdamped
+    /// mode and each antiresonance near the axis, and a logarithmic grid from
+    /// a tenth of the first mode to ten times the last.
+    fn grid(&self, polys: &Polynomials, ws: &mut ChainWorkspace, grid: &mut Vec<f64>) {
+        let n = self.chain.n;
+        let window = |grid: &mut Vec<f64>, center: f64, width: f64, points: usize| {
+            let theta = WINDOW_WIDTHS.atan();
+            for p in 0..points {
+                let t = -theta + 2.0 * theta * p as f64 / (points - 1) as f64;
+                grid.push(center + width * t.tan());
+            }
+        };
+        for r in 0..n {
+            let (w, z) = (self.wn[r], self.zeta[r]);
+            if z < 1.0 {
+                window(
+                    grid,
+                    w * ((1.0 - z) * (1.0 + z)).sqrt(),
+                    z * w,
+                    WINDOW_POINTS,
+                );
+            }
+        }
+        for j in 0..n {
+            polys.zeros(ws, j, |center, width| {
+                window(grid, center, width, ZERO_POINTS);
+            });
+        }
+        let (lo, hi) = (self.wn[0] / REACH, self.wn[n - 1] * REACH);
+        let steps = ((hi / lo).log10() * PER_DECADE).ceil().max(1.0) as usize;
+        for p in 0..=steps {
+            grid.push(lo * (hi / lo).powf(p as f64 / steps as f64));
+        }
+        grid.retain(|w| *w > 0.0 && w.is_finite());
+        grid.sort_unstable_by(f64::total_cmp);
+        grid.dedup();
+    }
+}
+
+/// Coefficients of a polynomial in the scaled s̃ = s/ω_n (low order first):
+/// up to degree 2 [`MAX_DOFS`].
+type Poly = [f64; 2 * MAX_DOFS + 1];
+
+/// The polynomials of one classically damped chain in s̃ = s/ω_0, ω_0 the
+/// largest natural frequency: G_r = Π_{q≠r} d̃_q (times ω̃_r² + 2ζ_r ω̃_r s̃ on
+/// a moving ground), so that N_j = Σ_r a_jr G_r and X̂_j ∝ N_j / D.
+struct Polynomials<'a> {
+    of: &'a Classical,
+    scale: f64,
+    g: [Poly; MAX_DOFS],
+    /// |D(iν)|² in t = ν², degree 2n.
+    d2: Poly,
+}
+
+impl<'a> Polynomials<'a> {
+    fn new(of: &'a Classical) -> Polynomials<'a> {
+        let n = of.chain.n;
+        let base = of.chain.excitation == Excitation::Base;
+        let scale = of.wn[n - 1];
+        let quad = |r: usize| {
+            let w = of.wn[r] / scale;
+            [w * w, 2.0 * of.zeta[r] * w, 1.0]
+        };
+        let mut g = [[0.0; 2 * MAX_DOFS + 1]; MAX_DOFS];
+        let mut d = [0.0; 2 * MAX_DOFS + 1];
+        d[0] = 1.0;
+        let mut deg_d = 0;
+        for r in 0..n {
+            let mut p = [0.0; 2 * MAX_DOFS + 1];
+            p[0] = 1.0;
+            let mut deg = 0;
+            for q in (0..n).filter(|&q| q != r) {
+                deg = times(&mut p, deg, &quad(q));
+            }
+            if base {
+                let w = of.wn[r] / scale;
+                times(&mut p, deg, &[w * w, 2.0 * of.zeta[r] * w]);
+            }
+            g[r] = p;
+            deg_d = times(&mut d, deg_d, &quad(r));
+        }
+        let mut d2 = [0.0; 2 * MAX_DOFS + 1];
+        abs2_on_axis(&d[..=deg_d], &mut d2, false);
+        Polynomials { of, scale, g, d2 }
+    }
+
+    /// N_j's coefficients into `out`, without the leading ones that are
+    /// rounding (within 1e-12 of the sum of their terms' magnitudes: where
+    /// φ's orthogonality makes them vanish); returns its degree.
+    fn numerator(&self, j: usize, out: &mut Poly) -> usize {
+        let n = self.of.chain.n;
+        let mut bound = [0.0; 2 * MAX_DOFS + 1];
+        out.fill(0.0);
+        for r in 0..n {
+            let a = self.of.a[j][r];
+            for (k, &x) in self.g[r].iter().enumerate() {
+                out[k] += a * x;
+                bound[k] += (a * x).abs();
+            }
+        }
+        let mut deg = 2 * n;
+        while deg > 0 && out[deg].abs() <= 1e-12 * bound[deg] {
+            out[deg] = 0.0;
+            deg -= 1;
+        }
+        deg
+    }
+
+    /// Calls `window(center, width)` for each zero of N_j close to the axis
+    /// (an antiresonance of mass j: a dip at w ≈ center, of half-width
+    /// `width`).
+    fn zeros(&self, ws: &mut ChainWorkspace, j: usize, mut window: impl FnMut(f64, f64)) {
+        let mut num = [0.0; 2 * MAX_DOFS + 1];
+        let deg = self.numerator(j, &mut num);
+        let s = &mut *ws.poly;
+        if deg == 0 || !roots_into(&num[..=deg], &mut s.hess, &mut s.roots_re, &mut s.roots_im) {
+            return;
+        }
+        for r in 0..deg {
+            let (x, y) = (s.roots_re[r], s.roots_im[r]);
+            if y > 0.0 && x.abs() <= y {
+                window(y * self.scale, x.abs().max(1e-6 * y) * self.scale);
+            }
+        }
+    }
+
+    /// Calls `push(s)` for each positive (nearly) real root s = w² of the
+    /// peak polynomial of mass j.
+    fn peak_seeds(&self, ws: &mut ChainWorkspace, j: usize, push: &mut dyn FnMut(f64)) {
+        let n = self.of.chain.n;
+        let mut num = [0.0; 2 * MAX_DOFS + 1];
+        let deg = self.numerator(j, &mut num);
+        let mut n2 = [0.0; 2 * MAX_DOFS + 1];
+        abs2_on_axis(&num[..=deg], &mut n2, false);
+        // P = N2' D2 − N2 D2', of degree deg + 2n − 1.
+        let mut p = [0.0; 4 * MAX_DOFS];
+        for i in 0..=deg {
+            for l in 0..=2 * n {
+                let c = n2[i] * self.d2[l] * (i as f64 - l as f64);
+                if i + l >= 1 {
+                    p[i + l - 1] += c;
+                }
+            }
+        }
+        let mut top = deg + 2 * n - 1;
+        while top > 0 && p[top] == 0.0 {
+            top -= 1;
+        }
+        let s = &mut *ws.poly;
+        if top == 0 || !roots_into(&p[..=top], &mut s.hess, &mut s.roots_re, &mut s.roots_im) {
+            return;
+        }
+        let w2 = self.scale * self.scale;
+        for r in 0..top {
+            let (re, im) = (s.roots_re[r], s.roots_im[r]);
+            if re > 0.0 && im.abs() <= 1e-4 * re {
+                push(re * w2);
+            }
+        }
+    }
+}
+
+/// p ← p · q (p of degree `deg`); returns the new degree.
+fn times(p: &mut Poly, deg: usize, q: &[f64]) -> usize {
+    let mut out = [0.0; 2 * MAX_DOFS + 1];
+    for i in 0..=deg {
+        for (l, &y) in q.iter().enumerate() {
+            out[i + l] += p[i] * y;
+        }
+    }
+    *p = out;
+    deg + q.len() - 1
+}
+
+/// X̂, X̂' and X̂'' by the modal sum, for the peak search.
+struct ModalProbe<'a> {
+    of: &'a Classical,
+    x: [c64; MAX_DOFS],
+    dx: [c64; MAX_DOFS],
+    ddx: [c64; MAX_DOFS],
+}
+
+impl Evaluate for ModalProbe<'_> {
+    fn eval(&mut self, _chain: &Chain, w: f64, second: bool) -> bool {
+        let of = self.of;
+        let n = of.chain.n;
+        let base = of.chain.excitation == Excitation::Base;
+        let mut t = [[c64::new(0.0, 0.0); 3]; MAX_DOFS];
+        for r in 0..n {
+            let (wn, z) = (of.wn[r], of.zeta[r]);
+            // d = ω² − w² + 2iζωw, d' = −2w + 2iζω, d'' = −2.
+            let d = c64::new(wn * wn - w * w, 2.0 * z * wn * w);
+            if d.re == 0.0 && d.im == 0.0 {
+                return false;
+            }
+            let dd = c64::new(-2.0 * w, 2.0 * z * wn);
+            let h = c64::new(1.0, 0.0) / d;
+            let h1 = -dd * h * h;
+            let h2 = (dd * dd * 2.0 + d * 2.0) * h * h * h;
+            t[r] = if base {
+                // n = ω² + 2iζωw, n' = 2iζω, n'' = 0.
+                let (num, num1) = (
+                    c64::new(wn * wn, 2.0 * z * wn * w),
+                    c64::new(0.0, 2.0 * z * wn),
+                );
+                [num * h, num1 * h + num * h1, num1 * h1 * 2.0 + num * h2]
+            } else {
+                [h, h1, h2]
+            };
+        }
+        for j in 0..n {
+            let (mut x, mut dx, mut ddx) =
+                (c64::new(0.0, 0.0), c64::new(0.0, 0.0), c64::new(0.0, 0.0));
+            for r in 0..n {
+                let a = of.a[j][r];
+                x += t[r][0] * a;
+                dx += t[r][1] * a;
+                if second {
+                    ddx += t[r][2] * a;
+                }
+            }
+            (self.x[j], self.dx[j], self.ddx[j]) = (x, dx, ddx);
+        }
+        of.ok
+    }
+
+    fn values(&self, j: usize) -> (c64, c64, c64) {
+        (self.x[j], self.dx[j], self.ddx[j])
+    }
+}
+
+#[cfg(test)]
+mod tests;
