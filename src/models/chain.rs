@@ -2,11 +2,12 @@
 //! spring k_i and a damper c_i, mass 0 being the ground, driven by a force
 //! f0 sin(wf t) on one mass or by the ground moving as u0 sin(wf t).
 //!
-//! The grid gives `dofs`, `excitation` and `forced_mass` at its top level;
-//! the parameters and columns depend on n and on the excitation, so each
-//! (n, excitation) has its own [`ModelDef`], built once on first use. Rows
-//! run in the order of the parameters as listed: m1..mn, k1..kn, c1..cn,
-//! f0 (or u0), wf.
+//! The grid gives `dofs`, `excitation`, `forced_mass` and `damping` at its
+//! top level; the parameters and columns depend on n, the excitation and
+//! how the damping is given ([`Damping`]: dashpots c1..cn, `modal_zeta`, or
+//! Rayleigh's `alpha` and `beta`), so each (n, excitation, damping) has its
+//! own [`ModelDef`], built once on first use. Rows run in the order of the
+//! parameters as listed: m1..mn, k1..kn, the damping's, f0 (or u0), wf.
 //!
 //! Columns, one per mode r or per mass j (1-based):
 //!
