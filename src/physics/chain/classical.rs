@@ -18,20 +18,21 @@
 //! above, which does not cancel at high frequency. Rayleigh damping with
 //! α = 0 is the dashpot chain c_i = β k_i, which the tests use.
 //!
-//! The peaks are the local maxima of |X̂_j|: Newton from the positive real
-//! roots of the peak polynomial N'D − ND' of |X̂_j|² = N/D (in t = w²,
-//! built from the modal factors), and bracketed searches wherever the slope
-//! changes sign on a grid that resolves every mode and every antiresonance
-//! (the zeros of N_j near the axis), each evaluated by the modal sum.
+//! The peaks are the local maxima of |X̂_j|: bracketed searches wherever the
+//! slope changes sign on a grid that resolves every mode and every
+//! antiresonance, and Newton from each damped frequency, each evaluated by
+//! the modal sum. (The roots of the peak polynomial N'D − ND' built from
+//! the modal factors are no help: the numerator's coefficients cancel to
+//! rounding between distant masses, and their companion matrix cost two
+//! thirds of the search.)
 //!
 //! One mass, or a chain without damping, is a dashpot chain
 //! ([`Classical::as_dashpots`]) and takes its exact paths.
 
 use faer::c64;
 
-use super::modes::{classical_modes, natural_frequencies};
+use super::modes::{block_frequencies, classical_modes, natural_frequencies};
 use super::peaks::{Evaluate, peaks_from};
-use super::poly::{abs2_on_axis, roots_into};
 use super::solve::polar;
 use super::{Chain, ChainWorkspace, Excitation, MAX_DOFS, Modes, Peaks, ResponseRows};
 
@@ -75,7 +76,9 @@ const ZERO_POINTS: usize = 9;
 const WINDOW_WIDTHS: f64 = 10.0;
 /// Points per decade of the logarithmic grid, and how far it reaches beyond
 /// the first and last modes (a factor).
-const PER_DECADE: f64 = 12.0;
+const PER_DECADE: f64 = 48.0;
+/// Points between two consecutive frequencies of the windows.
+const GAP_POINTS: usize = 8;
 const REACH: f64 = 10.0;
 
 /// A classically damped chain, its undamped modes solved.
@@ -300,28 +303,24 @@ impl Classical {
         let n = self.chain.n;
         let mut probe = ModalProbe {
             of: self,
-            x: [c64::new(0.0, 0.0); MAX_DOFS],
-            dx: [c64::new(0.0, 0.0); MAX_DOFS],
-            ddx: [c64::new(0.0, 0.0); MAX_DOFS],
+            t: [[c64::new(0.0, 0.0); 3]; MAX_DOFS],
         };
         let mut x0 = [c64::new(0.0, 0.0); MAX_DOFS];
         self.unit_response(0.0, &mut x0);
         let x0 = x0.map(|x| x.norm());
-        let polys = Polynomials::new(self);
         let mut grid = std::mem::take(&mut ws.grid);
         grid.clear();
-        self.grid(&polys, ws, &mut grid);
+        self.grid(ws, &mut grid);
         let peaks = peaks_from(
             &self.chain,
             &mut probe,
             ws,
             &grid,
-            |ws, j, push| {
+            |_, _, push| {
                 for r in 0..n {
                     let wd = self.wn[r] * (1.0 - self.zeta[r] * self.zeta[r]).max(0.0).sqrt();
                     push(wd * wd);
                 }
-                polys.peak_seeds(ws, j, push);
             },
             (&x0[..n], |j: usize, w: f64, value: f64| {
                 value >= RESOLVED * self.term_bound(j, w)
@@ -332,9 +331,14 @@ impl Classical {
     }
 
     /// The scan's frequencies, ascending: a window around each underdamped
-    /// mode and each antiresonance near the axis, and a logarithmic grid from
-    /// a tenth of the first mode to ten times the last.
-    fn grid(&self, polys: &Polynomials, ws: &mut ChainWorkspace, grid: &mut Vec<f64>) {
+    /// mode and around each antiresonance, and a logarithmic grid from a
+    /// tenth of the first mode to ten times the last. The antiresonances of
+    /// mass j under a drive at mass f are, undamped, the natural frequencies
+    /// of the masses before min(j, f) and of those after max(j, f), each
+    /// block with the rest of the chain held still (the zeros of the minors
+    /// X̂_j is made of): the windows of every such block, with the width the
+    /// damping gives there.
+    fn grid(&self, ws: &mut ChainWorkspace, grid: &mut Vec<f64>) {
         let n = self.chain.n;
         let window = |grid: &mut Vec<f64>, center: f64, width: f64, points: usize| {
             let theta = WINDOW_WIDTHS.atan();
@@ -354,10 +358,31 @@ impl Classical {
                 );
             }
         }
-        for j in 0..n {
-            polys.zeros(ws, j, |center, width| {
-                window(grid, center, width, ZERO_POINTS);
-            });
+        let mut zeros = [0.0; MAX_DOFS];
+        let blocks = (1..n).map(|a| 0..a).chain((1..n).map(|b| b..n));
+        for block in blocks {
+            let len = block.len();
+            if !block_frequencies(&self.chain, block, ws, false, &mut zeros) {
+                continue;
+            }
+            for &w in &zeros[..len] {
+                let z = self.damping.zeta(w);
+                if z < 1.0 {
+                    window(grid, w, z * w, ZERO_POINTS);
+                }
+            }
+        }
+        // Between consecutive modes and antiresonances, GAP_POINTS more:
+        // the broad maxima and minima that distant poles and zeros make.
+        let critical = grid.len();
+        grid.sort_unstable_by(f64::total_cmp);
+        for i in 1..critical {
+            let (a, b) = (grid[i - 1], grid[i]);
+            if a > 0.0 && b > a * (1.0 + 1e-3) {
+                for p in 1..GAP_POINTS {
+                    grid.push(a * (b / a).powf(p as f64 / GAP_POINTS as f64));
+                }
+            }
         }
         let (lo, hi) = (self.wn[0] / REACH, self.wn[n - 1] * REACH);
         let steps = ((hi / lo).log10() * PER_DECADE).ceil().max(1.0) as usize;
@@ -370,156 +395,21 @@ impl Classical {
     }
 }
 
-/// Coefficients of a polynomial in the scaled s̃ = s/ω_n (low order first):
-/// up to degree 2 [`MAX_DOFS`].
-type Poly = [f64; 2 * MAX_DOFS + 1];
-
-/// The polynomials of one classically damped chain in s̃ = s/ω_0, ω_0 the
-/// largest natural frequency: G_r = Π_{q≠r} d̃_q (times ω̃_r² + 2ζ_r ω̃_r s̃ on
-/// a moving ground), so that N_j = Σ_r a_jr G_r and X̂_j ∝ N_j / D.
-struct Polynomials<'a> {
-    of: &'a Classical,
-    scale: f64,
-    g: [Poly; MAX_DOFS],
-    /// |D(iν)|² in t = ν², degree 2n.
-    d2: Poly,
-}
-
-impl<'a> Polynomials<'a> {
-    fn new(of: &'a Classical) -> Polynomials<'a> {
-        let n = of.chain.n;
-        let base = of.chain.excitation == Excitation::Base;
-        let scale = of.wn[n - 1];
-        let quad = |r: usize| {
-            let w = of.wn[r] / scale;
-            [w * w, 2.0 * of.zeta[r] * w, 1.0]
-        };
-        let mut g = [[0.0; 2 * MAX_DOFS + 1]; MAX_DOFS];
-        let mut d = [0.0; 2 * MAX_DOFS + 1];
-        d[0] = 1.0;
-        let mut deg_d = 0;
-        for r in 0..n {
-            let mut p = [0.0; 2 * MAX_DOFS + 1];
-            p[0] = 1.0;
-            let mut deg = 0;
-            for q in (0..n).filter(|&q| q != r) {
-                deg = times(&mut p, deg, &quad(q));
-            }
-            if base {
-                let w = of.wn[r] / scale;
-                times(&mut p, deg, &[w * w, 2.0 * of.zeta[r] * w]);
-            }
-            g[r] = p;
-            deg_d = times(&mut d, deg_d, &quad(r));
-        }
-        let mut d2 = [0.0; 2 * MAX_DOFS + 1];
-        abs2_on_axis(&d[..=deg_d], &mut d2, false);
-        Polynomials { of, scale, g, d2 }
-    }
-
-    /// N_j's coefficients into `out`, without the leading ones that are
-    /// rounding (within 1e-12 of the sum of their terms' magnitudes: where
-    /// φ's orthogonality makes them vanish); returns its degree.
-    fn numerator(&self, j: usize, out: &mut Poly) -> usize {
-        let n = self.of.chain.n;
-        let mut bound = [0.0; 2 * MAX_DOFS + 1];
-        out.fill(0.0);
-        for r in 0..n {
-            let a = self.of.a[j][r];
-            for (k, &x) in self.g[r].iter().enumerate() {
-                out[k] += a * x;
-                bound[k] += (a * x).abs();
-            }
-        }
-        let mut deg = 2 * n;
-        while deg > 0 && out[deg].abs() <= 1e-12 * bound[deg] {
-            out[deg] = 0.0;
-            deg -= 1;
-        }
-        deg
-    }
-
-    /// Calls `window(center, width)` for each zero of N_j close to the axis
-    /// (an antiresonance of mass j: a dip at w ≈ center, of half-width
-    /// `width`).
-    fn zeros(&self, ws: &mut ChainWorkspace, j: usize, mut window: impl FnMut(f64, f64)) {
-        let mut num = [0.0; 2 * MAX_DOFS + 1];
-        let deg = self.numerator(j, &mut num);
-        let s = &mut *ws.poly;
-        if deg == 0 || !roots_into(&num[..=deg], &mut s.hess, &mut s.roots_re, &mut s.roots_im) {
-            return;
-        }
-        for r in 0..deg {
-            let (x, y) = (s.roots_re[r], s.roots_im[r]);
-            if y > 0.0 && x.abs() <= y {
-                window(y * self.scale, x.abs().max(1e-6 * y) * self.scale);
-            }
-        }
-    }
-
-    /// Calls `push(s)` for each positive (nearly) real root s = w² of the
-    /// peak polynomial of mass j.
-    fn peak_seeds(&self, ws: &mut ChainWorkspace, j: usize, push: &mut dyn FnMut(f64)) {
-        let n = self.of.chain.n;
-        let mut num = [0.0; 2 * MAX_DOFS + 1];
-        let deg = self.numerator(j, &mut num);
-        let mut n2 = [0.0; 2 * MAX_DOFS + 1];
-        abs2_on_axis(&num[..=deg], &mut n2, false);
-        // P = N2' D2 − N2 D2', of degree deg + 2n − 1.
-        let mut p = [0.0; 4 * MAX_DOFS];
-        for i in 0..=deg {
-            for l in 0..=2 * n {
-                let c = n2[i] * self.d2[l] * (i as f64 - l as f64);
-                if i + l >= 1 {
-                    p[i + l - 1] += c;
-                }
-            }
-        }
-        let mut top = deg + 2 * n - 1;
-        while top > 0 && p[top] == 0.0 {
-            top -= 1;
-        }
-        let s = &mut *ws.poly;
-        if top == 0 || !roots_into(&p[..=top], &mut s.hess, &mut s.roots_re, &mut s.roots_im) {
-            return;
-        }
-        let w2 = self.scale * self.scale;
-        for r in 0..top {
-            let (re, im) = (s.roots_re[r], s.roots_im[r]);
-            if re > 0.0 && im.abs() <= 1e-4 * re {
-                push(re * w2);
-            }
-        }
-    }
-}
-
-/// p ← p · q (p of degree `deg`); returns the new degree.
-fn times(p: &mut Poly, deg: usize, q: &[f64]) -> usize {
-    let mut out = [0.0; 2 * MAX_DOFS + 1];
-    for i in 0..=deg {
-        for (l, &y) in q.iter().enumerate() {
-            out[i + l] += p[i] * y;
-        }
-    }
-    *p = out;
-    deg + q.len() - 1
-}
-
-/// X̂, X̂' and X̂'' by the modal sum, for the peak search.
+/// X̂, X̂' and X̂'' by the modal sum, for the peak search: an evaluation
+/// forms each mode's factor and its derivatives (O(n)), and the values of
+/// one mass are its sum over the modes (O(n)), so that a Newton iteration on
+/// one mass costs O(n) and a scan of every mass O(n²).
 struct ModalProbe<'a> {
     of: &'a Classical,
-    x: [c64; MAX_DOFS],
-    dx: [c64; MAX_DOFS],
-    ddx: [c64; MAX_DOFS],
+    /// Mode r's factor n_r/d_r and its first two derivatives in w.
+    t: [[c64; 3]; MAX_DOFS],
 }
 
 impl Evaluate for ModalProbe<'_> {
-    fn eval(&mut self, _chain: &Chain, w: f64, second: bool) -> bool {
+    fn eval(&mut self, _chain: &Chain, w: f64, _second: bool) -> bool {
         let of = self.of;
-        let n = of.chain.n;
         let base = of.chain.excitation == Excitation::Base;
-        let mut t = [[c64::new(0.0, 0.0); 3]; MAX_DOFS];
-        for r in 0..n {
+        for r in 0..of.chain.n {
             let (wn, z) = (of.wn[r], of.zeta[r]);
             // d = ω² − w² + 2iζωw, d' = −2w + 2iζω, d'' = −2.
             let d = c64::new(wn * wn - w * w, 2.0 * z * wn * w);
@@ -530,7 +420,7 @@ impl Evaluate for ModalProbe<'_> {
             let h = c64::new(1.0, 0.0) / d;
             let h1 = -dd * h * h;
             let h2 = (dd * dd * 2.0 + d * 2.0) * h * h * h;
-            t[r] = if base {
+            self.t[r] = if base {
                 // n = ω² + 2iζωw, n' = 2iζω, n'' = 0.
                 let (num, num1) = (
                     c64::new(wn * wn, 2.0 * z * wn * w),
@@ -541,24 +431,20 @@ impl Evaluate for ModalProbe<'_> {
                 [h, h1, h2]
             };
         }
-        for j in 0..n {
-            let (mut x, mut dx, mut ddx) =
-                (c64::new(0.0, 0.0), c64::new(0.0, 0.0), c64::new(0.0, 0.0));
-            for r in 0..n {
-                let a = of.a[j][r];
-                x += t[r][0] * a;
-                dx += t[r][1] * a;
-                if second {
-                    ddx += t[r][2] * a;
-                }
-            }
-            (self.x[j], self.dx[j], self.ddx[j]) = (x, dx, ddx);
-        }
         of.ok
     }
 
     fn values(&self, j: usize) -> (c64, c64, c64) {
-        (self.x[j], self.dx[j], self.ddx[j])
+        let of = self.of;
+        let zero = c64::new(0.0, 0.0);
+        let (mut x, mut dx, mut ddx) = (zero, zero, zero);
+        for r in 0..of.chain.n {
+            let a = of.a[j][r];
+            x += self.t[r][0] * a;
+            dx += self.t[r][1] * a;
+            ddx += self.t[r][2] * a;
+        }
+        (x, dx, ddx)
     }
 }
 

@@ -66,7 +66,7 @@ pub(crate) const MAX_PEAK_DEGREE: usize = 4 * MAX_DOFS - 1;
 
 /// The most scan frequencies a classically damped chain's peak search uses:
 /// a window per mode, one per antiresonance of each mass, the log grid.
-const GRID_CAPACITY: usize = MAX_DOFS * 25 + MAX_DOFS * MAX_DOFS * 9 + 512;
+const GRID_CAPACITY: usize = 8 * (MAX_DOFS * 25 + MAX_DOFS * MAX_DOFS * 9) + 1024;
 
 /// Where the chain is driven.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -118,15 +118,31 @@ pub(crate) fn natural_frequencies(
     vectors: bool,
     wn: &mut [f64; MAX_DOFS],
 ) -> bool {
-    let n = chain.n;
+    block_frequencies(chain, 0..chain.n, ws, vectors, wn)
+}
+
+/// The natural frequencies, ascending, of the masses `block` of the chain
+/// with every other mass held still (the rows and columns `block` of K and
+/// M), into `wn[..block.len()]`; with `vectors`, their eigenvectors as
+/// [`natural_frequencies`]. For the block of every mass, the chain's own.
+/// Returns false when faer does not converge.
+pub(crate) fn block_frequencies(
+    chain: &Chain,
+    block: std::ops::Range<usize>,
+    ws: &mut ChainWorkspace,
+    vectors: bool,
+    wn: &mut [f64; MAX_DOFS],
+) -> bool {
+    let (lo, n) = (block.start, block.len());
     let mut diag = [0.0; MAX_DOFS];
     let mut sub = [0.0; MAX_DOFS];
-    for i in 0..n {
-        diag[i] = chain.k_diag(i) / chain.m[i];
-        if i + 1 < n {
-            sub[i] = -chain.k[i + 1] / (chain.m[i] * chain.m[i + 1]).sqrt();
+    for (b, i) in block.enumerate() {
+        diag[b] = chain.k_diag(i) / chain.m[i];
+        if b + 1 < n {
+            sub[b] = -chain.k[i + 1] / (chain.m[i] * chain.m[i + 1]).sqrt();
         }
     }
+    debug_assert!(lo + n <= chain.n);
     let mut s = [0.0; MAX_DOFS];
     let diag = faer::ColRef::from_slice(&diag[..n]);
     let sub = faer::ColRef::from_slice(&sub[..n]);

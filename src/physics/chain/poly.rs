@@ -97,7 +97,7 @@ fn mul(a: &[f64], b: &[f64], out: &mut [f64]) {
 /// |p(iν)|² as a polynomial in t = ν², into out[..=deg p] (see the module
 /// doc); with `bound`, the sums of the magnitudes of its terms instead
 /// (every sign +, for coefficients ≥ 0).
-pub(super) fn abs2_on_axis(p: &[f64], out: &mut [f64], bound: bool) {
+fn abs2_on_axis(p: &[f64], out: &mut [f64], bound: bool) {
     let deg = p.len() - 1;
     let mut e = [0.0; MAX_DOFS + 1];
     let mut o = [0.0; MAX_DOFS + 1];
@@ -463,7 +463,7 @@ pub(crate) fn roots(ws: &mut ChainWorkspace) -> Option<usize> {
 /// The roots of `p` (degree p.len() − 1, leading coefficient non-zero) into
 /// `re`, `im`: closed forms up to degree 2, else the eigenvalues of the
 /// balanced companion matrix by [`hqr`]; false when that does not converge.
-pub(super) fn roots_into(p: &[f64], hess: &mut Hessenberg, re: &mut [f64], im: &mut [f64]) -> bool {
+fn roots_into(p: &[f64], hess: &mut Hessenberg, re: &mut [f64], im: &mut [f64]) -> bool {
     let d = p.len() - 1;
     match d {
         0 => true,

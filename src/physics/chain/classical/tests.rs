@@ -70,13 +70,30 @@ fn largest(x: &[c64]) -> f64 {
 
 #[test]
 fn rayleigh_damping_without_alpha_is_the_dashpot_chain() {
-    let mut rng = Rng(0xc1a55);
+    let compared = compare_with_dashpots(0xc1a55, 36, &[2, 3, 4, 5, 6, 7, 8], (2e-3, 0.5));
+    assert!(compared > 100, "{compared} maxima compared");
+}
+
+#[test]
+fn so_it_is_lightly_damped_and_long() {
+    // ζ_r = β ω_r / 2 from about 1e-4 and up to 16 masses: close modes,
+    // antiresonances beside resonances, shallow maxima between them.
+    let compared = compare_with_dashpots(0x11947, 32, &[4, 6, 8, 10, 12, 16], (2e-4, 2e-2));
+    assert!(compared > 250, "{compared} maxima compared");
+}
+
+/// Rayleigh damping without α against the dashpot chain c_i = β k_i it is,
+/// on `cases` seeded chains of the sizes `sizes` with β log-uniform in
+/// `beta`: modes, the steady state over four decades, every peak and every
+/// local maximum. Returns how many maxima were compared.
+fn compare_with_dashpots(seed: u64, cases: usize, sizes: &[usize], beta: (f64, f64)) -> usize {
+    let mut rng = Rng(seed);
     let mut ws = ChainWorkspace::new();
-    let mut compared = 0;
-    for case in 0..36 {
-        let n = 2 + case % 7;
+    let (mut compared, mut missed) = (0, 0);
+    for case in 0..cases {
+        let n = sizes[case % sizes.len()];
         let (m, k, excitation) = random_masses(&mut rng, n, case % 2 == 1);
-        let beta = rng.log_uniform(2e-3, 0.5);
+        let beta = rng.log_uniform(beta.0, beta.1);
         let drive = rng.uniform(0.2, 2.0);
         let c: Vec<f64> = k.iter().map(|k| beta * k).collect();
         let chain = Chain::new(&m, &k, &c, excitation, drive);
@@ -117,7 +134,6 @@ fn rayleigh_damping_without_alpha_is_the_dashpot_chain() {
         let classical_peaks = classical.peaks(&mut ws);
         for j in 0..n {
             let (a, b) = (dashpot_peaks.peaks()[j], classical_peaks.peaks()[j]);
-            assert_eq!(a.count, b.count, "case {case} mass {j}: {a:?} {b:?}");
             close(b.amplitude, a.amplitude, 1e-9, "peak");
             match (a.frequency, b.frequency) {
                 (Some(x), Some(y)) => close(y, x, 1e-6, "resonance frequency"),
@@ -125,15 +141,67 @@ fn rayleigh_damping_without_alpha_is_the_dashpot_chain() {
             }
             let mut found = [(0.0, 0.0); crate::physics::chain::MAX_MAXIMA];
             let count = local_maxima(classical.undamped(), &classical_peaks, &ws, j, &mut found);
-            assert_eq!(count, expected[j].len());
-            for (x, y) in expected[j].iter().zip(&found[..count]) {
-                close(y.0, x.0, 1e-6, "local maximum's frequency");
-                close(y.1, x.1, 1e-9, "local maximum");
+            assert_eq!(count, b.count as usize);
+            // The modal sum's rounding is ~1e-16 of its terms, of the order
+            // of the mass's peak: the maxima ten orders of magnitude below
+            // it are beyond what it resolves (and are left out, or not).
+            let floor = 1e-10 * a.amplitude;
+            let seen = |list: &[(f64, f64)]| -> Vec<(f64, f64)> {
+                list.iter().copied().filter(|m| m.1 >= floor).collect()
+            };
+            let (x, y) = (seen(&expected[j]), seen(&found[..count]));
+            // A shoulder (a maximum less than 1e-4 above the minimum beside
+            // it, as the dense scans of the dashpot chain count) may be
+            // missed by the classical search's scan: the others are found.
+            let amplitude = |w: f64| {
+                let (mut amp, mut phase) = ([0.0; MAX_DOFS], [0.0; MAX_DOFS]);
+                chain.response(w, &mut amp[..n], &mut phase[..n], None);
+                amp[j]
+            };
+            let shoulders = x
+                .windows(2)
+                .filter(|p| {
+                    let dip = (1..400)
+                        .map(|i| amplitude(p[0].0 + (p[1].0 - p[0].0) * i as f64 / 400.0))
+                        .fold(f64::INFINITY, f64::min);
+                    dip > (1.0 - 1e-4) * p[0].1.min(p[1].1)
+                })
+                .count();
+            let matched: Vec<(f64, f64)> = x
+                .iter()
+                .copied()
+                .filter(|m| y.iter().any(|f| (f.0 - m.0).abs() <= 1e-5 * m.0))
+                .collect();
+            assert_eq!(matched.len(), y.len(), "case {case} mass {j}: {x:?} {y:?}");
+            assert!(
+                x.len() - y.len() <= shoulders,
+                "case {case} mass {j}: {} maxima missed, {shoulders} shoulders: {x:?} {y:?}",
+                x.len() - y.len()
+            );
+            if x.len() == expected[j].len() && y.len() == x.len() {
+                assert_eq!(a.count, b.count, "case {case} mass {j}");
             }
+            for (x, y) in matched.iter().zip(&y) {
+                // At a maximum an error δ in the value moves it by ~√δ.
+                let rounding = 1e-14 * a.amplitude / x.1;
+                close(
+                    y.0,
+                    x.0,
+                    1e-6f64.max(rounding.sqrt()),
+                    "local maximum's frequency",
+                );
+                close(y.1, x.1, 1e-9f64.max(rounding), "local maximum");
+            }
+            missed += x.len() - y.len();
+            let count = x.len();
             compared += count;
         }
     }
-    assert!(compared > 100, "{compared} maxima compared");
+    assert!(
+        missed * 100 <= compared,
+        "{missed} shoulders missed of {compared} maxima"
+    );
+    compared
 }
 
 /// The damping matrix of `damping` built here: αM + βK, or M Φ diag(2ζω) Φᵀ M
