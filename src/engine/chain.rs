@@ -188,18 +188,17 @@ impl ChainKernel {
         let (k, rest) = rest.split_at(n);
         let (damping, drive) = rest.split_at(rest.len() - 1);
         SCRATCH.with_borrow_mut(|(ws, scratch)| {
-            let solved = match self.damping {
-                Damping::Dashpots => {
-                    Solved::Dashpots(Chain::new(m, k, damping, self.excitation, drive[0]))
-                }
-                Damping::Modal | Damping::Rayleigh => {
-                    let modal = match self.damping {
-                        Damping::Modal => ModalDamping::Modal { zeta: damping[0] },
-                        _ => ModalDamping::Rayleigh {
-                            alpha: damping[0],
-                            beta: damping[1],
-                        },
-                    };
+            let modal = match self.damping {
+                Damping::Dashpots => None,
+                Damping::Modal => Some(ModalDamping::Modal { zeta: damping[0] }),
+                Damping::Rayleigh => Some(ModalDamping::Rayleigh {
+                    alpha: damping[0],
+                    beta: damping[1],
+                }),
+            };
+            let solved = match modal {
+                None => Solved::Dashpots(Chain::new(m, k, damping, self.excitation, drive[0])),
+                Some(modal) => {
                     let classical = Classical::new(m, k, modal, self.excitation, drive[0], ws);
                     match classical.as_dashpots() {
                         Some(chain) => Solved::Dashpots(chain),

@@ -224,6 +224,12 @@ impl Classical {
         classical_modes(&self.wn[..n], &self.zeta[..n], tol)
     }
 
+    /// Mode r's damped frequency ω_r √(1 − ζ_r²), when it is underdamped.
+    fn damped_frequency(&self, r: usize) -> Option<f64> {
+        let z = self.zeta[r];
+        (z < 1.0).then(|| self.wn[r] * ((1.0 - z) * (1.0 + z)).sqrt())
+    }
+
     /// The modal factor of mode r at w: n_r(w)/d_r(w) (see the module doc),
     /// with n_r = 1 under a force.
     #[inline(always)]
@@ -311,17 +317,17 @@ impl Classical {
         let mut grid = std::mem::take(&mut ws.grid);
         grid.clear();
         self.grid(ws, &mut grid);
+        // Newton from each damped frequency (ω_r for an overdamped mode).
+        let mut starts = [0.0; MAX_DOFS];
+        for (r, s) in starts[..n].iter_mut().enumerate() {
+            *s = self.damped_frequency(r).unwrap_or(self.wn[r]).powi(2);
+        }
         let peaks = peaks_from(
             &self.chain,
             &mut probe,
             ws,
             &grid,
-            |_, _, push| {
-                for r in 0..n {
-                    let wd = self.wn[r] * (1.0 - self.zeta[r] * self.zeta[r]).max(0.0).sqrt();
-                    push(wd * wd);
-                }
-            },
+            &starts[..n],
             (&x0[..n], |j: usize, w: f64, value: f64| {
                 value >= RESOLVED * self.term_bound(j, w)
             }),
@@ -348,14 +354,8 @@ impl Classical {
             }
         };
         for r in 0..n {
-            let (w, z) = (self.wn[r], self.zeta[r]);
-            if z < 1.0 {
-                window(
-                    grid,
-                    w * ((1.0 - z) * (1.0 + z)).sqrt(),
-                    z * w,
-                    WINDOW_POINTS,
-                );
+            if let Some(wd) = self.damped_frequency(r) {
+                window(grid, wd, self.zeta[r] * self.wn[r], WINDOW_POINTS);
             }
         }
         let mut zeros = [0.0; MAX_DOFS];

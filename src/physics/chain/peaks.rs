@@ -263,15 +263,16 @@ fn search(
     } else {
         damped(chain, modes, ws, (weight, method), masses.clone(), out);
     }
-    let drive = chain.drive.abs();
     for p in &mut out[masses] {
-        // As for one mass: nothing moves without a drive, even at resonance.
-        p.amplitude = if drive == 0.0 {
-            0.0
-        } else {
-            drive * p.amplitude
-        };
+        p.amplitude = driven(chain, p.amplitude);
     }
+}
+
+/// The peak of the actual drive from the unit drive's: as for one mass,
+/// nothing moves without a drive, even at resonance.
+fn driven(chain: &Chain, unit: f64) -> f64 {
+    let drive = chain.drive.abs();
+    if drive == 0.0 { 0.0 } else { drive * unit }
 }
 
 /// X̂_j(w), X̂_j'(w) and X̂_j''(w) of the unit drive at one w, however they
@@ -659,8 +660,8 @@ fn damped(
 }
 
 /// The peaks of every mass of a chain whose response only `probe` evaluates
-/// (classical damping, `super::classical`): Newton from the starts that
-/// `seeds` gives each mass (in s = w²), and a bracketed search wherever the
+/// (classical damping, `super::classical`): Newton from each of `starts`
+/// (in s = w²) for every mass, and a bracketed search wherever the
 /// slope of |X̂_j|² turns from positive to not between two consecutive
 /// frequencies of the ascending `grid`. `x0` is the unit static response;
 /// a maximum (j, w, |X̂_j|) counts only where `resolved` says the
@@ -671,7 +672,7 @@ pub(super) fn peaks_from(
     probe: &mut impl Evaluate,
     ws: &mut ChainWorkspace,
     grid: &[f64],
-    mut seeds: impl FnMut(&mut ChainWorkspace, usize, &mut dyn FnMut(f64)),
+    starts: &[f64],
     (x0, resolved): (&[f64], impl Fn(usize, f64, f64) -> bool),
 ) -> Peaks {
     let n = chain.n;
@@ -703,9 +704,7 @@ pub(super) fn peaks_from(
         peaks: [NO_PEAK; MAX_DOFS],
     };
     for j in 0..n {
-        let mut starts = List::<f64, MAX_PEAK_DEGREE>::new(0.0);
-        seeds(ws, j, &mut |s| starts.push(s));
-        for &s in starts.as_slice() {
+        for &s in starts {
             if let Some((w, value, true)) = newton(chain, probe, weight, j, s)
                 && value.is_finite()
                 && resolved(j, w, value)
@@ -734,12 +733,7 @@ pub(super) fn peaks_from(
                 peak.frequency = Some(w);
             }
         }
-        let drive = chain.drive.abs();
-        peak.amplitude = if drive == 0.0 {
-            0.0
-        } else {
-            drive * peak.amplitude
-        };
+        peak.amplitude = driven(chain, peak.amplitude);
         out.peaks[j] = peak;
     }
     ws.found = Some(found);
